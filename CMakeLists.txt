@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(dextwin VERSION 0.1.0 LANGUAGES CXX)
+
+# dextwin: digital-twin render service for machining. See ARCHITECTURE.md for the map.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DEXTWIN_WERROR "Treat compiler warnings as errors" ON)
+option(DEXTWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DEXTWIN_BUILD_TESTS "Build the unit and integration tests" ON)
+option(DEXTWIN_BUILD_BENCHMARKS "Build the Google Benchmark binaries under tests/bench" ON)
+
+# Warnings for our own targets only (generated protobuf code gets a lighter set).
+add_library(dextwin_warnings INTERFACE)
+target_compile_options(dextwin_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Wold-style-cast -Woverloaded-virtual -Wimplicit-fallthrough
+  $<$<BOOL:${DEXTWIN_WERROR}>:-Werror>)
+
+if(DEXTWIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# GLM vectors start at zero, never indeterminate.
+add_compile_definitions(GLM_FORCE_CTOR_INIT)
+
+find_package(Protobuf REQUIRED)
+find_package(glm REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Boost 1.81 REQUIRED COMPONENTS json)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_subdirectory(proto)
+add_subdirectory(sim)
+add_subdirectory(client)
+
+if(DEXTWIN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# `cmake --build --preset release --target demo`: the main job until the service exists — runs
+# the pocket scene offline and prints its report.
+add_custom_target(demo
+  COMMAND $<TARGET_FILE:dextwin> simulate ${PROJECT_SOURCE_DIR}/server/scenes/pocket.json
+          --report ${PROJECT_BINARY_DIR}/pocket-report.json --print
+  DEPENDS dextwin
+  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+  USES_TERMINAL)
