@@ -1,0 +1,28 @@
+# dextwin_sim: geometry, tools, the tri-dexel kernel and scenes. Knows no GL, sockets or server
+# threads; only scene_load.cpp knows protobuf.
+add_library(dextwin_sim STATIC
+  src/chunk_flags.cpp
+  src/convex_part.cpp
+  src/cutter.cpp
+  src/dexel_grid.cpp
+  src/grid_frame.cpp
+  src/math.cpp
+  src/motion_plan.cpp
+  src/normal_codec.cpp
+  src/part_distance.cpp
+  src/part_sweep.cpp
+  src/point_query.cpp
+  src/polygon.cpp
+  src/revolved_profile.cpp
+  src/scene_load.cpp
+  src/simulation.cpp
+  src/stock.cpp
+  src/surface_area.cpp
+  src/sweep_root_finding.cpp
+  src/tool.cpp
+  src/tri_dexel.cpp
+  src/volume.cpp)
+target_include_directories(dextwin_sim PUBLIC include)
+target_link_libraries(dextwin_sim
+  PUBLIC glm::glm
+  PRIVATE dextwin_proto TBB::tbb dextwin_warnings)

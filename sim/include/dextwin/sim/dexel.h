@@ -1,0 +1,29 @@
+// Dexel ends and intervals: the stored form of the workpiece along one ray (12 + 12 bytes).
+#pragma once
+
+#include <cstdint>
+
+namespace dextwin::sim {
+
+// One end of a solid interval: fixed-point position along the ray (GridFrame::quantum_mm), the
+// material's outward unit normal (normal_codec.h) and the tag of what made the surface there
+// (a StockFace below kFirstCutTag, else a cut record, see TriDexel::cutRecord).
+struct DexelEnd {
+  std::uint32_t pos = 0;
+  std::uint32_t normal = 0;
+  std::uint32_t tag = 0;
+
+  friend bool operator==(const DexelEnd&, const DexelEnd&) = default;
+};
+
+// Solid material from lo.pos to hi.pos (lo.pos < hi.pos).
+struct DexelInterval {
+  DexelEnd lo;
+  DexelEnd hi;
+
+  friend bool operator==(const DexelInterval&, const DexelInterval&) = default;
+};
+
+static_assert(sizeof(DexelInterval) == 24);
+
+}  // namespace dextwin::sim

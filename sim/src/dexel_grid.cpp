@@ -1,0 +1,197 @@
+#include "dextwin/sim/dexel_grid.h"
+
+#include "dextwin/sim/normal_codec.h"
+
+#include <algorithm>
+#include <bit>
+#include <cassert>
+#include <cstring>
+#include <new>
+
+namespace dextwin::sim {
+namespace {
+
+int capacityClass(std::size_t n) {
+  return n <= 1 ? 0 : static_cast<int>(std::bit_width(n - 1));
+}
+
+// a[0..n) minus (q0, q1) into out (room for n + 1); returns the new count.
+std::size_t subtractInto(const DexelInterval* a, std::size_t n, std::uint32_t q0, std::uint32_t q1,
+                         const DexelEnd& e0, const DexelEnd& e1, DexelInterval* out) {
+  std::size_t m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const DexelInterval& iv = a[i];
+    if (iv.hi.pos <= q0 || iv.lo.pos >= q1) {
+      out[m++] = iv;
+      continue;
+    }
+    if (iv.lo.pos < q0) out[m++] = {iv.lo, e0};
+    if (iv.hi.pos > q1) out[m++] = {e1, iv.hi};
+  }
+  return m;
+}
+
+}  // namespace
+
+std::uint32_t DexelGrid::Pool::allocate(int cls) {
+  if (free_head[cls] != kNone) {
+    const std::uint32_t off = free_head[cls];
+    free_head[cls] = data[off].lo.pos;
+    return off;
+  }
+  const auto off = static_cast<std::uint32_t>(data.size());
+  data.resize(data.size() + (std::size_t{1} << cls));
+  return off;
+}
+
+DexelGrid::DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock)
+    : axis_(axis),
+      frame_(frame),
+      stock_(local_stock),
+      nu_(frame.cells[axisU(axis)]),
+      nv_(frame.cells[axisV(axis)]),
+      slots_(static_cast<Slot*>(std::calloc(rayCount(), sizeof(Slot)))),
+      pools_(static_cast<std::size_t>(nv_)) {
+  if (!slots_) throw std::bad_alloc();
+  if (const auto* box = std::get_if<BoxShape>(&stock_.shape())) {
+    box_ = true;
+    const int u = axisU(axis), v = axisV(axis);
+    // Rays in the half-open box [min, max) across the ray, as Stock::raySpans has it.
+    frame_.nodeRange(u, box->min_mm[u], box->max_mm[u], box_u0_, box_u1_);
+    frame_.nodeRange(v, box->min_mm[v], box->max_mm[v], box_v0_, box_v1_);
+    if (box_u1_ >= 0 && frame_.node(box_u1_) >= box->max_mm[u]) --box_u1_;
+    if (box_v1_ >= 0 && frame_.node(box_v1_) >= box->max_mm[v]) --box_v1_;
+    Scratch one;
+    StockSpan spans[2];
+    Vec3 p(0.0);
+    p[u] = frame_.node(std::max(0, box_u0_));
+    p[v] = frame_.node(std::max(0, box_v0_));
+    if (stock_.raySpans(axis, p, spans) == 1) {
+      box_interval_ = {
+          {frame_.quantize(axis, spans[0].t0), encodeNormal(spans[0].n0), spans[0].tag0},
+          {frame_.quantize(axis, spans[0].t1), encodeNormal(spans[0].n1), spans[0].tag1}};
+    } else {
+      box_u1_ = box_u0_ - 1;  // no ray inside
+    }
+  }
+}
+
+Vec3 DexelGrid::rayPoint(int iu, int iv) const {
+  Vec3 p(0.0);
+  p[axisU(axis_)] = frame_.node(iu);
+  p[axisV(axis_)] = frame_.node(iv);
+  return p;
+}
+
+int DexelGrid::stockIntervals(int iu, int iv, Scratch& out) const {
+  if (box_) {
+    if (iu < box_u0_ || iu > box_u1_ || iv < box_v0_ || iv > box_v1_) return 0;
+    out[0] = box_interval_;
+    return 1;
+  }
+  StockSpan spans[2];
+  const int n = stock_.raySpans(axis_, rayPoint(iu, iv), spans);
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t q0 = frame_.quantize(axis_, spans[i].t0);
+    const std::uint32_t q1 = frame_.quantize(axis_, spans[i].t1);
+    if (q0 >= q1) continue;
+    out[m++] = {{q0, encodeNormal(spans[i].n0), spans[i].tag0},
+                {q1, encodeNormal(spans[i].n1), spans[i].tag1}};
+  }
+  return m;
+}
+
+std::span<const DexelInterval> DexelGrid::ray(int iu, int iv, Scratch& scratch) const {
+  const Slot& s = slot(iu, iv);
+  if (s.state == kPristine) {
+    return {scratch.data(), static_cast<std::size_t>(stockIntervals(iu, iv, scratch))};
+  }
+  return {pools_[iv].data.data() + s.offset, s.count};
+}
+
+bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
+                         std::uint32_t normal1, std::uint32_t tag) {
+  assert(q0 < q1);
+  Slot& s = slot(iu, iv);
+  Pool& pool = pools_[iv];
+  const DexelEnd e0{q0, normal0, tag};
+  const DexelEnd e1{q1, normal1, tag};
+
+  if (s.state == kPristine) {
+    Scratch stock;
+    const int n = stockIntervals(iu, iv, stock);
+    DexelInterval result[3];
+    const std::size_t m =
+        subtractInto(stock.data(), static_cast<std::size_t>(n), q0, q1, e0, e1, result);
+    if (m == static_cast<std::size_t>(n) && std::equal(result, result + m, stock.data())) {
+      return false;  // the cut missed the stock on this ray: stay pristine
+    }
+    s.state = kStored;
+    s.count = static_cast<std::uint16_t>(m);
+    if (m == 0) {
+      s.cap_log2 = kNoBlock;
+      return true;
+    }
+    const int cls = capacityClass(m);
+    s.offset = pool.allocate(cls);
+    s.cap_log2 = static_cast<std::uint8_t>(cls);
+    std::copy(result, result + m, pool.data.begin() + s.offset);
+    return true;
+  }
+
+  const std::size_t n = s.count;
+  if (n == 0) return false;
+  DexelInterval* a = pool.data.data() + s.offset;
+  // First interval ending above q0.
+  std::size_t i = 0;
+  if (n <= 8) {
+    while (i < n && a[i].hi.pos <= q0) ++i;
+  } else {
+    i = static_cast<std::size_t>(
+        std::partition_point(a, a + n, [&](const DexelInterval& x) { return x.hi.pos <= q0; }) - a);
+  }
+  if (i == n || a[i].lo.pos >= q1) return false;
+  std::size_t j = i;
+  while (j + 1 < n && a[j + 1].lo.pos < q1) ++j;
+  const bool left = a[i].lo.pos < q0;
+  const bool right = a[j].hi.pos > q1;
+  const DexelInterval left_piece{a[i].lo, e0};
+  const DexelInterval right_piece{e1, a[j].hi};
+  const std::size_t pieces = std::size_t{left} + std::size_t{right};
+  const std::size_t new_n = n - (j - i + 1) + pieces;
+  assert(new_n < 65536);
+  if (new_n > (std::size_t{1} << s.cap_log2)) {
+    const int cls = s.cap_log2 + 1;
+    const std::uint32_t off = pool.allocate(cls);  // may move pool.data
+    std::copy_n(pool.data.begin() + s.offset, n, pool.data.begin() + off);
+    pool.release(s.offset, s.cap_log2);
+    s.offset = off;
+    s.cap_log2 = static_cast<std::uint8_t>(cls);
+    a = pool.data.data() + s.offset;
+  }
+  if (j + 1 < n) std::memmove(a + i + pieces, a + j + 1, (n - j - 1) * sizeof(DexelInterval));
+  if (left) a[i] = left_piece;
+  if (right) a[i + (left ? 1 : 0)] = right_piece;
+  s.count = static_cast<std::uint16_t>(new_n);
+  if (new_n == 0) {
+    pool.release(s.offset, s.cap_log2);
+    s.cap_log2 = kNoBlock;
+  }
+  return true;
+}
+
+std::size_t DexelGrid::bytes() const {
+  std::size_t b = rayCount() * sizeof(Slot) + pools_.capacity() * sizeof(Pool);
+  for (const Pool& p : pools_) b += p.data.capacity() * sizeof(DexelInterval);
+  return b;
+}
+
+std::size_t DexelGrid::storedIntervals() const {
+  std::size_t n = 0;
+  const Slot* slots = slots_.get();
+  for (std::size_t i = 0; i < rayCount(); ++i) n += slots[i].state == kStored ? slots[i].count : 0;
+  return n;
+}
+
+}  // namespace dextwin::sim

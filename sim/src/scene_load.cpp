@@ -1,0 +1,382 @@
+#include "dextwin/sim/scene_load.h"
+
+#include "dextwin/sim/polygon.h"
+#include "dextwin/v1/scene.pb.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+namespace dextwin::sim {
+namespace {
+
+namespace pb = dextwin::v1;
+
+std::string num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+// Collects the first problem found, with the path of the field it concerns.
+class Checker {
+ public:
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  void fail(const std::string& path, const std::string& what) {
+    if (error_.empty()) error_ = path + ": " + what;
+  }
+
+  // A finite number within +-kMaxLengthMm.
+  bool finite(const std::string& path, double v) {
+    if (!std::isfinite(v)) {
+      fail(path, num(v) + " is not a finite number");
+      return false;
+    }
+    if (std::abs(v) > kMaxLengthMm) {
+      fail(path, num(v) + " is out of range (at most " + num(kMaxLengthMm) + " in size)");
+      return false;
+    }
+    return true;
+  }
+  bool positive(const std::string& path, double v) {
+    if (!finite(path, v)) return false;
+    if (!(v > 0.0)) {
+      fail(path, num(v) + " must be > 0");
+      return false;
+    }
+    return true;
+  }
+  bool nonNegative(const std::string& path, double v) {
+    if (!finite(path, v)) return false;
+    if (v < 0.0) {
+      fail(path, num(v) + " must be >= 0");
+      return false;
+    }
+    return true;
+  }
+  bool vec(const std::string& path, const pb::Vec3& v, Vec3& out) {
+    out = Vec3(v.x(), v.y(), v.z());
+    return finite(path + ".x", v.x()) && finite(path + ".y", v.y()) && finite(path + ".z", v.z());
+  }
+  bool direction(const std::string& path, const pb::Vec3& v, Vec3& out) {
+    if (!vec(path, v, out)) return false;
+    const double l = glm::length(out);
+    if (!(l > 1e-12)) {
+      fail(path, "(" + num(out.x) + ", " + num(out.y) + ", " + num(out.z) +
+                     ") is not a direction (zero length)");
+      return false;
+    }
+    out /= l;
+    return true;
+  }
+
+ private:
+  std::string error_;
+};
+
+bool checkStock(Checker& c, const pb::Stock& s, Stock& out) {
+  Vec3 shift(0.0);
+  if (s.has_placement() &&
+      !c.vec("stock.placement.translation_mm", s.placement().translation_mm(), shift)) {
+    return false;
+  }
+  switch (s.shape_case()) {
+    case pb::Stock::kBox: {
+      BoxShape box;
+      if (!c.vec("stock.box.min_mm", s.box().min_mm(), box.min_mm)) return false;
+      if (!c.vec("stock.box.max_mm", s.box().max_mm(), box.max_mm)) return false;
+      for (int k = 0; k < 3; ++k) {
+        if (!(box.max_mm[k] > box.min_mm[k])) {
+          const std::string axis(1, "xyz"[k]);
+          c.fail("stock.box.max_mm." + axis, num(box.max_mm[k]) + " must be greater than min_mm." +
+                                                 axis + " (" + num(box.min_mm[k]) + ")");
+          return false;
+        }
+      }
+      out = Stock(box).translated(shift);
+      return true;
+    }
+    case pb::Stock::kCylinder: {
+      const auto& m = s.cylinder();
+      CylinderShape cyl;
+      if (!c.vec("stock.cylinder.base_center_mm", m.base_center_mm(), cyl.base_center_mm) ||
+          !c.direction("stock.cylinder.axis", m.axis(), cyl.axis) ||
+          !c.positive("stock.cylinder.radius_mm", m.radius_mm()) ||
+          !c.positive("stock.cylinder.length_mm", m.length_mm())) {
+        return false;
+      }
+      cyl.radius_mm = m.radius_mm();
+      cyl.length_mm = m.length_mm();
+      out = Stock(cyl).translated(shift);
+      return true;
+    }
+    case pb::Stock::kTube: {
+      const auto& m = s.tube();
+      CylinderShape cyl;
+      if (!c.vec("stock.tube.base_center_mm", m.base_center_mm(), cyl.base_center_mm) ||
+          !c.direction("stock.tube.axis", m.axis(), cyl.axis) ||
+          !c.positive("stock.tube.outer_radius_mm", m.outer_radius_mm()) ||
+          !c.positive("stock.tube.inner_radius_mm", m.inner_radius_mm()) ||
+          !c.positive("stock.tube.length_mm", m.length_mm())) {
+        return false;
+      }
+      if (!(m.inner_radius_mm() < m.outer_radius_mm())) {
+        c.fail("stock.tube.inner_radius_mm", num(m.inner_radius_mm()) +
+                                                 " must be less than outer_radius_mm (" +
+                                                 num(m.outer_radius_mm()) + ")");
+        return false;
+      }
+      cyl.radius_mm = m.outer_radius_mm();
+      cyl.inner_radius_mm = m.inner_radius_mm();
+      cyl.length_mm = m.length_mm();
+      out = Stock(cyl).translated(shift);
+      return true;
+    }
+    case pb::Stock::SHAPE_NOT_SET:
+      break;
+  }
+  c.fail("stock", "has no shape (set box, cylinder or tube)");
+  return false;
+}
+
+bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) {
+  const std::uint32_t id = t.id();
+  switch (t.shape_case()) {
+    case pb::Tool::kFlatEndMill: {
+      const auto& m = t.flat_end_mill();
+      const std::string p = at + ".flat_end_mill.";
+      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
+          !c.positive(p + "length_mm", m.length_mm()))
+        return false;
+      out = makeFlatEndMill(id, m.radius_mm(), m.length_mm());
+      break;
+    }
+    case pb::Tool::kBallEndMill: {
+      const auto& m = t.ball_end_mill();
+      const std::string p = at + ".ball_end_mill.";
+      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
+          !c.positive(p + "length_mm", m.length_mm()))
+        return false;
+      out = makeBallEndMill(id, m.radius_mm(), m.length_mm());
+      break;
+    }
+    case pb::Tool::kBullNoseEndMill: {
+      const auto& m = t.bull_nose_end_mill();
+      const std::string p = at + ".bull_nose_end_mill.";
+      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
+          !c.positive(p + "corner_radius_mm", m.corner_radius_mm()) ||
+          !c.positive(p + "length_mm", m.length_mm()))
+        return false;
+      if (m.corner_radius_mm() > m.radius_mm()) {
+        c.fail(p + "corner_radius_mm", num(m.corner_radius_mm()) + " must not exceed radius_mm (" +
+                                           num(m.radius_mm()) + ")");
+        return false;
+      }
+      out = makeBullNoseEndMill(id, m.radius_mm(), m.corner_radius_mm(), m.length_mm());
+      break;
+    }
+    case pb::Tool::kTaperedEndMill: {
+      const auto& m = t.tapered_end_mill();
+      const std::string p = at + ".tapered_end_mill.";
+      if (!c.positive(p + "tip_radius_mm", m.tip_radius_mm()) ||
+          !c.nonNegative(p + "half_angle_rad", m.half_angle_rad()) ||
+          !c.positive(p + "length_mm", m.length_mm()))
+        return false;
+      if (!(m.half_angle_rad() < 1.5)) {
+        c.fail(p + "half_angle_rad", num(m.half_angle_rad()) + " must be below 1.5 (86 degrees)");
+        return false;
+      }
+      out = makeTaperedEndMill(id, m.tip_radius_mm(), m.half_angle_rad(), m.length_mm());
+      if (!c.finite(p + "length_mm", out.reachMm())) return false;
+      break;
+    }
+    case pb::Tool::kTurningInsert: {
+      const auto& m = t.turning_insert();
+      const std::string p = at + ".turning_insert.";
+      if (!c.positive(p + "nose_radius_mm", m.nose_radius_mm()) ||
+          !c.positive(p + "included_angle_rad", m.included_angle_rad()) ||
+          !c.positive(p + "edge_length_mm", m.edge_length_mm()) ||
+          !c.positive(p + "thickness_mm", m.thickness_mm()) ||
+          !c.finite(p + "orientation_rad", m.orientation_rad()))
+        return false;
+      if (!(m.included_angle_rad() < std::numbers::pi)) {
+        c.fail(p + "included_angle_rad", num(m.included_angle_rad()) + " must be below pi");
+        return false;
+      }
+      out = makeTurningInsert(id, m.nose_radius_mm(), m.included_angle_rad(), m.edge_length_mm(),
+                              m.thickness_mm(), m.orientation_rad());
+      break;
+    }
+    case pb::Tool::kGrindingWheel: {
+      const auto& m = t.grinding_wheel();
+      const std::string p = at + ".grinding_wheel.";
+      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
+          !c.positive(p + "width_mm", m.width_mm()) ||
+          !c.nonNegative(p + "edge_radius_mm", m.edge_radius_mm()))
+        return false;
+      if (m.edge_radius_mm() > 0.5 * m.width_mm() || m.edge_radius_mm() > m.radius_mm()) {
+        c.fail(p + "edge_radius_mm",
+               num(m.edge_radius_mm()) + " must not exceed half the width_mm nor the radius_mm");
+        return false;
+      }
+      out = makeGrindingWheel(id, m.radius_mm(), m.width_mm(), m.edge_radius_mm());
+      break;
+    }
+    case pb::Tool::kBroach: {
+      const auto& m = t.broach();
+      const std::string p = at + ".broach.teeth";
+      if (m.teeth_size() == 0) {
+        c.fail(p, "empty; a broach needs at least one tooth");
+        return false;
+      }
+      std::vector<BroachToothShape> teeth;
+      std::map<std::uint32_t, int> seen;
+      for (int i = 0; i < m.teeth_size(); ++i) {
+        const auto& tm = m.teeth(i);
+        const std::string tp = p + "[" + std::to_string(i) + "]";
+        if (auto [it, fresh] = seen.emplace(tm.tooth_id(), i); !fresh) {
+          c.fail(tp + ".tooth_id", std::to_string(tm.tooth_id()) + " is already used by teeth[" +
+                                       std::to_string(it->second) + "]");
+          return false;
+        }
+        BroachToothShape tooth;
+        tooth.tooth_id = tm.tooth_id();
+        for (int j = 0; j < tm.profile_mm_size(); ++j) {
+          const std::string vp = tp + ".profile_mm[" + std::to_string(j) + "]";
+          if (!c.finite(vp + ".x", tm.profile_mm(j).x()) ||
+              !c.finite(vp + ".y", tm.profile_mm(j).y()))
+            return false;
+          tooth.profile_mm.emplace_back(tm.profile_mm(j).x(), tm.profile_mm(j).y());
+        }
+        if (const std::string problem = simplePolygonProblem(tooth.profile_mm); !problem.empty()) {
+          c.fail(tp + ".profile_mm", "is not a simple polygon: " + problem);
+          return false;
+        }
+        if (!c.finite(tp + ".offset_along_cut_mm", tm.offset_along_cut_mm()) ||
+            !c.positive(tp + ".width_mm", tm.width_mm()))
+          return false;
+        tooth.offset_along_cut_mm = tm.offset_along_cut_mm();
+        tooth.width_mm = tm.width_mm();
+        teeth.push_back(std::move(tooth));
+      }
+      out = makeBroach(id, teeth);
+      break;
+    }
+    case pb::Tool::SHAPE_NOT_SET:
+      c.fail(at,
+             "has no shape (set one of flat_end_mill, ball_end_mill, bull_nose_end_mill, "
+             "tapered_end_mill, turning_insert, grinding_wheel, broach)");
+      return false;
+  }
+  out.name = t.name();
+  return true;
+}
+
+}  // namespace
+
+Result<Scene> sceneFromProto(const pb::Scene& msg) {
+  Checker c;
+  Scene scene;
+  scene.name = msg.name();
+  scene.description = msg.description();
+  if (!msg.has_stock()) return Error{"stock: missing (a scene needs a box, cylinder or tube)"};
+  if (!checkStock(c, msg.stock(), scene.stock)) return Error{c.error()};
+
+  std::map<std::uint32_t, int> ids;
+  for (int i = 0; i < msg.tools_size(); ++i) {
+    const std::string at = "tools[" + std::to_string(i) + "]";
+    const pb::Tool& t = msg.tools(i);
+    if (t.id() == 0) return Error{at + ".id: 0 is reserved; give each tool an id of 1 or more"};
+    if (auto [it, fresh] = ids.emplace(t.id(), i); !fresh) {
+      return Error{at + ".id: " + std::to_string(t.id()) + " is already used by tools[" +
+                   std::to_string(it->second) + "]"};
+    }
+    Tool tool;
+    if (!checkTool(c, at, t, tool)) return Error{c.error()};
+    scene.tools.push_back(std::move(tool));
+  }
+
+  for (int i = 0; i < msg.processes_size(); ++i) {
+    const std::string at = "processes[" + std::to_string(i) + "]";
+    const pb::Process& p = msg.processes(i);
+    Process proc;
+    proc.name = p.name();
+    if (p.kind_case() != pb::Process::kToolpath) return Error{at + ": has no kind (set toolpath)"};
+    const pb::Toolpath& tp = p.toolpath();
+    if (!ids.contains(tp.tool_id())) {
+      std::string known;
+      for (const auto& [id, index] : ids) known += (known.empty() ? "" : ", ") + std::to_string(id);
+      return Error{at + ".toolpath.tool_id: " + std::to_string(tp.tool_id()) +
+                   " names no tool (tool ids: " + (known.empty() ? "none" : known) + ")"};
+    }
+    proc.toolpath.tool_id = tp.tool_id();
+    if (tp.poses_size() == 0) {
+      return Error{at + ".toolpath.poses: empty; a toolpath needs at least one pose"};
+    }
+    Vec3 axis(0, 0, 1);
+    proc.toolpath.poses.reserve(static_cast<std::size_t>(tp.poses_size()));
+    for (int j = 0; j < tp.poses_size(); ++j) {
+      const std::string pp = at + ".toolpath.poses[" + std::to_string(j) + "]";
+      const pb::Pose& pose = tp.poses(j);
+      if (!pose.has_position_mm()) return Error{pp + ".position_mm: missing"};
+      Pose out;
+      if (!c.vec(pp + ".position_mm", pose.position_mm(), out.position_mm)) return Error{c.error()};
+      if (pose.has_axis() && !c.direction(pp + ".axis", pose.axis(), axis)) return Error{c.error()};
+      out.axis = axis;
+      proc.toolpath.poses.push_back(out);
+    }
+    scene.processes.push_back(std::move(proc));
+  }
+
+  const pb::SimulationSettings& s = msg.settings();
+  if (s.resolution_mm() != 0.0) {
+    if (!c.positive("settings.resolution_mm", s.resolution_mm())) return Error{c.error()};
+    scene.settings.resolution_mm = s.resolution_mm();
+  }
+  if (!c.vec("settings.grid_offset_cells", s.grid_offset_cells(), scene.settings.grid_offset_cells))
+    return Error{c.error()};
+  for (int k = 0; k < 3; ++k) {
+    const double o = scene.settings.grid_offset_cells[k];
+    if (!(o >= 0.0 && o < 1.0)) {
+      return Error{"settings.grid_offset_cells." + std::string(1, "xyz"[k]) + ": " + num(o) +
+                   " is outside [0, 1)"};
+    }
+  }
+  if (!c.finite("settings.merge_tolerance_mm", s.merge_tolerance_mm()) ||
+      !c.nonNegative("settings.axis_tolerance_mm", s.axis_tolerance_mm()))
+    return Error{c.error()};
+  scene.settings.merge_tolerance_mm = s.merge_tolerance_mm();
+  scene.settings.axis_tolerance_mm = s.axis_tolerance_mm();
+  return scene;
+}
+
+Result<Scene> loadSceneJson(std::string_view json) {
+  pb::Scene msg;
+  google::protobuf::util::JsonParseOptions options;
+  options.ignore_unknown_fields = false;
+  const auto status = google::protobuf::util::JsonStringToMessage(
+      google::protobuf::StringPiece(json.data(), json.size()), &msg, options);
+  if (!status.ok()) {
+    return Error{"scene JSON does not match dextwin.v1.Scene: " + std::string(status.message())};
+  }
+  return sceneFromProto(msg);
+}
+
+Result<Scene> loadSceneFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path + ": cannot open the scene file"};
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto scene = loadSceneJson(text.str());
+  if (!scene) return Error{path + ": " + scene.error().message};
+  return scene;
+}
+
+}  // namespace dextwin::sim

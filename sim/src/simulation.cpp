@@ -1,0 +1,68 @@
+#include "dextwin/sim/simulation.h"
+
+#include <chrono>
+
+namespace dextwin::sim {
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  TriDexelSettings settings;
+  settings.resolution_mm = options.resolution_mm.value_or(scene.settings.resolution_mm);
+  settings.grid_offset_cells = options.grid_offset_cells.value_or(scene.settings.grid_offset_cells);
+  const double h = settings.resolution_mm;
+
+  auto t0 = Clock::now();
+  auto model = TriDexel::create(scene.stock, settings);
+  if (!model) return model.error();
+  const double setup_ms = msSince(t0);
+  t0 = Clock::now();
+  const VolumeEstimate stock_volume = measureVolume(*model);
+  const double measure_ms = msSince(t0);
+
+  t0 = Clock::now();
+  MotionPlanOptions plan_options;
+  const double merge = options.merge_tolerance_mm.value_or(scene.settings.merge_tolerance_mm);
+  plan_options.merge_tolerance_mm = merge == 0.0 ? h / 20.0 : merge;
+  plan_options.axis_tolerance_mm =
+      scene.settings.axis_tolerance_mm > 0.0 ? scene.settings.axis_tolerance_mm : h / 20.0;
+  MotionPlanStats plan;
+  const std::vector<ToolMove> moves = planMoves(scene, plan_options, &plan);
+
+  std::vector<PlacedMove> placed;
+  placed.reserve(moves.size());
+  for (const ToolMove& m : moves) {
+    const Tool& tool = scene.tools[m.tool_index];
+    PlacedMove p{&tool, rotationFromZ(m.axis), m.from_mm, m.to_mm, 0};
+    for (std::size_t slot = 0; slot < tool.tooth_ids.size(); ++slot) {
+      const std::uint32_t tag = model->addCutRecord(
+          {tool.id, tool.tooth_ids[slot], m.process, m.first_move, m.last_move});
+      if (slot == 0) p.first_tag = tag;
+    }
+    placed.push_back(p);
+  }
+  const double plan_ms = msSince(t0);
+
+  t0 = Clock::now();
+  CutterOptions cut_options;
+  cut_options.threads = options.threads;
+  const CutStats cut = Cutter(cut_options).cut(*model, placed);
+  const double cut_ms = msSince(t0);
+
+  return Simulation{std::move(model).value(),
+                    h,
+                    plan_options.merge_tolerance_mm,
+                    plan_options.axis_tolerance_mm,
+                    plan,
+                    cut,
+                    stock_volume,
+                    {setup_ms, plan_ms, cut_ms, measure_ms}};
+}
+
+}  // namespace dextwin::sim
