@@ -1,0 +1,76 @@
+#include "simulate_command.h"
+
+#include "simulation_report.h"
+
+#include "dextwin/sim/scene_load.h"
+#include "dextwin/sim/simulation.h"
+
+#include <boost/json/serialize.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+
+namespace dextwin::cli {
+
+void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
+  CLI::App* cmd = app.add_subcommand("simulate", "Run a scene offline and write its report");
+  cmd->add_option("scene", args.scene_path, "Scene file (dextwin.v1.Scene as JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--report", args.report_path, "Where to write the JSON report (- for stdout)");
+  cmd->add_option("--resolution", args.resolution_mm,
+                  "Dexel spacing h in mm (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--grid-offset", args.grid_offset_cells,
+                  "Shift of the lattice in cells, on all three axes, in [0, 1)")
+      ->check(CLI::Range(0.0, 0.999999));
+  cmd->add_option("--merge-tolerance", args.merge_tolerance_mm,
+                  "Merge collinear moves within this many mm (default h/20; negative: never)");
+  cmd->add_option("--threads", args.threads, "Worker threads for cutting")
+      ->check(CLI::Range(1, 256));
+  cmd->add_flag("--print", args.print, "Also print the report to stdout");
+  cmd->callback([&args, &exit_code] { exit_code = runSimulate(args); });
+}
+
+int runSimulate(const SimulateArgs& args) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  auto scene = sim::loadSceneFile(args.scene_path);
+  if (!scene) {
+    std::cerr << "dextwin simulate: " << scene.error().message << "\n";
+    return 2;
+  }
+  const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+  sim::SimulationOptions options;
+  options.resolution_mm = args.resolution_mm;
+  if (args.grid_offset_cells) options.grid_offset_cells = sim::Vec3(*args.grid_offset_cells);
+  options.merge_tolerance_mm = args.merge_tolerance_mm;
+  options.threads = args.threads;
+  auto run = sim::simulate(*scene, options);
+  if (!run) {
+    std::cerr << "dextwin simulate: " << args.scene_path << ": " << run.error().message << "\n";
+    return 2;
+  }
+  ReportTimings timings;
+  timings.load_ms = load_ms;
+  timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  const std::string text =
+      boost::json::serialize(simulationReport(*scene, *run, args.threads, timings));
+
+  if (args.report_path == "-") {
+    std::cout << text << "\n";
+  } else if (!args.report_path.empty()) {
+    std::ofstream out(args.report_path);
+    out << text << "\n";
+    if (!out) {
+      std::cerr << "dextwin simulate: cannot write the report to " << args.report_path << "\n";
+      return 1;
+    }
+  }
+  if (args.print && args.report_path != "-") std::cout << text << "\n";
+  return 0;
+}
+
+}  // namespace dextwin::cli

@@ -1,0 +1,26 @@
+// `dextwin simulate`: runs a scene offline in-process and writes its JSON report.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+
+namespace dextwin::cli {
+
+struct SimulateArgs {
+  std::string scene_path;
+  std::string report_path;
+  std::optional<double> resolution_mm;
+  std::optional<double> grid_offset_cells;
+  std::optional<double> merge_tolerance_mm;
+  int threads = 1;
+  bool print = false;
+};
+
+// Adds the subcommand to `app`; it runs when parsed.
+void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code);
+
+int runSimulate(const SimulateArgs& args);
+
+}  // namespace dextwin::cli

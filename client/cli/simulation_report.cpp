@@ -1,0 +1,104 @@
+#include "simulation_report.h"
+
+#include "dextwin/sim/surface_area.h"
+#include "dextwin/sim/volume.h"
+
+#include <boost/json/array.hpp>
+
+#include <chrono>
+#include <map>
+#include <utility>
+
+namespace dextwin::cli {
+namespace {
+
+boost::json::array vec3(const sim::Vec3& v) {
+  return {v.x, v.y, v.z};
+}
+
+boost::json::object byGrid(const std::array<double, 3>& v) {
+  return {{"x", v[0]}, {"y", v[1]}, {"z", v[2]}};
+}
+
+}  // namespace
+
+boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
+                                     int threads, const ReportTimings& timings) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const sim::TriDexel& model = run.model;
+  const sim::GridFrame& frame = model.frame();
+
+  const sim::VolumeEstimate& stock = run.stock_volume;
+  const sim::VolumeEstimate final = sim::measureVolume(model);
+  std::array<double, 3> removed;
+  for (int k = 0; k < 3; ++k) removed[k] = stock.grid_mm3[k] - final.grid_mm3[k];
+
+  std::size_t stored = 0;
+  for (int k = 0; k < 3; ++k) stored += model.grid(k).storedIntervals();
+
+  // Area per surface: stock faces by name, cuts by tool and tooth.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> cut_area;
+  boost::json::array areas;
+  for (const auto& [tag, area] : sim::surfaceAreaByTag(model)) {
+    if (const sim::CutRecord* r = model.cutRecord(tag)) {
+      cut_area[{r->tool_id, r->tooth_id}] += area;
+    } else {
+      areas.push_back(
+          boost::json::object{{"surface", sim::stockFaceName(tag)}, {"area_mm2", area}});
+    }
+  }
+  for (const auto& [key, area] : cut_area) {
+    areas.push_back(boost::json::object{
+        {"surface", "cut"}, {"tool_id", key.first}, {"tooth_id", key.second}, {"area_mm2", area}});
+  }
+  const double measure_ms = run.timings.measure_ms + timings.measure_ms +
+                            std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+  boost::json::object r;
+  r["scene"] = scene.name;
+  r["resolution_mm"] = run.resolution_mm;
+  r["threads"] = threads;
+  r["moves"] = run.plan.source_moves;
+  r["moves_applied"] = run.plan.planned_moves;
+  r["merged_moves"] = run.plan.merged_moves;
+  r["merge_tolerance_mm"] = run.merge_tolerance_mm;
+  r["axis_tolerance_mm"] = run.axis_tolerance_mm;
+  r["axis_split_moves"] = run.plan.split_moves;
+  r["axis_deviation_mm"] = run.plan.axis_deviation_mm;
+  r["stock_volume_mm3"] = stock.mean_mm3;
+  r["stock_volume_exact_mm3"] = scene.stock.volumeMm3();
+  r["removed_volume_mm3"] = stock.mean_mm3 - final.mean_mm3;
+  r["final_volume_mm3"] = final.mean_mm3;
+  r["removed_volume_by_grid_mm3"] = byGrid(removed);
+  r["final_volume_by_grid_mm3"] = byGrid(final.grid_mm3);
+  r["dexels"] = model.dexelCount();
+  r["intervals"] = final.intervals;
+  r["stored_intervals"] = stored;
+  r["model_bytes"] = model.bytes();
+  r["bytes_per_dexel"] =
+      static_cast<double>(model.bytes()) / static_cast<double>(model.dexelCount());
+  r["position_quantum_mm"] = vec3(frame.quantum_mm);
+  r["grid"] = boost::json::object{
+      {"origin_mm", vec3(frame.origin_mm)},
+      {"cells", boost::json::array{frame.cells.x, frame.cells.y, frame.cells.z}},
+      {"chunk_cells", model.chunks().chunkCells()},
+      {"chunks", model.chunks().size()},
+      {"dirty_chunks", model.chunks().dirtyCount()}};
+  r["cut"] = boost::json::object{{"sweeps", run.cut.sweeps},
+                                 {"ray_tests", run.cut.ray_tests},
+                                 {"ray_hits", run.cut.ray_hits},
+                                 {"interval_updates", run.cut.interval_updates},
+                                 {"general_method_rays", run.cut.general_rays}};
+  r["surface_area_mm2"] = std::move(areas);
+  r["timings_ms"] =
+      boost::json::object{{"load", timings.load_ms},
+                          {"setup", run.timings.setup_ms},
+                          {"plan", run.timings.plan_ms},
+                          {"cut", run.timings.cut_ms},
+                          {"measure", measure_ms},
+                          {"total", timings.total_ms + (measure_ms - run.timings.measure_ms)}};
+  return r;
+}
+
+}  // namespace dextwin::cli
