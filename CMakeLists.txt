@@ -21,7 +21,10 @@ target_compile_options(dextwin_warnings INTERFACE
   $<$<BOOL:${DEXTWIN_WERROR}>:-Werror>)
 
 if(DEXTWIN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports maybe-uninitialized false positives through std::variant under the sanitizers'
+  # instrumentation; the release build keeps the warning.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

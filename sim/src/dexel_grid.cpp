@@ -57,10 +57,17 @@ DexelGrid::DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock)
     box_ = true;
     const int u = axisU(axis), v = axisV(axis);
     // Rays in the half-open box [min, max) across the ray, as Stock::raySpans has it.
-    frame_.nodeRange(u, box->min_mm[u], box->max_mm[u], box_u0_, box_u1_);
-    frame_.nodeRange(v, box->min_mm[v], box->max_mm[v], box_v0_, box_v1_);
-    if (box_u1_ >= 0 && frame_.node(box_u1_) >= box->max_mm[u]) --box_u1_;
-    if (box_v1_ >= 0 && frame_.node(box_v1_) >= box->max_mm[v]) --box_v1_;
+    // The same comparisons as raySpans makes, so rounding in nodeRange cannot move a face.
+    const auto halfOpen = [&](int axis_index, double lo, double hi, int& i0, int& i1) {
+      frame_.nodeRange(axis_index, lo, hi, i0, i1);
+      const int n = frame_.cells[axis_index];
+      while (i0 > 0 && frame_.node(i0 - 1) >= lo) --i0;
+      while (i0 < n && frame_.node(i0) < lo) ++i0;
+      while (i1 + 1 < n && frame_.node(i1 + 1) < hi) ++i1;
+      while (i1 >= 0 && frame_.node(i1) >= hi) --i1;
+    };
+    halfOpen(u, box->min_mm[u], box->max_mm[u], box_u0_, box_u1_);
+    halfOpen(v, box->min_mm[v], box->max_mm[v], box_v0_, box_v1_);
     Scratch one;
     StockSpan spans[2];
     Vec3 p(0.0);

@@ -4,12 +4,18 @@
 
 namespace dextwin::sim {
 
+std::string resolutionProblem(double h_mm) {
+  if (h_mm >= kMinResolutionMm && h_mm <= kMaxResolutionMm) return {};
+  std::ostringstream m;
+  m << h_mm << " is not a dexel spacing this kernel takes (from " << kMinResolutionMm << " to "
+    << kMaxResolutionMm << " mm)";
+  return m.str();
+}
+
 Result<GridFrame> GridFrame::fit(const Aabb& bounds, double h_mm, const Vec3& offset_cells,
                                  std::size_t max_dexels) {
-  if (!(h_mm > 0.0) || !std::isfinite(h_mm)) {
-    std::ostringstream m;
-    m << "resolution_mm: " << h_mm << " is not a valid dexel spacing (must be > 0)";
-    return Error{m.str()};
+  if (const std::string problem = resolutionProblem(h_mm); !problem.empty()) {
+    return Error{"resolution_mm: " + problem};
   }
   GridFrame f;
   f.h_mm = h_mm;

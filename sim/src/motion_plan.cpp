@@ -34,8 +34,13 @@ class Chain {
   void setAxis(const Vec3& axis) { proto_.axis = axis; }
 
   void add(const Vec3& p, std::uint32_t pose, MotionPlanStats& stats) {
+    if (points_.size() == 1) {  // the start point alone: the first move always extends it
+      points_.push_back(p);
+      last_pose_ = pose;
+      return;
+    }
     if (tol_ >= 0.0 && points_.size() < kMaxChain && fits(p)) {
-      if (points_.size() > 1) ++stats.merged_moves;
+      ++stats.merged_moves;
       points_.push_back(p);
       last_pose_ = pose;
       return;
@@ -48,12 +53,16 @@ class Chain {
     last_pose_ = pose;
   }
 
+  // Emits the chain as one move; a chain holding only its start point emits nothing.
   void flush() {
-    if (points_.empty()) return;
+    if (points_.size() < 2) {
+      points_.clear();
+      return;
+    }
     ToolMove m = proto_;
     m.from_mm = points_.front();
     m.to_mm = points_.back();
-    m.first_move = points_.size() > 1 ? first_pose_ + 1 : first_pose_;
+    m.first_move = first_pose_ + 1;
     m.last_move = last_pose_;
     out_.push_back(m);
     points_.clear();
@@ -146,6 +155,12 @@ std::vector<ToolMove> planMoves(const Scene& scene, const MotionPlanOptions& opt
       }
     }
     chain.flush();
+    if (path.poses.size() == 1) {  // the tool only stands there: cut it in place
+      ToolMove m = proto;
+      m.from_mm = m.to_mm = path.poses[0].position_mm;
+      m.axis = path.poses[0].axis;
+      out.push_back(m);
+    }
   }
   stats.planned_moves = out.size();
   if (stats_out != nullptr) *stats_out = stats;

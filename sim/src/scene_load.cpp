@@ -1,5 +1,6 @@
 #include "dextwin/sim/scene_load.h"
 
+#include "dextwin/sim/grid_frame.h"
 #include "dextwin/sim/polygon.h"
 #include "dextwin/v1/scene.pb.h"
 
@@ -53,6 +54,15 @@ class Checker {
     }
     return true;
   }
+  // A dimension: > 0 and not below kMinLengthMm.
+  bool length(const std::string& path, double v) {
+    if (!positive(path, v)) return false;
+    if (v < kMinLengthMm) {
+      fail(path, num(v) + " is below the smallest length, " + num(kMinLengthMm) + " mm");
+      return false;
+    }
+    return true;
+  }
   bool nonNegative(const std::string& path, double v) {
     if (!finite(path, v)) return false;
     if (v < 0.0) {
@@ -93,7 +103,7 @@ bool checkStock(Checker& c, const pb::Stock& s, Stock& out) {
       if (!c.vec("stock.box.min_mm", s.box().min_mm(), box.min_mm)) return false;
       if (!c.vec("stock.box.max_mm", s.box().max_mm(), box.max_mm)) return false;
       for (int k = 0; k < 3; ++k) {
-        if (!(box.max_mm[k] > box.min_mm[k])) {
+        if (!(box.max_mm[k] - box.min_mm[k] >= kMinLengthMm)) {
           const std::string axis(1, "xyz"[k]);
           c.fail("stock.box.max_mm." + axis, num(box.max_mm[k]) + " must be greater than min_mm." +
                                                  axis + " (" + num(box.min_mm[k]) + ")");
@@ -108,8 +118,8 @@ bool checkStock(Checker& c, const pb::Stock& s, Stock& out) {
       CylinderShape cyl;
       if (!c.vec("stock.cylinder.base_center_mm", m.base_center_mm(), cyl.base_center_mm) ||
           !c.direction("stock.cylinder.axis", m.axis(), cyl.axis) ||
-          !c.positive("stock.cylinder.radius_mm", m.radius_mm()) ||
-          !c.positive("stock.cylinder.length_mm", m.length_mm())) {
+          !c.length("stock.cylinder.radius_mm", m.radius_mm()) ||
+          !c.length("stock.cylinder.length_mm", m.length_mm())) {
         return false;
       }
       cyl.radius_mm = m.radius_mm();
@@ -122,9 +132,9 @@ bool checkStock(Checker& c, const pb::Stock& s, Stock& out) {
       CylinderShape cyl;
       if (!c.vec("stock.tube.base_center_mm", m.base_center_mm(), cyl.base_center_mm) ||
           !c.direction("stock.tube.axis", m.axis(), cyl.axis) ||
-          !c.positive("stock.tube.outer_radius_mm", m.outer_radius_mm()) ||
-          !c.positive("stock.tube.inner_radius_mm", m.inner_radius_mm()) ||
-          !c.positive("stock.tube.length_mm", m.length_mm())) {
+          !c.length("stock.tube.outer_radius_mm", m.outer_radius_mm()) ||
+          !c.length("stock.tube.inner_radius_mm", m.inner_radius_mm()) ||
+          !c.length("stock.tube.length_mm", m.length_mm())) {
         return false;
       }
       if (!(m.inner_radius_mm() < m.outer_radius_mm())) {
@@ -152,8 +162,7 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kFlatEndMill: {
       const auto& m = t.flat_end_mill();
       const std::string p = at + ".flat_end_mill.";
-      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
-          !c.positive(p + "length_mm", m.length_mm()))
+      if (!c.length(p + "radius_mm", m.radius_mm()) || !c.length(p + "length_mm", m.length_mm()))
         return false;
       out = makeFlatEndMill(id, m.radius_mm(), m.length_mm());
       break;
@@ -161,8 +170,7 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kBallEndMill: {
       const auto& m = t.ball_end_mill();
       const std::string p = at + ".ball_end_mill.";
-      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
-          !c.positive(p + "length_mm", m.length_mm()))
+      if (!c.length(p + "radius_mm", m.radius_mm()) || !c.length(p + "length_mm", m.length_mm()))
         return false;
       out = makeBallEndMill(id, m.radius_mm(), m.length_mm());
       break;
@@ -170,9 +178,9 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kBullNoseEndMill: {
       const auto& m = t.bull_nose_end_mill();
       const std::string p = at + ".bull_nose_end_mill.";
-      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
-          !c.positive(p + "corner_radius_mm", m.corner_radius_mm()) ||
-          !c.positive(p + "length_mm", m.length_mm()))
+      if (!c.length(p + "radius_mm", m.radius_mm()) ||
+          !c.length(p + "corner_radius_mm", m.corner_radius_mm()) ||
+          !c.length(p + "length_mm", m.length_mm()))
         return false;
       if (m.corner_radius_mm() > m.radius_mm()) {
         c.fail(p + "corner_radius_mm", num(m.corner_radius_mm()) + " must not exceed radius_mm (" +
@@ -185,9 +193,9 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kTaperedEndMill: {
       const auto& m = t.tapered_end_mill();
       const std::string p = at + ".tapered_end_mill.";
-      if (!c.positive(p + "tip_radius_mm", m.tip_radius_mm()) ||
+      if (!c.length(p + "tip_radius_mm", m.tip_radius_mm()) ||
           !c.nonNegative(p + "half_angle_rad", m.half_angle_rad()) ||
-          !c.positive(p + "length_mm", m.length_mm()))
+          !c.length(p + "length_mm", m.length_mm()))
         return false;
       if (!(m.half_angle_rad() < 1.5)) {
         c.fail(p + "half_angle_rad", num(m.half_angle_rad()) + " must be below 1.5 (86 degrees)");
@@ -200,14 +208,14 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kTurningInsert: {
       const auto& m = t.turning_insert();
       const std::string p = at + ".turning_insert.";
-      if (!c.positive(p + "nose_radius_mm", m.nose_radius_mm()) ||
+      if (!c.length(p + "nose_radius_mm", m.nose_radius_mm()) ||
           !c.positive(p + "included_angle_rad", m.included_angle_rad()) ||
-          !c.positive(p + "edge_length_mm", m.edge_length_mm()) ||
-          !c.positive(p + "thickness_mm", m.thickness_mm()) ||
+          !c.length(p + "edge_length_mm", m.edge_length_mm()) ||
+          !c.length(p + "thickness_mm", m.thickness_mm()) ||
           !c.finite(p + "orientation_rad", m.orientation_rad()))
         return false;
-      if (!(m.included_angle_rad() < std::numbers::pi)) {
-        c.fail(p + "included_angle_rad", num(m.included_angle_rad()) + " must be below pi");
+      if (!(m.included_angle_rad() >= 0.01 && m.included_angle_rad() < std::numbers::pi)) {
+        c.fail(p + "included_angle_rad", num(m.included_angle_rad()) + " must be in [0.01, pi)");
         return false;
       }
       out = makeTurningInsert(id, m.nose_radius_mm(), m.included_angle_rad(), m.edge_length_mm(),
@@ -217,8 +225,7 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
     case pb::Tool::kGrindingWheel: {
       const auto& m = t.grinding_wheel();
       const std::string p = at + ".grinding_wheel.";
-      if (!c.positive(p + "radius_mm", m.radius_mm()) ||
-          !c.positive(p + "width_mm", m.width_mm()) ||
+      if (!c.length(p + "radius_mm", m.radius_mm()) || !c.length(p + "width_mm", m.width_mm()) ||
           !c.nonNegative(p + "edge_radius_mm", m.edge_radius_mm()))
         return false;
       if (m.edge_radius_mm() > 0.5 * m.width_mm() || m.edge_radius_mm() > m.radius_mm()) {
@@ -260,7 +267,7 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
           return false;
         }
         if (!c.finite(tp + ".offset_along_cut_mm", tm.offset_along_cut_mm()) ||
-            !c.positive(tp + ".width_mm", tm.width_mm()))
+            !c.length(tp + ".width_mm", tm.width_mm()))
           return false;
         tooth.offset_along_cut_mm = tm.offset_along_cut_mm();
         tooth.width_mm = tm.width_mm();
@@ -338,6 +345,9 @@ Result<Scene> sceneFromProto(const pb::Scene& msg) {
   const pb::SimulationSettings& s = msg.settings();
   if (s.resolution_mm() != 0.0) {
     if (!c.positive("settings.resolution_mm", s.resolution_mm())) return Error{c.error()};
+    if (const std::string problem = resolutionProblem(s.resolution_mm()); !problem.empty()) {
+      return Error{"settings.resolution_mm: " + problem};
+    }
     scene.settings.resolution_mm = s.resolution_mm();
   }
   if (!c.vec("settings.grid_offset_cells", s.grid_offset_cells(), scene.settings.grid_offset_cells))

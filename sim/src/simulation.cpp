@@ -1,6 +1,8 @@
 #include "dextwin/sim/simulation.h"
 
 #include <chrono>
+#include <cmath>
+#include <string>
 
 namespace dextwin::sim {
 namespace {
@@ -29,6 +31,9 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
   t0 = Clock::now();
   MotionPlanOptions plan_options;
   const double merge = options.merge_tolerance_mm.value_or(scene.settings.merge_tolerance_mm);
+  if (!std::isfinite(merge)) {
+    return Error{"merge_tolerance_mm: " + std::to_string(merge) + " is not a finite number"};
+  }
   plan_options.merge_tolerance_mm = merge == 0.0 ? h / 20.0 : merge;
   plan_options.axis_tolerance_mm =
       scene.settings.axis_tolerance_mm > 0.0 ? scene.settings.axis_tolerance_mm : h / 20.0;

@@ -102,8 +102,8 @@ int cylinderSpans(const CylinderShape& cyl, int k, const Vec3& point, StockSpan 
     return 1;
   }
   double b0, b1;
-  if (!lineInCylinder(o, k, c, a, cyl.inner_radius_mm, b0, b1, all)) {
-    out[0] = span;
+  if (!lineInCylinder(o, k, c, a, cyl.inner_radius_mm, b0, b1, all) || (!all && !(b0 < b1))) {
+    out[0] = span;  // the line misses the bore or only touches it
     return 1;
   }
   if (all) return 0;  // the line runs inside the bore

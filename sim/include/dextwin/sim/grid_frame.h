@@ -12,8 +12,16 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 
 namespace dextwin::sim {
+
+// Dexel spacings accepted, mm.
+inline constexpr double kMinResolutionMm = 1e-4;
+inline constexpr double kMaxResolutionMm = 1e4;
+
+// Empty when h_mm is an accepted dexel spacing; else what is wrong with it.
+std::string resolutionProblem(double h_mm);
 
 struct GridFrame {
   Vec3 origin_mm{0.0};

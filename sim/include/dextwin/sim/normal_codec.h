@@ -1,6 +1,7 @@
 // Unit normals packed into 32 bits (octahedral mapping, 16 bits per coordinate).
 //
-// Worst-case angular error is about 4e-5 rad; the zero vector encodes as +z.
+// Worst-case angular error is 6.5e-5 rad (near the octahedron's face centres); the zero vector
+// and non-finite vectors encode as +z.
 #pragma once
 
 #include "dextwin/sim/math.h"

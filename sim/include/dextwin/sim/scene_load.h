@@ -16,6 +16,8 @@ namespace dextwin::sim {
 
 // Largest coordinate or length accepted, mm (keeps every later sum finite).
 inline constexpr double kMaxLengthMm = 1e6;
+// Smallest tool or stock dimension accepted, mm (keeps squared lengths far from underflow).
+inline constexpr double kMinLengthMm = 1e-6;
 
 // Errors name the field by its path and the value at fault, e.g.
 // "tools[1].ball_end_mill.radius_mm: -5 must be > 0".
