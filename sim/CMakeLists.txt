@@ -7,8 +7,10 @@ add_library(dextwin_sim STATIC
   src/dexel_grid.cpp
   src/grid_frame.cpp
   src/math.cpp
+  src/interval_arena.cpp
   src/motion_plan.cpp
   src/normal_codec.cpp
+  src/page_buffer.cpp
   src/part_distance.cpp
   src/part_sweep.cpp
   src/point_query.cpp

@@ -9,15 +9,17 @@ ChunkFlags::ChunkFlags(const glm::ivec3& cells, int chunk_cells)
       dims_((cells + glm::ivec3(chunk_cells - 1)) / chunk_cells),
       flags_(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z, 0) {}
 
-void ChunkFlags::markRay(int k, int iu, int iv, int idx0, int idx1) {
+void ChunkFlags::markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1) {
   glm::ivec3 c;
-  c[axisU(k)] = iu / chunk_cells_;
   c[axisV(k)] = iv / chunk_cells_;
   const int c0 = std::max(0, idx0) / chunk_cells_;
   const int c1 = std::min(idx1, dims_[k] * chunk_cells_ - 1) / chunk_cells_;
-  for (int ck = c0; ck <= c1; ++ck) {
-    c[k] = ck;
-    std::atomic_ref<std::uint8_t>(flags_[index(c)]).store(1, std::memory_order_relaxed);
+  for (int cu = iu0 / chunk_cells_; cu <= iu1 / chunk_cells_; ++cu) {
+    c[axisU(k)] = cu;
+    for (int ck = c0; ck <= c1; ++ck) {
+      c[k] = ck;
+      std::atomic_ref<std::uint8_t>(flags_[index(c)]).store(1, std::memory_order_relaxed);
+    }
   }
 }
 

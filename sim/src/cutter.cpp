@@ -8,6 +8,8 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 
 namespace dextwin::sim {
 namespace {
@@ -36,36 +38,50 @@ class NormalEncoder {
   std::uint32_t code_ = encodeNormal(Vec3(0.0));
 };
 
-void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, CutStats& stats) {
+// Scratch of one worker: the hits of one row.
+struct RowScratch {
+  std::vector<RowHit> hits;
+};
+
+void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratch& scratch,
+              CutStats& stats) {
   DexelGrid& grid = model.grid(s.grid);
   const GridFrame& frame = model.frame();
   const int k = s.grid;
   const double length = frame.rayLength(k);
   const bool general = s.sweep.method() == PartSweep::Method::kGeneral;
+  scratch.hits.resize(static_cast<std::size_t>(s.u1 - s.u0 + 1));
   NormalEncoder enc0, enc1;
-  SweepHit hit;
   for (int iv = std::max(v_begin, s.v0); iv <= std::min(v_end - 1, s.v1); ++iv) {
-    for (int iu = s.u0; iu <= s.u1; ++iu) {
-      ++stats.ray_tests;
-      const Vec3 p = grid.rayPoint(iu, iv);
-      if (!s.sweep.intersect(p, hit)) continue;
+    const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.hits.data());
+    stats.ray_tests += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
+    if (general) stats.general_rays += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
+    int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
+    double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+    for (int h = 0; h < n; ++h) {
+      const SweepHit& hit = scratch.hits[static_cast<std::size_t>(h)].hit;
       if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
       const std::uint32_t q0 = frame.quantize(k, hit.t0);
       const std::uint32_t q1 = frame.quantize(k, hit.t1);
       if (q0 >= q1) continue;
       ++stats.ray_hits;
+      const int iu = scratch.hits[static_cast<std::size_t>(h)].iu;
       // The material left behind faces into the swept volume: its normals are the sweep's
       // outward normals turned round.
       if (grid.subtract(iu, iv, q0, q1, enc0(-hit.n0), enc1(-hit.n1), s.tag)) {
         ++stats.interval_updates;
-        const int idx0 = static_cast<int>(std::floor(hit.t0 / frame.h_mm - 0.5));
-        const int idx1 =
-            static_cast<int>(std::floor(std::min(hit.t1, length) / frame.h_mm - 0.5)) + 1;
-        model.chunks().markRay(k, iu, iv, idx0, idx1);
+        changed_lo = std::min(changed_lo, iu);
+        changed_hi = std::max(changed_hi, iu);
+        t_lo = std::min(t_lo, hit.t0);
+        t_hi = std::max(t_hi, std::min(hit.t1, length));
       }
     }
+    if (changed_hi >= 0) {
+      const int idx0 = static_cast<int>(std::floor(t_lo / frame.h_mm - 0.5));
+      const int idx1 = static_cast<int>(std::floor(t_hi / frame.h_mm - 0.5)) + 1;
+      model.chunks().markRays(k, changed_lo, changed_hi, iv, idx0, idx1);
+    }
   }
-  if (general) stats.general_rays = stats.ray_tests;
 }
 
 }  // namespace
@@ -83,7 +99,9 @@ CutStats& CutStats::operator+=(const CutStats& o) {
 Cutter::Cutter(const CutterOptions& options) : options_(options) {
   options_.threads = std::max(1, options_.threads);
   options_.batch_moves = std::max<std::size_t>(1, options_.batch_moves);
-  options_.rows_per_block = std::max(1, options_.rows_per_block);
+  // Work items must not share interval pools: whole pool blocks of rows each.
+  const int pool = DexelGrid::kRowsPerPool;
+  options_.rows_per_block = std::max(pool, (options_.rows_per_block + pool - 1) / pool * pool);
 }
 
 CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
@@ -135,10 +153,9 @@ CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
       while (k < 2 && item >= block_base[k + 1]) ++k;
       const int blk = item - block_base[k];
       CutStats& st = item_stats[static_cast<std::size_t>(item)];
+      RowScratch scratch;
       for (std::uint32_t idx : buckets[static_cast<std::size_t>(item)]) {
-        CutStats one;
-        runSetup(setups[idx], blk * rpb, (blk + 1) * rpb, model, one);
-        st += one;
+        runSetup(setups[idx], blk * rpb, (blk + 1) * rpb, model, scratch, st);
       }
     };
     if (options_.threads == 1) {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <bit>
 #include <cassert>
-#include <cstring>
 #include <new>
+#include <stdexcept>
 
 namespace dextwin::sim {
 namespace {
@@ -33,14 +33,20 @@ std::size_t subtractInto(const DexelInterval* a, std::size_t n, std::uint32_t q0
 
 }  // namespace
 
-std::uint32_t DexelGrid::Pool::allocate(int cls) {
-  if (free_head[cls] != kNone) {
-    const std::uint32_t off = free_head[cls];
-    free_head[cls] = data[off].lo.pos;
+std::uint32_t DexelGrid::allocate(Pool& pool, int cls) {
+  if (pool.free_head[cls] != Pool::kNone) {
+    const std::uint32_t off = pool.free_head[cls];
+    pool.free_head[cls] = arena_.base()[off].lo.pos;
     return off;
   }
-  const auto off = static_cast<std::uint32_t>(data.size());
-  data.resize(data.size() + (std::size_t{1} << cls));
+  const std::uint32_t n = std::uint32_t{1} << cls;
+  if (n > kChunkIntervals) return arena_.take(n);
+  if (pool.end - pool.next < n) {  // the rest of the chunk is too small: a new chunk
+    pool.next = arena_.take(kChunkIntervals);
+    pool.end = pool.next + kChunkIntervals;
+  }
+  const std::uint32_t off = pool.next;
+  pool.next += n;
   return off;
 }
 
@@ -50,9 +56,8 @@ DexelGrid::DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock)
       stock_(local_stock),
       nu_(frame.cells[axisU(axis)]),
       nv_(frame.cells[axisV(axis)]),
-      slots_(static_cast<Slot*>(std::calloc(rayCount(), sizeof(Slot)))),
-      pools_(static_cast<std::size_t>(nv_)) {
-  if (!slots_) throw std::bad_alloc();
+      slots_(rayCount() * sizeof(Slot)),
+      pools_(static_cast<std::size_t>((nv_ + kRowsPerPool - 1) / kRowsPerPool)) {
   if (const auto* box = std::get_if<BoxShape>(&stock_.shape())) {
     box_ = true;
     const int u = axisU(axis), v = axisV(axis);
@@ -68,7 +73,6 @@ DexelGrid::DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock)
     };
     halfOpen(u, box->min_mm[u], box->max_mm[u], box_u0_, box_u1_);
     halfOpen(v, box->min_mm[v], box->max_mm[v], box_v0_, box_v1_);
-    Scratch one;
     StockSpan spans[2];
     Vec3 p(0.0);
     p[u] = frame_.node(std::max(0, box_u0_));
@@ -114,17 +118,37 @@ std::span<const DexelInterval> DexelGrid::ray(int iu, int iv, Scratch& scratch) 
   if (s.state == kPristine) {
     return {scratch.data(), static_cast<std::size_t>(stockIntervals(iu, iv, scratch))};
   }
-  return {pools_[iv].data.data() + s.offset, s.count};
+  return {arena_.base() + s.offset, s.count};
 }
 
 bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
                          std::uint32_t normal1, std::uint32_t tag) {
   assert(q0 < q1);
   Slot& s = slot(iu, iv);
-  Pool& pool = pools_[iv];
+  Pool& pool = pools_[static_cast<std::size_t>(iv / kRowsPerPool)];
   const DexelEnd e0{q0, normal0, tag};
   const DexelEnd e1{q1, normal1, tag};
 
+  if (s.state == kPristine && box_) {
+    // A box ray holds one stock interval or none: the result in closed form.
+    if (iu < box_u0_ || iu > box_u1_ || iv < box_v0_ || iv > box_v1_) return false;
+    const DexelInterval& b = box_interval_;
+    if (b.hi.pos <= q0 || b.lo.pos >= q1) return false;
+    const bool left = b.lo.pos < q0, right = b.hi.pos > q1;
+    s.state = kStored;
+    s.count = static_cast<std::uint16_t>(int{left} + int{right});
+    if (s.count == 0) {
+      s.cap_log2 = kNoBlock;
+      return true;
+    }
+    const int cls = s.count == 2 ? 1 : 0;
+    s.offset = allocate(pool, cls);
+    s.cap_log2 = static_cast<std::uint8_t>(cls);
+    DexelInterval* dst = arena_.base() + s.offset;
+    if (left) *dst++ = {b.lo, e0};
+    if (right) *dst = {e1, b.hi};
+    return true;
+  }
   if (s.state == kPristine) {
     Scratch stock;
     const int n = stockIntervals(iu, iv, stock);
@@ -141,15 +165,16 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
       return true;
     }
     const int cls = capacityClass(m);
-    s.offset = pool.allocate(cls);
+    s.offset = allocate(pool, cls);
     s.cap_log2 = static_cast<std::uint8_t>(cls);
-    std::copy(result, result + m, pool.data.begin() + s.offset);
+    DexelInterval* dst = arena_.base() + s.offset;
+    for (std::size_t i = 0; i < m; ++i) dst[i] = result[i];  // a few: no memmove call
     return true;
   }
 
   const std::size_t n = s.count;
   if (n == 0) return false;
-  DexelInterval* a = pool.data.data() + s.offset;
+  DexelInterval* a = arena_.base() + s.offset;
   // First interval ending above q0.
   std::size_t i = 0;
   if (n <= 8) {
@@ -170,33 +195,38 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
   assert(new_n < 65536);
   if (new_n > (std::size_t{1} << s.cap_log2)) {
     const int cls = s.cap_log2 + 1;
-    const std::uint32_t off = pool.allocate(cls);  // may move pool.data
-    std::copy_n(pool.data.begin() + s.offset, n, pool.data.begin() + off);
-    pool.release(s.offset, s.cap_log2);
+    const std::uint32_t off = allocate(pool, cls);
+    std::copy_n(arena_.base() + s.offset, n, arena_.base() + off);
+    release(pool, s.offset, s.cap_log2);
     s.offset = off;
     s.cap_log2 = static_cast<std::uint8_t>(cls);
-    a = pool.data.data() + s.offset;
+    a = arena_.base() + s.offset;
   }
-  if (j + 1 < n) std::memmove(a + i + pieces, a + j + 1, (n - j - 1) * sizeof(DexelInterval));
+  // Shift the tail (usually zero to two intervals) to close or open the gap.
+  const std::size_t from = j + 1, to = i + pieces;
+  if (to < from) {
+    for (std::size_t t = 0; t < n - from; ++t) a[to + t] = a[from + t];
+  } else if (to > from) {
+    for (std::size_t t = n - from; t-- > 0;) a[to + t] = a[from + t];
+  }
   if (left) a[i] = left_piece;
   if (right) a[i + (left ? 1 : 0)] = right_piece;
   s.count = static_cast<std::uint16_t>(new_n);
   if (new_n == 0) {
-    pool.release(s.offset, s.cap_log2);
+    release(pool, s.offset, s.cap_log2);
     s.cap_log2 = kNoBlock;
   }
   return true;
 }
 
 std::size_t DexelGrid::bytes() const {
-  std::size_t b = rayCount() * sizeof(Slot) + pools_.capacity() * sizeof(Pool);
-  for (const Pool& p : pools_) b += p.data.capacity() * sizeof(DexelInterval);
-  return b;
+  return rayCount() * sizeof(Slot) + pools_.capacity() * sizeof(Pool) +
+         arena_.used() * sizeof(DexelInterval);
 }
 
 std::size_t DexelGrid::storedIntervals() const {
   std::size_t n = 0;
-  const Slot* slots = slots_.get();
+  const Slot* slots = this->slots();
   for (std::size_t i = 0; i < rayCount(); ++i) n += slots[i].state == kStored ? slots[i].count : 0;
   return n;
 }

@@ -30,8 +30,9 @@ Result<GridFrame> GridFrame::fit(const Aabb& bounds, double h_mm, const Vec3& of
     }
     f.cells[k] = std::max(1, static_cast<int>(std::ceil(n - 1e-9 * std::max(1.0, n))));
     const double length = f.cells[k] * h_mm;
-    f.quantum_mm[k] =
-        std::ldexp(1.0, static_cast<int>(std::ceil(std::log2(length / 4294967295.0))));
+    const int e = static_cast<int>(std::ceil(std::log2(length / 4294967295.0)));
+    f.quantum_mm[k] = std::ldexp(1.0, e);
+    f.inverse_quantum[k] = std::ldexp(1.0, -e);
   }
   if (f.dexels() > max_dexels) {
     std::ostringstream m;

@@ -12,17 +12,6 @@ namespace {
 constexpr double kExactMoveMm = 1e-9;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool rayCircle(const Vec2& f, const Vec2& d, const Vec2& c, double rho, double& t0, double& t1) {
-  const Vec2 rel = f - c;
-  const double b = glm::dot(rel, d);
-  const double disc = b * b - (glm::dot(rel, rel) - rho * rho);
-  if (disc < 0.0) return false;
-  const double s = std::sqrt(disc);
-  t0 = -b - s;
-  t1 = -b + s;
-  return true;
-}
-
 // Liang–Barsky: narrows [lo, hi] to where p0 + t dp stays within [a, b].
 bool clipSlab(double p0, double dp, double a, double b, double& lo, double& hi) {
   if (dp == 0.0) return p0 >= a && p0 <= b;
@@ -33,47 +22,68 @@ bool clipSlab(double p0, double dp, double a, double b, double& lo, double& hi) 
   return lo <= hi;
 }
 
-// The ray f + t d (d unit) against the points within rho of segment [a, b] (a 2-D stadium).
-bool rayStadium(const Vec2& f, const Vec2& d, const Vec2& a, const Vec2& b, double rho, double& t0,
-                double& t1) {
-  t0 = kInf;
-  t1 = -kInf;
-  double s0, s1;
-  if (rayCircle(f, d, a, rho, s0, s1)) {
-    t0 = s0;
-    t1 = s1;
+// Which piece of a stadium bounds a line's span there: the circle at a, at b, or a side of the band.
+enum class Piece { kCircleA, kCircleB, kSideMinus, kSidePlus };
+
+// The line y = w (running along x) against the points within rho of segment [a, b] (a 2-D
+// stadium); s, n and len are the segment's unit direction, unit normal and length. Reports which
+// piece bounds the span at each end, so that normals need no search.
+bool lineStadium(double w, const Vec2& a, const Vec2& b, const Vec2& s, const Vec2& n, double len,
+                 double rho, double& x0, double& x1, Piece& p0, Piece& p1) {
+  x0 = kInf;
+  x1 = -kInf;
+  const double rho2 = rho * rho;
+  const double da = w - a.y;
+  if (da * da <= rho2) {
+    const double h = std::sqrt(rho2 - da * da);
+    x0 = a.x - h;
+    x1 = a.x + h;
+    p0 = p1 = Piece::kCircleA;
   }
-  const Vec2 ab = b - a;
-  const double len = glm::length(ab);
   if (len > 0.0) {
-    if (rayCircle(f, d, b, rho, s0, s1)) {
-      t0 = std::min(t0, s0);
-      t1 = std::max(t1, s1);
+    const double db = w - b.y;
+    if (db * db <= rho2) {
+      const double h = std::sqrt(rho2 - db * db);
+      if (b.x - h < x0) {
+        x0 = b.x - h;
+        p0 = Piece::kCircleB;
+      }
+      if (b.x + h > x1) {
+        x1 = b.x + h;
+        p1 = Piece::kCircleB;
+      }
     }
-    const Vec2 s = ab / len;
-    const Vec2 n(-s.y, s.x);
-    const Vec2 rel = f - a;
+    // The band: 0 <= (p - a).s <= len and |(p - a).n| <= rho, with p = (x, w). Where the band
+    // bounds the union, it is by a side (its ends lie inside the circles).
     double lo = -kInf, hi = kInf;
-    if (clipSlab(glm::dot(rel, s), glm::dot(d, s), 0.0, len, lo, hi) &&
-        clipSlab(glm::dot(rel, n), glm::dot(d, n), -rho, rho, lo, hi)) {
-      t0 = std::min(t0, lo);
-      t1 = std::max(t1, hi);
+    if (clipSlab(-a.x * s.x + da * s.y, s.x, 0.0, len, lo, hi) &&
+        clipSlab(-a.x * n.x + da * n.y, n.x, -rho, rho, lo, hi)) {
+      if (lo < x0) {
+        x0 = lo;
+        p0 = n.x > 0.0 ? Piece::kSideMinus : Piece::kSidePlus;
+      }
+      if (hi > x1) {
+        x1 = hi;
+        p1 = n.x > 0.0 ? Piece::kSidePlus : Piece::kSideMinus;
+      }
     }
   }
-  return t0 < t1;
+  return x0 < x1;
 }
 
-Vec2 closestOnSegment(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double len2 = glm::dot(ab, ab);
-  if (!(len2 > 0.0)) return a;
-  return a + std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) * ab;
+// The outward unit normal (2-D) of the stadium at (x, w), known to lie on `piece`.
+Vec2 stadiumNormal(Piece piece, double x, double w, const Vec2& a, const Vec2& b, const Vec2& n,
+                   double inv_rho) {
+  switch (piece) {
+    case Piece::kCircleA: return Vec2(x - a.x, w - a.y) * inv_rho;
+    case Piece::kCircleB: return Vec2(x - b.x, w - b.y) * inv_rho;
+    case Piece::kSideMinus: return -n;
+    case Piece::kSidePlus: return n;
+  }
+  return n;
 }
 
-Vec2 unitOr(const Vec2& v, const Vec2& fallback) {
-  const double l = glm::length(v);
-  return l > 0.0 ? v / l : fallback;
-}
+
 
 template <typename F>
 decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
@@ -83,8 +93,8 @@ decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
 
 }  // namespace
 
-PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& to,
-                     int ray_axis)
+PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
+                     const Vec3& to, int ray_axis)
     : part_(&part),
       ray_axis_(ray_axis),
       from_(from),
@@ -109,14 +119,42 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
     b2_ = Vec2(to[i_], to[j_]);
     if (std::abs(m[k]) <= kExactMoveMm) {
       method_ = ray_axis == k ? Method::kAxialPlanar : Method::kRadialPlanar;
-      return;
-    }
-    if (std::hypot(m[i_], m[j_]) <= kExactMoveMm) {
+    } else if (std::hypot(m[i_], m[j_]) <= kExactMoveMm) {
       mu_ = sigma_ * m[k];
       b2_ = a2_;
       method_ = ray_axis == k ? Method::kAxialPlunge : Method::kRadialPlunge;
-      return;
     }
+  }
+  if (method_ != Method::kGeneral) {
+    d2_ = b2_ - a2_;
+    len2_ = glm::dot(d2_, d2_);
+    if (const auto* f = std::get_if<Frustum>(&part.shape)) {
+      rho_max_ = std::max(f->r0, f->r1);
+      zeta_lo_ = f->z0;
+      zeta_hi_ = f->z1;
+      flat_r2_ = std::min(f->r0, f->r1);
+    } else {
+      const auto& t = std::get<TorusDisk>(part.shape);
+      rho_max_ = t.a + t.r;
+      zeta_lo_ = t.zc - t.r;
+      zeta_hi_ = t.zc + t.r;
+      flat_r2_ = t.a;
+    }
+    flat_r2_ = flat_r2_ > 0.0 ? flat_r2_ * flat_r2_ : -1.0;
+    if (ray_axis == k_) {
+      if (!axialSpanHit(0.0, Vec2(1, 0), flat_hit_)) flat_r2_ = -1.0;
+    } else {
+      // x' along the ray; y' the other coordinate of the (i, j) plane.
+      swap_ = ray_axis == j_;
+      ra_ = swap_ ? Vec2(a2_.y, a2_.x) : a2_;
+      rb_ = swap_ ? Vec2(b2_.y, b2_.x) : b2_;
+      rlen_ = glm::length(rb_ - ra_);
+      if (rlen_ > 0.0) {
+        rs_ = (rb_ - ra_) / rlen_;
+        rn_ = Vec2(-rs_.y, rs_.x);
+      }
+    }
+    return;
   }
   if (prism != nullptr && prism->rounding <= 0.0) {
     method_ = Method::kPolytope;
@@ -144,33 +182,10 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
       for (const Vec3& x : vertices) h = std::max(h, glm::dot(nu, x));
       planes_.push_back({nu, h + std::max(0.0, glm::dot(nu, m))});
     }
-    return;
   }
-  method_ = Method::kGeneral;
 }
 
-bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
-  switch (method_) {
-    case Method::kAxialPlanar:
-    case Method::kAxialPlunge:
-      return intersectAxial(point, hit);
-    case Method::kRadialPlanar:
-    case Method::kRadialPlunge:
-      return intersectRadial(point, hit);
-    case Method::kPolytope:
-      return intersectPolytope(point, hit);
-    case Method::kGeneral:
-      return intersectGeneral(point, hit);
-  }
-  return false;
-}
-
-bool PartSweep::intersectAxial(const Vec3& point, SweepHit& hit) const {
-  const Vec2 f(point[i_], point[j_]);
-  const Vec2 c = method_ == Method::kAxialPlanar ? closestOnSegment(f, a2_, b2_) : a2_;
-  const Vec2 d = f - c;
-  const double delta = glm::length(d);
-  const Vec2 u = delta > 0.0 ? d / delta : Vec2(1, 0);
+bool PartSweep::axialSpanHit(double delta, const Vec2& u, SweepHit& hit) const {
   AxialSpan span;
   if (!visitRevolved(*part_, [&](const auto& s) { return axialSpan(s, delta, span); })) {
     return false;
@@ -196,46 +211,56 @@ bool PartSweep::intersectAxial(const Vec3& point, SweepHit& hit) const {
   return hit.t0 < hit.t1;
 }
 
-bool PartSweep::intersectRadial(const Vec3& point, SweepHit& hit) const {
-  const double zeta = sigma_ * (point[k_] - from_[k_]);
-  double rho;
-  Vec2 pn;
-  if (method_ == Method::kRadialPlanar) {
-    if (!visitRevolved(*part_, [&](const auto& s) { return radiusAt(s, zeta, rho, pn); })) {
-      return false;
-    }
-  } else {
-    const double za = zeta - std::max(0.0, mu_), zb = zeta - std::min(0.0, mu_);
-    double zs;
-    if (!visitRevolved(*part_, [&](const auto& s) { return maxRadius(s, za, zb, rho, zs); })) {
-      return false;
-    }
-    if (zs > za && zs < zb) {
-      pn = Vec2(1, 0);
-    } else {
-      double r2;
-      visitRevolved(*part_, [&](const auto& s) { return radiusAt(s, zs, r2, pn); });
-    }
+bool PartSweep::axialAt(const Vec2& f, SweepHit& hit) const {
+  Vec2 c = a2_;
+  if (len2_ > 0.0) c += std::clamp(glm::dot(f - a2_, d2_) / len2_, 0.0, 1.0) * d2_;
+  const Vec2 d = f - c;
+  const double delta2 = glm::dot(d, d);
+  if (delta2 <= flat_r2_) {
+    hit = flat_hit_;
+    return true;
   }
-  const bool along_i = ray_axis_ == i_;
-  const Vec2 d = along_i ? Vec2(1, 0) : Vec2(0, 1);
-  const Vec2 f = along_i ? Vec2(0, point[j_]) : Vec2(point[i_], 0);
-  double t0, t1;
-  if (!rayStadium(f, d, a2_, b2_, rho, t0, t1)) return false;
-  const auto normalAt = [&](double t, const Vec2& fallback) {
-    const Vec2 p = f + t * d;
-    const Vec2 u = unitOr(p - closestOnSegment(p, a2_, b2_), fallback);
+  const double delta = std::sqrt(delta2);
+  return axialSpanHit(delta, delta > 0.0 ? d / delta : Vec2(1, 0), hit);
+}
+
+bool PartSweep::radialProfile(double zeta, double& rho, Vec2& pn) const {
+  if (method_ == Method::kRadialPlanar) {
+    return visitRevolved(*part_, [&](const auto& s) { return radiusAt(s, zeta, rho, pn); });
+  }
+  const double za = zeta - std::max(0.0, mu_), zb = zeta - std::min(0.0, mu_);
+  double zs;
+  if (!visitRevolved(*part_, [&](const auto& s) { return maxRadius(s, za, zb, rho, zs); })) {
+    return false;
+  }
+  if (zs > za && zs < zb) {
+    pn = Vec2(1, 0);  // the widest section passes this height during the plunge: a vertical wall
+  } else {
+    double r2;
+    visitRevolved(*part_, [&](const auto& s) { return radiusAt(s, zs, r2, pn); });
+  }
+  return true;
+}
+
+bool PartSweep::radialAt(double w, double rho, const Vec2& pn, SweepHit& hit) const {
+  double x0, x1;
+  Piece p0 = Piece::kCircleA, p1 = Piece::kCircleA;
+  if (!lineStadium(w, ra_, rb_, rs_, rn_, rlen_, rho, x0, x1, p0, p1)) return false;
+  const double inv_rho = 1.0 / rho;
+  const auto normal3 = [&](Piece piece, double x) {
+    Vec2 u = stadiumNormal(piece, x, w, ra_, rb_, rn_, inv_rho);
+    if (swap_) u = Vec2(u.y, u.x);
     Vec3 n(0.0);
     n[i_] = pn.x * u.x;
     n[j_] = pn.x * u.y;
     n[k_] = sigma_ * pn.y;
     return n;
   };
-  hit = {t0, t1, normalAt(t0, -d), normalAt(t1, d)};
+  hit = {x0, x1, normal3(p0, x0), normal3(p1, x1)};
   return true;
 }
 
-bool PartSweep::intersectPolytope(const Vec3& point, SweepHit& hit) const {
+bool PartSweep::polytopeAt(const Vec3& point, SweepHit& hit) const {
   Vec3 o = point;
   o[ray_axis_] = 0.0;
   double t0 = -kInf, t1 = kInf;
@@ -263,9 +288,106 @@ bool PartSweep::intersectPolytope(const Vec3& point, SweepHit& hit) const {
   return true;
 }
 
-bool PartSweep::intersectGeneral(const Vec3& point, SweepHit& hit) const {
-  const int g = ray_axis_;
-  return general_.intersect(point, g, bounds_.lo[g] - 1.0, bounds_.hi[g] + 1.0, hit);
+bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
+  switch (method_) {
+    case Method::kAxialPlanar:
+    case Method::kAxialPlunge: return axialAt(Vec2(point[i_], point[j_]), hit);
+    case Method::kRadialPlanar:
+    case Method::kRadialPlunge: {
+      double rho;
+      Vec2 pn;
+      if (!radialProfile(sigma_ * (point[k_] - from_[k_]), rho, pn)) return false;
+      return radialAt(swap_ ? point[i_] : point[j_], rho, pn, hit);
+    }
+    case Method::kPolytope: return polytopeAt(point, hit);
+    case Method::kGeneral: {
+      const int g = ray_axis_;
+      return general_.intersect(point, g, bounds_.lo[g] - 1.0, bounds_.hi[g] + 1.0, hit);
+    }
+  }
+  return false;
+}
+
+int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowHit* out) const {
+  const int ga = ray_axis_, gu = axisU(ga), gv = axisV(ga);
+  const double v = frame.node(iv);
+  int n = 0;
+  int lo = u0, hi = u1;
+  const auto clampRange = [&](int axis, double a, double b) {
+    int l, h;
+    frame.nodeRange(axis, a, b, l, h);
+    lo = std::max(lo, l);
+    hi = std::min(hi, h);
+  };
+  switch (method_) {
+    case Method::kAxialPlanar:
+    case Method::kAxialPlunge: {
+      // gu = i_, gv = j_: the row is y = v in the (i, j) plane; only rays within rho_max of the
+      // moving axis can meet the part.
+      double xa, xb;
+      Piece pa, pb;
+      const Vec2 s = len2_ > 0.0 ? d2_ / std::sqrt(len2_) : Vec2(1, 0);
+      if (!lineStadium(v, a2_, b2_, s, Vec2(-s.y, s.x), std::sqrt(len2_), rho_max_, xa, xb, pa,
+                       pb)) {
+        return 0;
+      }
+      clampRange(gu, xa, xb);
+      for (int iu = lo; iu <= hi; ++iu) {
+        if (axialAt(Vec2(frame.node(iu), v), out[n].hit)) out[n++].iu = iu;
+      }
+      return n;
+    }
+    case Method::kRadialPlanar:
+    case Method::kRadialPlunge: {
+      const double zeta_lo = zeta_lo_ + std::min(0.0, mu_), zeta_hi = zeta_hi_ + std::max(0.0, mu_);
+      double rho;
+      Vec2 pn;
+      if (gv == k_) {  // the row's height along the tool axis is fixed: one cross-section
+        if (!radialProfile(sigma_ * (v - from_[k_]), rho, pn)) return 0;
+        clampRange(gu, std::min(ra_.y, rb_.y) - rho, std::max(ra_.y, rb_.y) + rho);
+        for (int iu = lo; iu <= hi; ++iu) {
+          if (radialAt(frame.node(iu), rho, pn, out[n].hit)) out[n++].iu = iu;
+        }
+        return n;
+      }
+      // gu == k_: the height varies along the row, the across coordinate is the row's.
+      const double base = from_[k_];
+      if (sigma_ > 0) {
+        clampRange(gu, base + zeta_lo, base + zeta_hi);
+      } else {
+        clampRange(gu, base - zeta_hi, base - zeta_lo);
+      }
+      // Where the cross-section repeats (a cylinder's), so does the span: reuse it.
+      double last_rho = -1.0;
+      Vec2 last_pn(0.0);
+      bool last_hit = false;
+      SweepHit last;
+      for (int iu = lo; iu <= hi; ++iu) {
+        if (!radialProfile(sigma_ * (frame.node(iu) - base), rho, pn)) continue;
+        if (rho != last_rho || pn != last_pn) {
+          last_rho = rho;
+          last_pn = pn;
+          last_hit = radialAt(v, rho, pn, last);
+        }
+        if (last_hit) {
+          out[n].hit = last;
+          out[n++].iu = iu;
+        }
+      }
+      return n;
+    }
+    case Method::kPolytope:
+    case Method::kGeneral: {
+      Vec3 p(0.0);
+      p[gv] = v;
+      for (int iu = lo; iu <= hi; ++iu) {
+        p[gu] = frame.node(iu);
+        if (intersect(p, out[n].hit)) out[n++].iu = iu;
+      }
+      return n;
+    }
+  }
+  return n;
 }
 
 }  // namespace dextwin::sim

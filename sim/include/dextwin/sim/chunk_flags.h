@@ -21,8 +21,9 @@ class ChunkFlags {
   const glm::ivec3& dims() const { return dims_; }
   std::size_t size() const { return flags_.size(); }
 
-  // Marks the chunks of nodes idx0..idx1 along axis k on the ray (iu, iv) of that axis.
-  void markRay(int k, int iu, int iv, int idx0, int idx1);
+  // Marks the chunks of nodes idx0..idx1 along axis k on the rays iu0..iu1 of row iv of that
+  // axis's grid.
+  void markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1);
   bool dirty(const glm::ivec3& chunk) const;
   std::vector<glm::ivec3> dirtyChunks() const;
   std::size_t dirtyCount() const;

@@ -34,7 +34,7 @@ struct CutStats {
 struct CutterOptions {
   int threads = 1;
   std::size_t batch_moves = 4096;  // moves set up at once (bounds memory)
-  int rows_per_block = 8;          // rows of rays per parallel work item
+  int rows_per_block = 8;  // rows of rays per parallel work item (a multiple of kRowsPerPool)
 };
 
 class Cutter {

@@ -8,10 +8,11 @@ namespace dextwin::sim {
 // One end of a solid interval: fixed-point position along the ray (GridFrame::quantum_mm), the
 // material's outward unit normal (normal_codec.h) and the tag of what made the surface there
 // (a StockFace below kFirstCutTag, else a cut record, see TriDexel::cutRecord).
+// A plain aggregate on purpose: arrays of it are left unfilled until written (hot loops).
 struct DexelEnd {
-  std::uint32_t pos = 0;
-  std::uint32_t normal = 0;
-  std::uint32_t tag = 0;
+  std::uint32_t pos;
+  std::uint32_t normal;
+  std::uint32_t tag;
 
   friend bool operator==(const DexelEnd&, const DexelEnd&) = default;
 };

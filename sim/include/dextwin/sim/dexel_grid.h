@@ -1,19 +1,20 @@
 // DexelGrid: the rays of one dexel direction and their sorted solid intervals.
 //
-// Storage: an 8-byte slot per ray and, per row of rays (fixed v index), one pool of intervals
-// carved into power-of-two blocks with intrusive free lists, so nothing is allocated per interval.
-// Slots start as zero pages from the operating system: a ray the tools have not touched is
-// "pristine", stores nothing and costs no set-up; its intervals are the stock's, computed when
-// asked (for a box, once per grid). Different rows may be changed from different threads at once.
+// Storage: an 8-byte slot per ray, and the intervals in one arena per grid (interval_arena.h)
+// from which each block of kRowsPerPool rows of rays takes chunks and carves power-of-two blocks
+// with intrusive free lists: nothing is allocated per interval and nothing is ever copied to
+// grow. Slots start as zero pages: a ray the tools have not touched is "pristine", stores nothing
+// and costs no set-up; its intervals are the stock's, computed when asked (for a box, once per
+// grid). Rows of different pool blocks may be changed from different threads at once.
 #pragma once
 
 #include "dextwin/sim/dexel.h"
 #include "dextwin/sim/grid_frame.h"
+#include "dextwin/sim/interval_arena.h"
+#include "dextwin/sim/page_buffer.h"
 #include "dextwin/sim/stock.h"
 
 #include <array>
-#include <cstdlib>
-#include <memory>
 #include <span>
 #include <vector>
 
@@ -23,6 +24,8 @@ class DexelGrid {
  public:
   // Room for the intervals of one pristine ray (a stock ray has at most two spans).
   using Scratch = std::array<DexelInterval, 2>;
+  // Rows sharing one interval pool: work on rows in different blocks may run concurrently.
+  static constexpr int kRowsPerPool = 8;
 
   DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock);
 
@@ -44,7 +47,9 @@ class DexelGrid {
   bool subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
                 std::uint32_t normal1, std::uint32_t tag);
 
-  // Memory held by slots and pools, bytes.
+  // Memory in use: slots, pool intervals handed out (free-listed blocks included), bytes. Pools
+  // reserve room for one interval per ray of their rows up front, as address space that the
+  // system backs only once written, which this does not count.
   std::size_t bytes() const;
   // Intervals held by materialised rays (pristine rays hold none).
   std::size_t storedIntervals() const;
@@ -63,26 +68,27 @@ class DexelGrid {
   };
   static_assert(sizeof(Slot) == 8);
 
+  // The blocks of one pool block of rows: a chunk taken from the arena and filled front to back.
   struct Pool {
-    std::vector<DexelInterval> data;
+    std::uint32_t next = 0, end = 0;  // the current chunk's free part
     // Head of each class's free list; a free block's first interval holds the next offset.
     std::array<std::uint32_t, kClasses> free_head;
 
     Pool() { free_head.fill(kNone); }
-    std::uint32_t allocate(int cls);
-    void release(std::uint32_t offset, int cls) {
-      data[offset].lo.pos = free_head[cls];
-      free_head[cls] = offset;
-    }
     static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   };
-  struct FreeDeleter {
-    void operator()(void* p) const { std::free(p); }
-  };
+  static constexpr std::uint32_t kChunkIntervals = 4096;
 
-  Slot& slot(int iu, int iv) { return slots_.get()[static_cast<std::size_t>(iv) * nu_ + iu]; }
+  std::uint32_t allocate(Pool& pool, int cls);
+  void release(Pool& pool, std::uint32_t offset, int cls) {
+    arena_.base()[offset].lo.pos = pool.free_head[cls];
+    pool.free_head[cls] = offset;
+  }
+
+  Slot* slots() const { return static_cast<Slot*>(slots_.data()); }
+  Slot& slot(int iu, int iv) { return slots()[static_cast<std::size_t>(iv) * nu_ + iu]; }
   const Slot& slot(int iu, int iv) const {
-    return slots_.get()[static_cast<std::size_t>(iv) * nu_ + iu];
+    return slots()[static_cast<std::size_t>(iv) * nu_ + iu];
   }
   int stockIntervals(int iu, int iv, Scratch& out) const;
 
@@ -90,8 +96,9 @@ class DexelGrid {
   GridFrame frame_;
   Stock stock_;
   int nu_, nv_;
-  std::unique_ptr<Slot, FreeDeleter> slots_;  // calloc'ed: all pristine
-  std::vector<Pool> pools_;                   // one per row iv
+  PageBuffer slots_;         // zero pages: all pristine
+  IntervalArena arena_;
+  std::vector<Pool> pools_;  // one per kRowsPerPool rows
   // A box stock gives the same interval to every ray in [box_u0, box_u1] x [box_v0, box_v1].
   bool box_ = false;
   int box_u0_ = 0, box_u1_ = -1, box_v0_ = 0, box_v1_ = -1;

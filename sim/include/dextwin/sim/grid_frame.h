@@ -27,7 +27,8 @@ struct GridFrame {
   Vec3 origin_mm{0.0};
   double h_mm = 0.1;
   glm::ivec3 cells{0};
-  Vec3 quantum_mm{0.0};  // fixed-point step along rays of each axis
+  Vec3 quantum_mm{0.0};  // fixed-point step along rays of each axis (a power of two)
+  Vec3 inverse_quantum{0.0};
 
   // A lattice over `bounds` with spacing h, shifted by offset_cells (each in [0, 1)) below the
   // bounds' lower corner; fails when the three grids would hold more than max_dexels rays.
@@ -43,7 +44,8 @@ struct GridFrame {
 
   // Fixed point along axis k, rounded to nearest, clamped to the ray.
   std::uint32_t quantize(int k, double t_local) const {
-    const double q = t_local / quantum_mm[k] + 0.5;  // truncation below rounds to nearest
+    // The quantum is a power of two: multiplying by its inverse is exact.
+    const double q = t_local * inverse_quantum[k] + 0.5;  // truncation below rounds to nearest
     if (!(q > 0.0)) return 0;
     if (q >= 4294967295.0) return 4294967295u;
     return static_cast<std::uint32_t>(q);

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "dextwin/sim/convex_part.h"
+#include "dextwin/sim/grid_frame.h"
 #include "dextwin/sim/sweep_root_finding.h"
 
 #include <vector>
@@ -20,6 +21,12 @@ namespace dextwin::sim {
 struct SweepHit {
   double t0 = 0, t1 = 0;
   Vec3 n0{0}, n1{0};
+};
+
+// A ray of a row (index iu) that meets the sweep.
+struct RowHit {
+  int iu = 0;
+  SweepHit hit;
 };
 
 class PartSweep {
@@ -44,16 +51,28 @@ class PartSweep {
   // The span of the ray through `point` (its ray_axis coordinate is ignored) inside the sweep.
   bool intersect(const Vec3& point, SweepHit& hit) const;
 
+  // The rays iu in [u0, u1] of row iv of the lattice's grid along ray_axis (points in lattice-local
+  // coordinates) that meet the sweep, written to `out` (room for u1 - u0 + 1); returns their
+  // count. Gives the same spans as intersect() on each ray; row invariants are computed once.
+  int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowHit* out) const;
+
  private:
   struct HalfSpace {
     Vec3 n;  // unit outward normal
     double h;
   };
 
-  bool intersectAxial(const Vec3& point, SweepHit& hit) const;
-  bool intersectRadial(const Vec3& point, SweepHit& hit) const;
-  bool intersectPolytope(const Vec3& point, SweepHit& hit) const;
-  bool intersectGeneral(const Vec3& point, SweepHit& hit) const;
+  bool planar() const {
+    return method_ == Method::kAxialPlanar || method_ == Method::kRadialPlanar;
+  }
+  // Kernels of the closed forms. axialAt: f is the ray's foot in the (i, j) plane. radialAt: the
+  // ray runs along x' at y' = w in ray-aligned 2-D coordinates, the cross-section radius is rho and
+  // the rim's profile normal pn.
+  bool axialAt(const Vec2& f, SweepHit& hit) const;
+  bool axialSpanHit(double delta, const Vec2& u, SweepHit& hit) const;
+  bool radialProfile(double zeta, double& rho, Vec2& pn) const;
+  bool radialAt(double w, double rho, const Vec2& pn, SweepHit& hit) const;
+  bool polytopeAt(const Vec3& point, SweepHit& hit) const;
 
   const ConvexPart* part_;
   Method method_ = Method::kGeneral;
@@ -64,7 +83,19 @@ class PartSweep {
   int k_ = 2, i_ = 0, j_ = 1;
   double sigma_ = 1;
   Vec2 a2_{0}, b2_{0};  // the move's ends projected on the (i, j) plane
+  Vec2 d2_{0};          // b2_ - a2_
+  double len2_ = 0;     // |d2_|^2
   double mu_ = 0;       // plunge depth along the tool axis
+  double rho_max_ = 0;  // the part's largest cross-section radius
+  double zeta_lo_ = 0, zeta_hi_ = 0;  // the part's extent along the tool axis
+  // Axial rays within this squared distance of the moving axis meet only flat caps: one span.
+  double flat_r2_ = -1;
+  SweepHit flat_hit_;
+  // Radial rays: the move in ray-aligned 2-D coordinates (x' along the ray), its unit direction,
+  // normal and length.
+  bool swap_ = false;
+  Vec2 ra_{0}, rb_{0}, rs_{1, 0}, rn_{0, 1};
+  double rlen_ = 0;
   std::vector<HalfSpace> planes_;
   SweepRootFinder general_;
 };
