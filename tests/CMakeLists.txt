@@ -1,7 +1,8 @@
-# Tests mirror the modules: tests/unit/<module>/ for CPU-only unit tests; tests/bench/ for
-# Google Benchmark binaries (run by hand, never timed in ctest).
+# Tests mirror the modules: tests/unit/<module>/ for CPU-only unit tests, tests/integration/ for
+# whole programs; tests/bench/ holds Google Benchmark binaries (run by hand, never timed in ctest).
 include(GoogleTest)
 add_subdirectory(unit)
+add_subdirectory(integration)
 if(DEXTWIN_BUILD_BENCHMARKS)
-  # add_subdirectory(bench)
+  add_subdirectory(bench)
 endif()

@@ -120,6 +120,57 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
   }
 }
 
+// The cutter works row by row (intersectRow, with per-row invariants and reused spans); every ray
+// must get exactly what intersect() gives it, and no ray that intersect() hits may be skipped.
+TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
+  const std::vector<Case> cases = {
+      {"planar", {0, 0, 1}, {12, 5, 0}},         {"plunge", {0, 0, 1}, {0, 0, -6}},
+      {"axis x", {1, 0, 0}, {0, 10, 3}},         {"axis -y plunge", {0, -1, 0}, {0, 4, 0}},
+      {"tilted", {0.3, -0.2, 0.93}, {6, 4, -3}},
+  };
+  auto frame = GridFrame::fit({Vec3(-20), Vec3(40)}, 0.37, Vec3(0.21, 0.5, 0.77), 1u << 30);
+  ASSERT_TRUE(frame.ok());
+  int rays = 0, hits = 0;
+  for (const Tool& tool : allToolKinds()) {
+    for (const Case& c : cases) {
+      const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
+      const Vec3 from(1.25, -2.5, 3.75);
+      for (const ConvexPart& part : tool.parts) {
+        for (int k = 0; k < 3; ++k) {
+          const PartSweep sweep(part, rot, from, from + c.move, k);
+          const int u = axisU(k), v = axisV(k);
+          std::vector<RowHit> row(static_cast<std::size_t>(frame->cells[u]));
+          for (int iv = 0; iv < frame->cells[v]; iv += 3) {
+            const int n = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, row.data());
+            int next = 0;
+            for (int iu = 0; iu < frame->cells[u]; ++iu) {
+              Vec3 p(0.0);
+              p[u] = frame->node(iu);
+              p[v] = frame->node(iv);
+              SweepHit one;
+              const bool got = sweep.intersect(p, one);
+              ++rays;
+              if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
+                const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
+                ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
+                EXPECT_EQ(h.t0, one.t0);
+                EXPECT_EQ(h.t1, one.t1);
+                EXPECT_EQ(h.n0, one.n0);
+                EXPECT_EQ(h.n1, one.n1);
+                ++hits;
+              } else {
+                EXPECT_FALSE(got) << toolKindName(tool.kind) << " " << c.name << " grid " << k
+                                  << " ray " << iu << "," << iv << " skipped by the row";
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(hits, rays / 50);
+}
+
 TEST(PartSweep, RayTangentToBallTouchesAtOnePoint) {
   const Tool ball = makeBallEndMill(1, 5, 20);
   const ConvexPart& sphere = ball.parts[0];  // ball centre at z = 5 above the tip

@@ -1,0 +1,294 @@
+// The dextwin CLI run as a program: `dextwin simulate` on the standard scenes writes a JSON report
+// with the right numbers, is deterministic across thread counts, and refuses bad input with a
+// message and a non-zero exit status.
+#include <gtest/gtest.h>
+#include <boost/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+namespace dextwin::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Removed volume of the pocket scene, mm^3 (its description derives it); the dexel answer at
+// h = 0.25 mm lies within 0.1 % of it.
+constexpr double kPocketRemovedMm3 = 48655.23;
+
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string readText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string scene(const char* file) {
+  return std::string(DEXTWIN_SCENES_DIR) + "/" + file;
+}
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+class CliSimulate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) /
+           ("dextwin_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  fs::path path(const std::string& name) const { return dir_ / name; }
+
+  // Runs `dextwin <args>` with stdout and stderr sent to files, and collects them.
+  CliRun dextwin(const std::string& args) const {
+    const fs::path out = path("stdout.txt"), err = path("stderr.txt");
+    const std::string command = quoted(DEXTWIN_CLI) + " " + args + " >" + quoted(out.string()) +
+                                " 2>" + quoted(err.string());
+    const int status = std::system(command.c_str());
+    CliRun run;
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    run.out = readText(out);
+    run.err = readText(err);
+    return run;
+  }
+
+  fs::path dir_;
+};
+
+::testing::AssertionResult parseObject(const std::string& text, boost::json::object& out) {
+  boost::system::error_code ec;
+  boost::json::value v = boost::json::parse(text, ec);
+  if (ec) return ::testing::AssertionFailure() << "not JSON (" << ec.message() << "): " << text;
+  if (!v.is_object()) return ::testing::AssertionFailure() << "not a JSON object: " << text;
+  out = std::move(v.as_object());
+  return ::testing::AssertionSuccess();
+}
+
+// The number at `key` (integers included), or NaN when it is missing or not a number.
+double number(const boost::json::object& o, std::string_view key) {
+  const boost::json::value* v = o.if_contains(key);
+  if (v == nullptr || !v->is_number()) return std::nan("");
+  return v->to_number<double>();
+}
+
+::testing::AssertionResult hasNumbers(const boost::json::object& o,
+                                      std::initializer_list<std::string_view> keys) {
+  for (const std::string_view key : keys) {
+    if (!std::isfinite(number(o, key))) {
+      return ::testing::AssertionFailure()
+             << "no finite number at \"" << key << "\" in " << boost::json::serialize(o);
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult hasReportKeys(const boost::json::object& report) {
+  if (auto r = hasNumbers(report, {"resolution_mm", "moves", "moves_applied", "stock_volume_mm3",
+                                   "removed_volume_mm3", "final_volume_mm3", "dexels", "intervals",
+                                   "bytes_per_dexel"});
+      !r) {
+    return r;
+  }
+  const boost::json::value* timings = report.if_contains("timings_ms");
+  if (timings == nullptr || !timings->is_object()) {
+    return ::testing::AssertionFailure() << "no object at \"timings_ms\"";
+  }
+  return hasNumbers(timings->as_object(), {"load", "setup", "cut", "total"});
+}
+
+TEST_F(CliSimulate, PocketReportHasTheKnownVolumes) {
+  const fs::path report_path = path("pocket.json");
+  const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 0.25");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  ASSERT_TRUE(hasReportKeys(report));
+
+  EXPECT_EQ(number(report, "resolution_mm"), 0.25);
+  EXPECT_EQ(number(report, "moves"), 25.0);
+  EXPECT_GE(number(report, "moves_applied"), 1.0);
+  EXPECT_LE(number(report, "moves_applied"), 25.0);
+  // The 100 x 100 x 50 mm box on a 400 x 400 x 200 lattice: three grids of rays.
+  EXPECT_EQ(number(report, "dexels"), 400.0 * 400.0 + 400.0 * 200.0 + 200.0 * 400.0);
+  EXPECT_GT(number(report, "intervals"), 0.0);
+  EXPECT_GT(number(report, "bytes_per_dexel"), 0.0);
+
+  const double stock = number(report, "stock_volume_mm3");
+  const double removed = number(report, "removed_volume_mm3");
+  const double final = number(report, "final_volume_mm3");
+  EXPECT_NEAR(stock, 500000.0, 500000.0 * 1e-12);  // the box fits the lattice exactly
+  EXPECT_NEAR(removed, kPocketRemovedMm3, kPocketRemovedMm3 * 1e-3);
+  EXPECT_NEAR(final, stock - removed, stock * 1e-6);
+
+  const boost::json::object& timings = report.at("timings_ms").as_object();
+  for (const char* key : {"load", "setup", "cut", "total"}) {
+    EXPECT_GE(number(timings, key), 0.0) << key;
+  }
+  EXPECT_GE(number(timings, "total"), number(timings, "cut"));
+}
+
+TEST_F(CliSimulate, ThreadCountDoesNotChangeTheVolumes) {
+  boost::json::object reports[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    const fs::path report_path = path("threads" + std::to_string(threads) + ".json");
+    const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +
+                               quoted(report_path.string()) + " --resolution 0.25 --threads " +
+                               std::to_string(threads));
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    ASSERT_TRUE(parseObject(readText(report_path), reports[threads - 1]));
+    ASSERT_TRUE(hasReportKeys(reports[threads - 1]));
+    EXPECT_EQ(number(reports[threads - 1], "threads"), threads);
+  }
+  // Bit for bit: the serialised numbers are the same text.
+  for (const char* key : {"stock_volume_mm3", "removed_volume_mm3", "final_volume_mm3", "intervals",
+                          "dexels", "moves_applied"}) {
+    EXPECT_EQ(number(reports[0], key), number(reports[1], key)) << key;
+    EXPECT_EQ(boost::json::serialize(reports[0].at(key)),
+              boost::json::serialize(reports[1].at(key)))
+        << key;
+  }
+  for (const char* key : {"removed_volume_by_grid_mm3", "final_volume_by_grid_mm3"}) {
+    ASSERT_TRUE(reports[0].contains(key) && reports[1].contains(key)) << key;
+    EXPECT_EQ(boost::json::serialize(reports[0].at(key)),
+              boost::json::serialize(reports[1].at(key)))
+        << key;
+  }
+}
+
+TEST_F(CliSimulate, BadSceneExitsTwoAndNamesTheField) {
+  std::string text = readText(scene("scallops.json"));
+  const std::string good = "\"radius_mm\": 5";
+  const std::size_t at = text.find(good);
+  ASSERT_NE(at, std::string::npos) << "scallops.json no longer has " << good;
+  text.replace(at, good.size(), "\"radius_mm\": -5");
+  const fs::path bad = path("bad radius.json");  // a space, to test the quoting too
+  std::ofstream(bad) << text;
+
+  const CliRun run = dextwin("simulate " + quoted(bad.string()) + " --report " +
+                             quoted(path("unused.json").string()));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("tools[0].ball_end_mill.radius_mm"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("-5"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(bad.string()), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(path("unused.json"))) << "no report for a refused scene";
+}
+
+TEST_F(CliSimulate, MalformedSceneExitsTwo) {
+  const fs::path bad = path("truncated.json");
+  const std::string text = readText(scene("pocket.json"));
+  std::ofstream(bad) << text.substr(0, text.size() / 2);
+  const CliRun run = dextwin("simulate " + quoted(bad.string()) + " --report -");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("does not match dextwin.v1.Scene"), std::string::npos) << run.err;
+  EXPECT_EQ(run.out, "");
+}
+
+TEST_F(CliSimulate, MissingSceneFileExitsNonZero) {
+  const fs::path missing = path("no-such-scene.json");
+  const CliRun run = dextwin("simulate " + quoted(missing.string()) + " --report -");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.err.find(missing.string()), std::string::npos) << run.err;
+  EXPECT_EQ(run.out, "");
+}
+
+TEST_F(CliSimulate, ReportDashPrintsJsonToStdout) {
+  const CliRun run =
+      dextwin("simulate " + quoted(scene("scallops.json")) + " --report - --resolution 1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(run.out, report));
+  ASSERT_TRUE(hasReportKeys(report));
+  EXPECT_EQ(number(report, "resolution_mm"), 1.0);
+  EXPECT_EQ(number(report, "moves"), 41.0);
+  EXPECT_NEAR(number(report, "stock_volume_mm3"), 300000.0, 1e-6);  // 100 x 60 x 50, 1 mm lattice
+  EXPECT_GT(number(report, "removed_volume_mm3"), 0.0);
+}
+
+TEST_F(CliSimulate, RejectsBadOptions) {
+  for (const char* options :
+       {"--resolution -1", "--resolution 0", "--threads 0", "--grid-offset 1.5"}) {
+    SCOPED_TRACE(options);
+    const CliRun run =
+        dextwin("simulate " + quoted(scene("pocket.json")) + " --report - " + options);
+    EXPECT_NE(run.exit_code, 0);
+    EXPECT_FALSE(run.err.empty());
+    EXPECT_EQ(run.out, "");
+  }
+}
+
+TEST_F(CliSimulate, UnwritableReportExitsOne) {
+  const fs::path report_path = path("no-such-dir") / "report.json";
+  const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 2");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("cannot write the report"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(report_path.string()), std::string::npos) << run.err;
+}
+
+// Merging off (a negative tolerance): every source move is cut as it is, no more and no fewer.
+// Today the planner adds a zero-length move at the start of each chain (moves_applied 26).
+TEST_F(CliSimulate, MergingOffAppliesEachMoveOnce) {
+  const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) +
+                             " --report - --resolution 1 --merge-tolerance -1");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(run.out, report));
+  EXPECT_EQ(number(report, "moves"), 25.0);
+  EXPECT_EQ(number(report, "moves_applied"), 25.0);
+  EXPECT_EQ(number(report, "merged_moves"), 0.0);
+}
+
+// A scene's merge_tolerance_mm must be finite ("settings.merge_tolerance_mm: inf is not a finite
+// number"); the option that overrides it must be held to the same. Today both are taken: NaN
+// writes "merge_tolerance_mm":NaN (not JSON), inf merges the whole zig-zag into one move.
+TEST_F(CliSimulate, NonFiniteMergeToleranceIsRefused) {
+  for (const char* value : {"nan", "inf", "-inf"}) {
+    SCOPED_TRACE(value);
+    const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) +
+                               " --report - --resolution 1 --merge-tolerance " + value);
+    EXPECT_NE(run.exit_code, 0);
+    EXPECT_NE(run.err.find("merge"), std::string::npos) << run.err;
+  }
+}
+
+// A spacing whose square overflows: refused with the option named, or a report that is JSON with
+// finite volumes. Today: exit 0 and "stock_volume_mm3":NaN.
+TEST_F(CliSimulate, HugeResolutionIsRefusedOrReportedFinite) {
+  const CliRun run =
+      dextwin("simulate " + quoted(scene("pocket.json")) + " --report - --resolution 1e308");
+  if (run.exit_code != 0) {
+    EXPECT_NE(run.err.find("resolution"), std::string::npos) << run.err;
+    return;
+  }
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(run.out, report));
+  EXPECT_TRUE(hasNumbers(report, {"stock_volume_mm3", "removed_volume_mm3", "final_volume_mm3"}));
+}
+
+}  // namespace
+}  // namespace dextwin::cli
