@@ -1,0 +1,220 @@
+// Cutting benchmarks: run time together with the error reached, against DESIGN.md's exact answers.
+//
+// For the pocket and scallops scenes at h = 0.5 ... 0.05 mm, one and two threads: stock set-up
+// and cut time, moves and dexel-interval updates per second, model memory, and the removed
+// volume's relative error (mean of the three grids). Scallops also report the cusp height error
+// as the Z dexels give it, with rays through the cusps (lattice offset 0.5 here) and half a cell
+// from them (offset 0, the worst case), both by sampling the ray tops and by intersecting the
+// tangents that the stored normals give at the two rays beside each cusp.
+//
+//   build/release/tests/bench/bench_cut [--benchmark_filter=Pocket]
+#include "dextwin/sim/cutter.h"
+#include "dextwin/sim/motion_plan.h"
+#include "dextwin/sim/normal_codec.h"
+#include "dextwin/sim/scene_load.h"
+#include "dextwin/sim/simulation.h"
+#include "dextwin/sim/volume.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace dextwin::sim {
+namespace {
+
+constexpr double kPocketRemovedMm3 = 48655.232595869005;
+const double kResolutions[] = {0.5, 0.25, 0.125, 0.1, 0.05};
+
+double scallopsRemovedMm3() {
+  const auto F = [](double u) { return u / 2 * std::sqrt(25 - u * u) + 12.5 * std::asin(u / 5); };
+  return 100 * (40 * F(1) + 2 * F(5));
+}
+const double kCuspMm = 5 - std::sqrt(24.0);
+
+const Scene& scene(const std::string& name) {
+  static Scene pocket, scallops;
+  Scene& s = name == "pocket" ? pocket : scallops;
+  if (s.processes.empty()) {
+    auto loaded = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/" + name + ".json");
+    if (!loaded) {
+      std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
+      std::exit(1);
+    }
+    s = std::move(loaded).value();
+  }
+  return s;
+}
+
+double ms(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+struct CutRun {
+  double setup_ms = 0, cut_ms = 0;
+  std::size_t moves = 0;
+  CutStats stats;
+};
+
+// Set-up and cut only (no measuring), as a live model would see them.
+CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel* out) {
+  using Clock = std::chrono::steady_clock;
+  CutRun r;
+  MotionPlanOptions plan;
+  plan.merge_tolerance_mm = h / 20;
+  plan.axis_tolerance_mm = h / 20;
+  const std::vector<ToolMove> moves = planMoves(sc, plan);
+  r.moves = moves.size();
+  auto t0 = Clock::now();
+  auto model = TriDexel::create(sc.stock, {.resolution_mm = h, .grid_offset_cells = Vec3(offset)});
+  r.setup_ms = ms(Clock::now() - t0);
+  std::vector<PlacedMove> placed;
+  for (const ToolMove& m : moves) {
+    const Tool& tool = sc.tools[m.tool_index];
+    const std::uint32_t tag =
+        model->addCutRecord({tool.id, 0, m.process, m.first_move, m.last_move});
+    placed.push_back({&tool, rotationFromZ(m.axis), m.from_mm, m.to_mm, tag});
+  }
+  t0 = Clock::now();
+  CutterOptions co;
+  co.threads = threads;
+  r.stats = Cutter(co).cut(*model, placed);
+  r.cut_ms = ms(Clock::now() - t0);
+  if (out != nullptr) *out = std::move(model).value();
+  return r;
+}
+
+// Set-up and cut times are the means over the benchmark's iterations.
+void report(benchmark::State& state, const CutRun& r, const TriDexel& model, double removed,
+            double exact) {
+  state.counters["setup_ms"] = r.setup_ms;
+  state.counters["cut_ms"] = r.cut_ms;
+  state.counters["moves_per_s"] = static_cast<double>(r.moves) / (r.cut_ms * 1e-3);
+  state.counters["updates_per_s"] =
+      static_cast<double>(r.stats.interval_updates) / (r.cut_ms * 1e-3);
+  state.counters["updates"] = static_cast<double>(r.stats.interval_updates);
+  state.counters["MiB"] = static_cast<double>(model.bytes()) / (1 << 20);
+  state.counters["B_per_dexel"] =
+      static_cast<double>(model.bytes()) / static_cast<double>(model.dexelCount());
+  state.counters["vol_err"] = (removed - exact) / exact;
+}
+
+double removedVolume(const TriDexel& model, const Scene& sc, double h, double offset) {
+  auto pristine =
+      TriDexel::create(sc.stock, {.resolution_mm = h, .grid_offset_cells = Vec3(offset)});
+  return measureVolume(*pristine).mean_mm3 - measureVolume(model).mean_mm3;
+}
+
+void BM_Pocket(benchmark::State& state) {
+  const double h = kResolutions[state.range(0)];
+  const int threads = static_cast<int>(state.range(1));
+  const Scene& sc = scene("pocket");
+  CutRun last, sum;
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  int runs = 0;
+  for (auto _ : state) {
+    last = cutScene(sc, h, threads, 0.0, &model);
+    sum.setup_ms += last.setup_ms;
+    sum.cut_ms += last.cut_ms;
+    ++runs;
+  }
+  last.setup_ms = sum.setup_ms / runs;
+  last.cut_ms = sum.cut_ms / runs;
+  report(state, last, model, removedVolume(model, sc, h, 0.0), kPocketRemovedMm3);
+  state.SetLabel("h=" + std::to_string(h).substr(0, 5) + " threads=" + std::to_string(threads));
+}
+
+// The cusp height between passes k and k + 1 at x = 50 from the Z dexels: the highest ray top
+// (sampled), and the crossing of the tangents of the two rays beside the cusp (hermite).
+void cuspErrors(const TriDexel& model, double& sampled_err, double& hermite_err) {
+  const GridFrame& f = model.frame();
+  const DexelGrid& g = model.grid(2);
+  const int i = static_cast<int>((50.0 - f.origin_mm.x) / f.h_mm);
+  DexelGrid::Scratch scratch;
+  const auto top = [&](int j, Vec3& n) {
+    const auto ray = g.ray(i, j, scratch);
+    n = decodeNormal(ray.back().hi.normal);
+    return f.origin_mm.z + f.position(2, ray.back().hi.pos) - 45.0;
+  };
+  sampled_err = hermite_err = 0;
+  for (int k = 0; k < 20; ++k) {
+    const double y_cusp = 11.0 + 2 * k;
+    const int j0 = static_cast<int>(std::floor((y_cusp - f.origin_mm.y) / f.h_mm - 0.5));
+    double best = 0;
+    Vec3 n;
+    for (int j = j0 - 3; j <= j0 + 4; ++j) best = std::max(best, top(j, n));
+    sampled_err = std::max(sampled_err, std::abs(best - kCuspMm));
+    // Tangent lines z = z_a - (n_a.y / n_a.z) (y - y_a) from the rays at j0 and j0 + 1.
+    Vec3 na, nb;
+    const double za = top(j0, na), zb = top(j0 + 1, nb);
+    const double ya = f.origin_mm.y + f.node(j0), yb = f.origin_mm.y + f.node(j0 + 1);
+    const double sa = -na.y / na.z, sb = -nb.y / nb.z;
+    double zc = std::max(za, zb);
+    if (std::abs(sa - sb) > 1e-12) {
+      const double y = (zb - za + sa * ya - sb * yb) / (sa - sb);
+      if (y >= ya - 1e-9 && y <= yb + 1e-9) zc = za + sa * (y - ya);
+    }
+    hermite_err = std::max(hermite_err, std::abs(zc - kCuspMm));
+  }
+}
+
+void BM_Scallops(benchmark::State& state) {
+  const double h = kResolutions[state.range(0)];
+  const int threads = static_cast<int>(state.range(1));
+  const Scene& sc = scene("scallops");
+  CutRun last, sum;
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  int runs = 0;
+  for (auto _ : state) {
+    last = cutScene(sc, h, threads, 0.0, &model);
+    sum.setup_ms += last.setup_ms;
+    sum.cut_ms += last.cut_ms;
+    ++runs;
+  }
+  last.setup_ms = sum.setup_ms / runs;
+  last.cut_ms = sum.cut_ms / runs;
+  report(state, last, model, removedVolume(model, sc, h, 0.0), scallopsRemovedMm3());
+  double sampled, hermite;
+  cuspErrors(model, sampled, hermite);  // offset 0: rays half a cell beside the cusps
+  state.counters["cusp_err_um"] = sampled * 1e3;
+  state.counters["cusp_hermite_err_um"] = hermite * 1e3;
+  TriDexel through = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  cutScene(sc, h, threads, 0.5, &through);  // offset 0.5: rays through the cusps
+  cuspErrors(through, sampled, hermite);
+  state.counters["cusp_on_ray_err_um"] = sampled * 1e3;
+  state.SetLabel("h=" + std::to_string(h).substr(0, 5) + " threads=" + std::to_string(threads));
+}
+
+void resolutionsAndThreads(benchmark::internal::Benchmark* b) {
+  for (int i = 0; i < 5; ++i) {
+    for (int t : {1, 2}) b->Args({i, t});
+  }
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_Pocket)->Apply(resolutionsAndThreads);
+BENCHMARK(BM_Scallops)->Apply(resolutionsAndThreads);
+
+// Moves that cut nothing: 10^4 short moves 10 mm above the pocket's stock.
+void BM_EmptyMoves(benchmark::State& state) {
+  const Scene& sc = scene("pocket");
+  const Tool& tool = sc.tools[0];
+  std::vector<PlacedMove> placed;
+  for (int i = 0; i < 10000; ++i) {
+    const Vec3 a(10 + 0.008 * i, 50, 60), b(10 + 0.008 * (i + 1), 50, 60);
+    placed.push_back({&tool, Mat3(1.0), a, b, kFirstCutTag});
+  }
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = 0.1}).value();
+  for (auto _ : state) benchmark::DoNotOptimize(Cutter().cut(model, placed));
+  state.counters["moves_per_s"] = benchmark::Counter(static_cast<double>(placed.size()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EmptyMoves)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace dextwin::sim
+
+BENCHMARK_MAIN();
