@@ -134,7 +134,7 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
     if (iu < box_u0_ || iu > box_u1_ || iv < box_v0_ || iv > box_v1_) return false;
     const DexelInterval& b = box_interval_;
     if (b.hi.pos <= q0 || b.lo.pos >= q1) return false;
-    const bool left = b.lo.pos < q0, right = b.hi.pos > q1;
+    const bool left = b.lo.pos<q0, right = b.hi.pos> q1;
     s.state = kStored;
     s.count = static_cast<std::uint16_t>(int{left} + int{right});
     if (s.count == 0) {

@@ -22,7 +22,8 @@ bool clipSlab(double p0, double dp, double a, double b, double& lo, double& hi) 
   return lo <= hi;
 }
 
-// Which piece of a stadium bounds a line's span there: the circle at a, at b, or a side of the band.
+// Which piece of a stadium bounds a line's span there: the circle at a, at b, or a side of the
+// band.
 enum class Piece { kCircleA, kCircleB, kSideMinus, kSidePlus };
 
 // The line y = w (running along x) against the points within rho of segment [a, b] (a 2-D
@@ -75,15 +76,17 @@ bool lineStadium(double w, const Vec2& a, const Vec2& b, const Vec2& s, const Ve
 Vec2 stadiumNormal(Piece piece, double x, double w, const Vec2& a, const Vec2& b, const Vec2& n,
                    double inv_rho) {
   switch (piece) {
-    case Piece::kCircleA: return Vec2(x - a.x, w - a.y) * inv_rho;
-    case Piece::kCircleB: return Vec2(x - b.x, w - b.y) * inv_rho;
-    case Piece::kSideMinus: return -n;
-    case Piece::kSidePlus: return n;
+    case Piece::kCircleA:
+      return Vec2(x - a.x, w - a.y) * inv_rho;
+    case Piece::kCircleB:
+      return Vec2(x - b.x, w - b.y) * inv_rho;
+    case Piece::kSideMinus:
+      return -n;
+    case Piece::kSidePlus:
+      return n;
   }
   return n;
 }
-
-
 
 template <typename F>
 decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
@@ -93,8 +96,8 @@ decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
 
 }  // namespace
 
-PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
-                     const Vec3& to, int ray_axis)
+PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& to,
+                     int ray_axis)
     : part_(&part),
       ray_axis_(ray_axis),
       from_(from),
@@ -123,6 +126,18 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
       mu_ = sigma_ * m[k];
       b2_ = a2_;
       method_ = ray_axis == k ? Method::kAxialPlunge : Method::kRadialPlunge;
+    } else if (const auto* f = std::get_if<Frustum>(&part.shape); f != nullptr && f->r0 == f->r1) {
+      mu_ = sigma_ * m[k];
+      method_ = ray_axis == k ? Method::kAxialRamp : Method::kRadialRamp;
+    }
+  }
+  if (method_ == Method::kGeneral) {
+    if (const auto* t = std::get_if<TorusDisk>(&part.shape); t != nullptr && t->a == 0.0) {
+      c0_ = from + rotation * Vec3(0, 0, t->zc);
+      c1_ = to + rotation * Vec3(0, 0, t->zc);
+      radius_ = t->r;
+      method_ = Method::kCapsule;
+      return;
     }
   }
   if (method_ != Method::kGeneral) {
@@ -141,7 +156,9 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
       flat_r2_ = t.a;
     }
     flat_r2_ = flat_r2_ > 0.0 ? flat_r2_ * flat_r2_ : -1.0;
+    if (method_ == Method::kAxialRamp || method_ == Method::kRadialRamp) flat_r2_ = -1.0;
     if (ray_axis == k_) {
+      if (method_ == Method::kAxialRamp) return;
       if (!axialSpanHit(0.0, Vec2(1, 0), flat_hit_)) flat_r2_ = -1.0;
     } else {
       // x' along the ray; y' the other coordinate of the (i, j) plane.
@@ -288,10 +305,164 @@ bool PartSweep::polytopeAt(const Vec3& point, SweepHit& hit) const {
   return true;
 }
 
+Vec3 PartSweep::rimNormal(const Vec2& u) const {
+  // The rim's tangent (in the cap's plane) crossed with the move, turned to face outward.
+  const Vec3 tangent(-u.y, u.x, 0.0);
+  Vec3 n = glm::cross(tangent, Vec3(d2_.x, d2_.y, mu_));
+  if (n.x * u.x + n.y * u.y < 0.0) n = -n;
+  n = glm::normalize(n);
+  Vec3 out(0.0);
+  out[i_] = n.x;
+  out[j_] = n.y;
+  out[k_] = sigma_ * n.z;
+  return out;
+}
+
+bool PartSweep::axialRampAt(const Vec2& f, SweepHit& hit) const {
+  // The tool covers the ray's foot while |f - a - s d| <= R: s in [sa, sb].
+  const auto& cyl = std::get<Frustum>(part_->shape);
+  const double r = cyl.r0;
+  const Vec2 w = f - a2_;
+  const double b = glm::dot(w, d2_);
+  const double disc = b * b - len2_ * (glm::dot(w, w) - r * r);
+  if (disc < 0.0) return false;
+  const double root = std::sqrt(disc);
+  const double sa = (b - root) / len2_, sb = (b + root) / len2_;
+  const double s0 = std::max(0.0, sa), s1 = std::min(1.0, sb);
+  if (!(s0 <= s1)) return false;
+  // Heights along the tool axis from the start's frame: the bottom cap at s mu + z0 reaches
+  // lowest at one end of [s0, s1], the top cap highest at the other.
+  const double s_low = mu_ > 0 ? s0 : s1, s_high = mu_ > 0 ? s1 : s0;
+  const double lo = cyl.z0 + s_low * mu_, hi = cyl.z1 + s_high * mu_;
+  // An end where the foot leaves the tool's disk lies on the swept rim; else on the flat cap.
+  const auto normalAt = [&](double s, bool rim, double axial) {
+    if (rim) return rimNormal((f - (a2_ + s * d2_)) / r);
+    Vec3 n(0.0);
+    n[k_] = sigma_ * axial;
+    return n;
+  };
+  const bool low_rim = mu_ > 0 ? sa > 0.0 : sb < 1.0;
+  const bool high_rim = mu_ > 0 ? sb < 1.0 : sa > 0.0;
+  const Vec3 n_lo = normalAt(s_low, low_rim, -1.0), n_hi = normalAt(s_high, high_rim, 1.0);
+  const double base = from_[k_];
+  if (sigma_ > 0) {
+    hit = {base + lo, base + hi, n_lo, n_hi};
+  } else {
+    hit = {base - hi, base - lo, n_hi, n_lo};
+  }
+  return hit.t0 < hit.t1;
+}
+
+bool PartSweep::radialRampAt(double w, double zeta, SweepHit& hit) const {
+  // The tool's height band [z0, z1] + s mu covers the ray's height for s in [s0, s1]; there the
+  // cross-section is the full disk, so the ray meets the stadium of that part of the move.
+  const auto& cyl = std::get<Frustum>(part_->shape);
+  const double r = cyl.r0;
+  double s0 = (zeta - cyl.z1) / mu_, s1 = (zeta - cyl.z0) / mu_;
+  if (s0 > s1) std::swap(s0, s1);
+  const bool rim0 = s0 > 0.0, rim1 = s1 < 1.0;
+  s0 = std::max(0.0, s0);
+  s1 = std::min(1.0, s1);
+  if (!(s0 <= s1)) return false;
+  const Vec2 p0 = ra_ + s0 * (rb_ - ra_), p1 = ra_ + s1 * (rb_ - ra_);
+  double x0, x1;
+  Piece e0 = Piece::kCircleA, e1 = Piece::kCircleA;
+  if (!lineStadium(w, p0, p1, rs_, rn_, rlen_ * (s1 - s0), r, x0, x1, e0, e1)) return false;
+  const double inv_r = 1.0 / r;
+  const auto normal3 = [&](Piece piece, double x) {
+    Vec2 u = stadiumNormal(piece, x, w, p0, p1, rn_, inv_r);
+    if (swap_) u = Vec2(u.y, u.x);
+    const bool rim = (piece == Piece::kCircleA && rim0) || (piece == Piece::kCircleB && rim1);
+    if (rim) return rimNormal(u);
+    Vec3 n(0.0);  // the cylinder's side: horizontal
+    n[i_] = u.x;
+    n[j_] = u.y;
+    return n;
+  };
+  hit = {x0, x1, normal3(e0, x0), normal3(e1, x1)};
+  return true;
+}
+
+bool PartSweep::capsuleAt(const Vec3& point, SweepHit& hit) const {
+  const int k = ray_axis_;
+  Vec3 o = point;
+  o[k] = 0.0;
+  const double r2 = radius_ * radius_;
+  double t0 = kInf, t1 = -kInf;
+  Vec3 n0(0.0), n1(0.0);
+  const auto take = [&](double a, double b, const Vec3& na, const Vec3& nb) {
+    if (a < t0) {
+      t0 = a;
+      n0 = na;
+    }
+    if (b > t1) {
+      t1 = b;
+      n1 = nb;
+    }
+  };
+  const auto at = [&](double t) {
+    Vec3 p = o;
+    p[k] = t;
+    return p;
+  };
+  for (const Vec3& c : {c0_, c1_}) {
+    const Vec3 rel = o - c;
+    const double b = rel[k];
+    const double disc = b * b - (glm::dot(rel, rel) - r2);
+    if (disc < 0.0) continue;
+    const double root = std::sqrt(disc);
+    const double a = -b - root, e = -b + root;
+    take(a, e, (at(a) - c) / radius_, (at(e) - c) / radius_);
+  }
+  const Vec3 axis = c1_ - c0_;
+  const double len = glm::length(axis);
+  if (len > 0.0) {
+    const Vec3 d = axis / len;
+    const Vec3 w = o - c0_;
+    const double wd = glm::dot(w, d), ed = d[k];
+    const Vec3 w_perp = w - wd * d;
+    Vec3 e_perp = -ed * d;
+    e_perp[k] += 1.0;
+    const double qa = glm::dot(e_perp, e_perp), qb = glm::dot(w_perp, e_perp);
+    const double qc = glm::dot(w_perp, w_perp) - r2;
+    double lo = -kInf, hi = kInf;
+    bool ok = true;
+    if (qa < 1e-20) {
+      ok = qc <= 0.0;
+    } else {
+      const double disc = qb * qb - qa * qc;
+      if (disc < 0.0) {
+        ok = false;
+      } else {
+        const double root = std::sqrt(disc);
+        lo = (-qb - root) / qa;
+        hi = (-qb + root) / qa;
+      }
+    }
+    if (ok && clipSlab(wd, ed, 0.0, len, lo, hi) && lo < hi) {
+      const auto radial = [&](double t) {
+        const Vec3 q = at(t) - c0_;
+        return (q - glm::dot(q, d) * d) / radius_;
+      };
+      take(lo, hi, radial(lo), radial(hi));
+    }
+  }
+  if (!(t0 < t1)) return false;
+  hit = {t0, t1, glm::normalize(n0), glm::normalize(n1)};
+  return true;
+}
+
 bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
   switch (method_) {
+    case Method::kAxialRamp:
+      return axialRampAt(Vec2(point[i_], point[j_]), hit);
+    case Method::kRadialRamp:
+      return radialRampAt(swap_ ? point[i_] : point[j_], sigma_ * (point[k_] - from_[k_]), hit);
+    case Method::kCapsule:
+      return capsuleAt(point, hit);
     case Method::kAxialPlanar:
-    case Method::kAxialPlunge: return axialAt(Vec2(point[i_], point[j_]), hit);
+    case Method::kAxialPlunge:
+      return axialAt(Vec2(point[i_], point[j_]), hit);
     case Method::kRadialPlanar:
     case Method::kRadialPlunge: {
       double rho;
@@ -299,7 +470,8 @@ bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
       if (!radialProfile(sigma_ * (point[k_] - from_[k_]), rho, pn)) return false;
       return radialAt(swap_ ? point[i_] : point[j_], rho, pn, hit);
     }
-    case Method::kPolytope: return polytopeAt(point, hit);
+    case Method::kPolytope:
+      return polytopeAt(point, hit);
     case Method::kGeneral: {
       const int g = ray_axis_;
       return general_.intersect(point, g, bounds_.lo[g] - 1.0, bounds_.hi[g] + 1.0, hit);
@@ -376,6 +548,41 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       }
       return n;
     }
+    case Method::kAxialRamp: {
+      double xa, xb;
+      Piece pa, pb;
+      const double len = std::sqrt(len2_);
+      const Vec2 s = d2_ / len;
+      if (!lineStadium(v, a2_, b2_, s, Vec2(-s.y, s.x), len, rho_max_, xa, xb, pa, pb)) return 0;
+      clampRange(gu, xa, xb);
+      for (int iu = lo; iu <= hi; ++iu) {
+        if (axialRampAt(Vec2(frame.node(iu), v), out[n].hit)) out[n++].iu = iu;
+      }
+      return n;
+    }
+    case Method::kRadialRamp: {
+      const double base = from_[k_];
+      const double zeta_lo = zeta_lo_ + std::min(0.0, mu_), zeta_hi = zeta_hi_ + std::max(0.0, mu_);
+      if (gv == k_) {
+        const double zeta = sigma_ * (v - base);
+        if (zeta < zeta_lo || zeta > zeta_hi) return 0;
+        clampRange(gu, std::min(ra_.y, rb_.y) - rho_max_, std::max(ra_.y, rb_.y) + rho_max_);
+        for (int iu = lo; iu <= hi; ++iu) {
+          if (radialRampAt(frame.node(iu), zeta, out[n].hit)) out[n++].iu = iu;
+        }
+        return n;
+      }
+      if (sigma_ > 0) {
+        clampRange(gu, base + zeta_lo, base + zeta_hi);
+      } else {
+        clampRange(gu, base - zeta_hi, base - zeta_lo);
+      }
+      for (int iu = lo; iu <= hi; ++iu) {
+        if (radialRampAt(v, sigma_ * (frame.node(iu) - base), out[n].hit)) out[n++].iu = iu;
+      }
+      return n;
+    }
+    case Method::kCapsule:
     case Method::kPolytope:
     case Method::kGeneral: {
       Vec3 p(0.0);

@@ -8,8 +8,8 @@
 namespace dextwin::sim {
 namespace {
 
-constexpr int kInnerIterations = 56;  // bisection on [0, 1]: 2^-56 in s
-constexpr int kOuterIterations = 80;  // Newton steps per end (grazing rays converge slowly)
+constexpr int kInnerIterations = 120;  // a cap: the bracket halves at least every second step
+constexpr int kOuterIterations = 80;   // Newton steps per end (grazing rays converge slowly)
 constexpr double kConvergedMm = 1e-13;
 
 }  // namespace
@@ -35,14 +35,41 @@ double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
       if (-glm::dot(g, move_tool_) <= 0.0) {
         best_s = 1.0;
       } else {
+        // Illinois regula falsi on the derivative (monotone in s), with a bisection step whenever
+        // the bracket fails to halve in two steps: superlinear where phi is smooth, bracketing
+        // where it is kinked.
+        const double dm = glm::length(move_tool_);
         double a = 0.0, b = 1.0;
-        for (int i = 0; i < kInnerIterations; ++i) {
-          const double c = 0.5 * (a + b);
+        at(0.0);
+        double da = -glm::dot(g, move_tool_);
+        at(1.0);
+        double db = -glm::dot(g, move_tool_);
+        int side = 0;
+        double width = 1.0;
+        for (int i = 0; i < kInnerIterations && b - a > 1e-15; ++i) {
+          double c = (a * db - b * da) / (db - da);
+          if (i % 2 == 1) {
+            if (b - a > 0.5 * width) c = 0.5 * (a + b);
+            width = b - a;
+          }
+          if (!(c > a && c < b)) c = 0.5 * (a + b);
           at(c);
-          if (-glm::dot(g, move_tool_) < 0.0)
+          const double dc = -glm::dot(g, move_tool_);
+          if (std::abs(dc) <= 1e-14 * dm) {
+            a = b = c;
+            break;
+          }
+          if (dc < 0.0) {
             a = c;
-          else
+            da = dc;
+            if (side == -1) db *= 0.5;
+            side = -1;
+          } else {
             b = c;
+            db = dc;
+            if (side == 1) da *= 0.5;
+            side = 1;
+          }
         }
         // phi may be kinked at the minimum (two face distances equal there): then G's gradient is
         // the mix of the two sides' gradients that keeps d/ds at zero (Danskin's theorem).
@@ -50,8 +77,8 @@ double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
         const Vec3 ga = g;
         const double vb = at(b);
         const Vec3 gb = g;
-        const double da = -glm::dot(ga, move_tool_), db = -glm::dot(gb, move_tool_);
-        const double lambda = db - da > 0.0 ? std::clamp(db / (db - da), 0.0, 1.0) : 0.5;
+        const double sa = -glm::dot(ga, move_tool_), sb = -glm::dot(gb, move_tool_);
+        const double lambda = sb - sa > 0.0 ? std::clamp(sb / (sb - sa), 0.0, 1.0) : 0.5;
         gradient = rotation_ * (lambda * ga + (1.0 - lambda) * gb);
         return std::min(va, vb);
       }

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <numbers>
 #include <string>
 
 namespace dextwin::sim {
@@ -197,6 +198,76 @@ void resolutionsAndThreads(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Pocket)->Apply(resolutionsAndThreads);
 BENCHMARK(BM_Scallops)->Apply(resolutionsAndThreads);
+
+// A ramp: a flat end mill R5 from the stock's top (20, 50, 50) down to (80, 50, 40) in the
+// pocket's stock (closed form). Removed volume = integral over the stadium of the depth, which
+// grows linearly to 10 mm over the ramp: 3000 + 250 pi mm^3.
+double cutOnce(const Scene& sc, double h, const std::vector<PlacedMove>& placed, TriDexel& model,
+               CutStats& stats) {
+  model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  const auto t0 = std::chrono::steady_clock::now();
+  stats = Cutter().cut(model, placed);
+  return ms(std::chrono::steady_clock::now() - t0);
+}
+
+void BM_Ramp(benchmark::State& state) {
+  const double h = kResolutions[state.range(0)];
+  const Scene& sc = scene("pocket");
+  const Tool& tool = sc.tools[0];
+  const std::vector<PlacedMove> placed = {
+      {&tool, Mat3(1.0), Vec3(20, 50, 50), Vec3(80, 50, 40), kFirstCutTag}};
+  double cut_ms = 0;
+  int runs = 0;
+  CutStats stats;
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  for (auto _ : state) {
+    cut_ms += cutOnce(sc, h, placed, model, stats);
+    ++runs;
+  }
+  const double exact = 3000 + 250 * std::numbers::pi;
+  state.counters["cut_ms"] = cut_ms / runs;
+  state.counters["ray_tests_per_s"] = static_cast<double>(stats.ray_tests) / (cut_ms / runs * 1e-3);
+  state.counters["vol_err"] = (removedVolume(model, sc, h, 0.0) - exact) / exact;
+  state.SetLabel("h=" + std::to_string(h).substr(0, 5));
+}
+BENCHMARK(BM_Ramp)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The general method: a flat end mill R4 tilted 30 degrees about y slotting along x, its lowest
+// point 1.5 mm deep. Seen along x its bottom is an ellipse of semi-axes R and R/2, so two moves
+// 50 and 20 mm long differ by 30 mm times that ellipse's segment (the ends cancel): the error
+// reported is that difference's.
+void BM_TiltedGeneralMethod(benchmark::State& state) {
+  const double h = kResolutions[state.range(0)];
+  const double R = 4, depth = 1.5, theta = std::numbers::pi / 6;
+  const Vec3 axis(std::sin(theta), 0, std::cos(theta));
+  const double tip_z = 20 - depth + R * std::sin(theta);
+  Scene sc;
+  sc.stock = Stock(BoxShape{Vec3(0), Vec3(80, 40, 20)});
+  const Tool tool = makeFlatEndMill(1, R, 20);
+  const auto placed = [&](double length) {
+    return std::vector<PlacedMove>{{&tool, rotationFromZ(axis), Vec3(10, 20, tip_z),
+                                    Vec3(10 + length, 20, tip_z), kFirstCutTag}};
+  };
+  double cut_ms = 0;
+  int runs = 0;
+  CutStats stats;
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  for (auto _ : state) {
+    cut_ms += cutOnce(sc, h, placed(50), model, stats);
+    ++runs;
+  }
+  const double long_removed = removedVolume(model, sc, h, 0.0);
+  CutStats short_stats;
+  cutOnce(sc, h, placed(20), model, short_stats);
+  const double a = R, b = R * std::sin(theta), c = 1 - depth / b;
+  const double exact = 30 * a * b * (std::acos(c) - c * std::sqrt(1 - c * c));
+  state.counters["cut_ms"] = cut_ms / runs;
+  state.counters["general_rays_per_s"] =
+      static_cast<double>(stats.general_rays) / (cut_ms / runs * 1e-3);
+  state.counters["vol_err"] = (long_removed - removedVolume(model, sc, h, 0.0) - exact) / exact;
+  state.SetLabel("h=" + std::to_string(h).substr(0, 5));
+}
+BENCHMARK(BM_TiltedGeneralMethod)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Moves that cut nothing: 10^4 short moves 10 mm above the pocket's stock.
 void BM_EmptyMoves(benchmark::State& state) {

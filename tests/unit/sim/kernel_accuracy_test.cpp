@@ -300,9 +300,20 @@ TEST(KernelStress, ToolAxisAlongEachDexelDirection) {
   }
 }
 
-TEST(KernelStress, TiltedToolCutsWhatTheGeneralMethodSays) {
+TEST(KernelAccuracy, RampingFlatEndMillInClosedForm) {
+  // A flat end mill R5 ramping from the top (20, 50, 50) down to (80, 50, 40): the depth grows
+  // linearly to 10 mm along the ramp and stays 10 under the end position, so the removed volume
+  // is the integral over the stadium, 3000 + 250 pi mm^3.
+  Scene scene = loadScene("pocket.json");
+  scene.processes[0].toolpath.poses = {{{20, 50, 50}}, {{80, 50, 40}}};
+  const Simulation s = run(scene, 0.1);
+  EXPECT_EQ(s.cut.general_rays, 0u);
+  EXPECT_LT(relError(removed(s), 3000 + 250 * std::numbers::pi), 2e-4);
+}
+
+TEST(KernelStress, TiltedBallIsACapsule) {
   // A ball end mill tilted 30 degrees about y, moving along x: the slot cross-section is still the
-  // ball's (the shank stays above the stock), so the volume is the ball's swept half-sphere cap.
+  // ball's (the shank stays above the stock), so the volume is the ball's swept segment plus a cap.
   const double R = 3, depth = 1.2;  // shallow enough that the tilted shank stays above the stock
   Scene scene = oneToolScene(makeBallEndMill(1, R, 20), Vec3(0), Vec3(60, 40, 20));
   const Vec3 axis(std::sin(0.5236), 0, std::cos(0.5236));
@@ -310,11 +321,30 @@ TEST(KernelStress, TiltedToolCutsWhatTheGeneralMethodSays) {
   const Vec3 centre_a(10, 20, 20 + R - depth), centre_b(50, 20, 20 + R - depth);
   scene.processes[0].toolpath.poses = {{centre_a - R * axis, axis}, {centre_b - R * axis, axis}};
   const Simulation s = run(scene, 0.1);
-  EXPECT_GT(s.cut.general_rays, 0u);
+  EXPECT_EQ(s.cut.general_rays, 0u) << "spheres sweep capsules, in closed form";
   const double seg = R * R * std::acos((R - depth) / R) -
                      (R - depth) * std::sqrt(R * R - (R - depth) * (R - depth));
   const double cap = std::numbers::pi * depth * depth * (3 * R - depth) / 3;
   EXPECT_LT(relError(removed(s), 40 * seg + cap), 2e-3);
+}
+
+TEST(KernelStress, TiltedFlatEndMillThroughTheGeneralMethod) {
+  // A flat end mill R4 tilted 30 degrees about y, moving along x, its lowest point 1.5 mm below
+  // the top. Seen along x its bottom disk is an ellipse of semi-axes R and R sin 30 degrees, so a
+  // move longer by L removes L times that ellipse's segment more (the ends cancel).
+  const double R = 4, depth = 1.5, theta = std::numbers::pi / 6;
+  const Vec3 axis(std::sin(theta), 0, std::cos(theta));
+  const double tip_z = 20 - depth + R * std::sin(theta);
+  const auto removedFor = [&](double length) {
+    Scene scene = oneToolScene(makeFlatEndMill(1, R, 20), Vec3(0), Vec3(80, 40, 20));
+    scene.processes[0].toolpath.poses = {{{10, 20, tip_z}, axis}, {{10 + length, 20, tip_z}, axis}};
+    const Simulation s = run(scene, 0.1);
+    EXPECT_GT(s.cut.general_rays, 0u);
+    return removed(s);
+  };
+  const double a = R, b = R * std::sin(theta), c = 1 - depth / b;
+  const double segment = a * b * (std::acos(c) - c * std::sqrt(1 - c * c));
+  EXPECT_LT(relError(removedFor(50) - removedFor(20), 30 * segment), 3e-3);
 }
 
 TEST(KernelDeterminism, SameDexelsWhateverTheThreadCount) {

@@ -96,7 +96,7 @@ class DexelGrid {
   GridFrame frame_;
   Stock stock_;
   int nu_, nv_;
-  PageBuffer slots_;         // zero pages: all pristine
+  PageBuffer slots_;  // zero pages: all pristine
   IntervalArena arena_;
   std::vector<Pool> pools_;  // one per kRowsPerPool rows
   // A box stock gives the same interval to every ray in [box_u0, box_u1] x [box_v0, box_v1].

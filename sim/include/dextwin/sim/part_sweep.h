@@ -4,7 +4,8 @@
 // The swept volume of a convex part C along the segment [from, to] is the Minkowski sum C + [0, m]
 // (m = to - from), itself convex, so a ray meets it in one interval. The interval is computed
 //  - in closed form from cross-sections when the tool axis lies along a grid axis and the move
-//    is perpendicular to it (planar) or along it (plunge), for parts of revolution;
+//    is perpendicular to it (planar) or along it (plunge), for parts of revolution; for cylinders
+//    with such an axis also on any other move (ramps); for spheres in any orientation (capsules);
 //  - by clipping against the half-spaces of the sum for prisms without rounding;
 //  - otherwise by convex root finding on the part's distance function (sweep_root_finding.h).
 #pragma once
@@ -36,6 +37,9 @@ class PartSweep {
     kRadialPlanar,
     kAxialPlunge,
     kRadialPlunge,
+    kAxialRamp,
+    kRadialRamp,
+    kCapsule,
     kPolytope,
     kGeneral
   };
@@ -73,6 +77,12 @@ class PartSweep {
   bool radialProfile(double zeta, double& rho, Vec2& pn) const;
   bool radialAt(double w, double rho, const Vec2& pn, SweepHit& hit) const;
   bool polytopeAt(const Vec3& point, SweepHit& hit) const;
+  bool axialRampAt(const Vec2& f, SweepHit& hit) const;
+  bool radialRampAt(double w, double zeta, SweepHit& hit) const;
+  bool capsuleAt(const Vec3& point, SweepHit& hit) const;
+  // The outward normal of the swept rim of a cylinder's cap where the rim point lies in radial
+  // direction u (the (i, j) plane).
+  Vec3 rimNormal(const Vec2& u) const;
 
   const ConvexPart* part_;
   Method method_ = Method::kGeneral;
@@ -82,11 +92,11 @@ class PartSweep {
   // Fast paths: the tool axis is grid axis k_ with sign sigma_; (i_, j_) are the other two axes.
   int k_ = 2, i_ = 0, j_ = 1;
   double sigma_ = 1;
-  Vec2 a2_{0}, b2_{0};  // the move's ends projected on the (i, j) plane
-  Vec2 d2_{0};          // b2_ - a2_
-  double len2_ = 0;     // |d2_|^2
-  double mu_ = 0;       // plunge depth along the tool axis
-  double rho_max_ = 0;  // the part's largest cross-section radius
+  Vec2 a2_{0}, b2_{0};                // the move's ends projected on the (i, j) plane
+  Vec2 d2_{0};                        // b2_ - a2_
+  double len2_ = 0;                   // |d2_|^2
+  double mu_ = 0;                     // the move along the tool axis (plunges and ramps)
+  double rho_max_ = 0;                // the part's largest cross-section radius
   double zeta_lo_ = 0, zeta_hi_ = 0;  // the part's extent along the tool axis
   // Axial rays within this squared distance of the moving axis meet only flat caps: one span.
   double flat_r2_ = -1;
@@ -97,6 +107,9 @@ class PartSweep {
   Vec2 ra_{0}, rb_{0}, rs_{1, 0}, rn_{0, 1};
   double rlen_ = 0;
   std::vector<HalfSpace> planes_;
+  // Capsules: the sphere's centre at the move's ends, its radius.
+  Vec3 c0_{0}, c1_{0};
+  double radius_ = 0;
   SweepRootFinder general_;
 };
 
