@@ -109,12 +109,11 @@ double removedVolume(const TriDexel& model, const Scene& sc, double h, double of
   return measureVolume(*pristine).mean_mm3 - measureVolume(model).mean_mm3;
 }
 
-void BM_Pocket(benchmark::State& state) {
-  const double h = kResolutions[state.range(0)];
-  const int threads = static_cast<int>(state.range(1));
-  const Scene& sc = scene("pocket");
+// Cuts the scene once per benchmark iteration; the model of the last run is left in `model`,
+// set-up and cut times are the means.
+CutRun meanOfRuns(benchmark::State& state, const Scene& sc, double h, int threads,
+                  TriDexel& model) {
   CutRun last, sum;
-  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
   int runs = 0;
   for (auto _ : state) {
     last = cutScene(sc, h, threads, 0.0, &model);
@@ -124,6 +123,15 @@ void BM_Pocket(benchmark::State& state) {
   }
   last.setup_ms = sum.setup_ms / runs;
   last.cut_ms = sum.cut_ms / runs;
+  return last;
+}
+
+void BM_Pocket(benchmark::State& state) {
+  const double h = kResolutions[state.range(0)];
+  const int threads = static_cast<int>(state.range(1));
+  const Scene& sc = scene("pocket");
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  const CutRun last = meanOfRuns(state, sc, h, threads, model);
   report(state, last, model, removedVolume(model, sc, h, 0.0), kPocketRemovedMm3);
   state.SetLabel("h=" + std::to_string(h).substr(0, 5) + " threads=" + std::to_string(threads));
 }
@@ -166,17 +174,8 @@ void BM_Scallops(benchmark::State& state) {
   const double h = kResolutions[state.range(0)];
   const int threads = static_cast<int>(state.range(1));
   const Scene& sc = scene("scallops");
-  CutRun last, sum;
   TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
-  int runs = 0;
-  for (auto _ : state) {
-    last = cutScene(sc, h, threads, 0.0, &model);
-    sum.setup_ms += last.setup_ms;
-    sum.cut_ms += last.cut_ms;
-    ++runs;
-  }
-  last.setup_ms = sum.setup_ms / runs;
-  last.cut_ms = sum.cut_ms / runs;
+  const CutRun last = meanOfRuns(state, sc, h, threads, model);
   report(state, last, model, removedVolume(model, sc, h, 0.0), scallopsRemovedMm3());
   double sampled, hermite;
   cuspErrors(model, sampled, hermite);  // offset 0: rays half a cell beside the cusps
