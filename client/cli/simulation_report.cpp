@@ -52,8 +52,9 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
     areas.push_back(boost::json::object{
         {"surface", "cut"}, {"tool_id", key.first}, {"tooth_id", key.second}, {"area_mm2", area}});
   }
-  const double measure_ms = run.timings.measure_ms + timings.measure_ms +
-                            std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  // Measuring: the stock's volume before the cut (in simulate) and the queries above.
+  const double report_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  const double measure_ms = run.timings.measure_ms + report_ms;
 
   boost::json::object r;
   r["scene"] = scene.name;
@@ -92,12 +93,9 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
                                  {"general_method_rays", run.cut.general_rays}};
   r["surface_area_mm2"] = std::move(areas);
   r["timings_ms"] =
-      boost::json::object{{"load", timings.load_ms},
-                          {"setup", run.timings.setup_ms},
-                          {"plan", run.timings.plan_ms},
-                          {"cut", run.timings.cut_ms},
-                          {"measure", measure_ms},
-                          {"total", timings.total_ms + (measure_ms - run.timings.measure_ms)}};
+      boost::json::object{{"load", timings.load_ms},     {"setup", run.timings.setup_ms},
+                          {"plan", run.timings.plan_ms}, {"cut", run.timings.cut_ms},
+                          {"measure", measure_ms},       {"total", timings.total_ms + report_ms}};
   return r;
 }
 

@@ -9,9 +9,9 @@
 
 namespace dextwin::cli {
 
+// Times the report cannot see for itself: loading the scene, and everything up to the report.
 struct ReportTimings {
   double load_ms = 0;
-  double measure_ms = 0;
   double total_ms = 0;
 };
 

@@ -98,11 +98,7 @@ decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
 
 PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& to,
                      int ray_axis)
-    : part_(&part),
-      ray_axis_(ray_axis),
-      from_(from),
-      to_(to),
-      general_(part, rotation, from, to - from) {
+    : part_(&part), ray_axis_(ray_axis), from_(from), general_(part, rotation, from, to - from) {
   bounds_ = partBounds(part, rotation, from);
   bounds_.extend(partBounds(part, rotation, to));
   const Vec3 axis = rotation[2];

@@ -24,69 +24,64 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
 
 double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
   const Vec3 y0 = inverse_ * (x - from_);
-  Vec3 g;
-  const auto at = [&](double s) { return partDistance(*part_, y0 - s * move_tool_, g); };
-  // d/ds phi(y0 - s m) = -grad . m; phi is convex in s, so the minimum is where this changes sign.
-  double best_s = 0.0;
-  if (glm::dot(move_tool_, move_tool_) > 0.0) {
-    at(0.0);
-    if (-glm::dot(g, move_tool_) < 0.0) {
-      at(1.0);
-      if (-glm::dot(g, move_tool_) <= 0.0) {
-        best_s = 1.0;
-      } else {
-        // Illinois regula falsi on the derivative (monotone in s), with a bisection step whenever
-        // the bracket fails to halve in two steps: superlinear where phi is smooth, bracketing
-        // where it is kinked.
-        const double dm = glm::length(move_tool_);
-        double a = 0.0, b = 1.0;
-        at(0.0);
-        double da = -glm::dot(g, move_tool_);
-        at(1.0);
-        double db = -glm::dot(g, move_tool_);
-        int side = 0;
-        double width = 1.0;
-        for (int i = 0; i < kInnerIterations && b - a > 1e-15; ++i) {
-          double c = (a * db - b * da) / (db - da);
-          if (i % 2 == 1) {
-            if (b - a > 0.5 * width) c = 0.5 * (a + b);
-            width = b - a;
-          }
-          if (!(c > a && c < b)) c = 0.5 * (a + b);
-          at(c);
-          const double dc = -glm::dot(g, move_tool_);
-          if (std::abs(dc) <= 1e-14 * dm) {
-            a = b = c;
-            break;
-          }
-          if (dc < 0.0) {
-            a = c;
-            da = dc;
-            if (side == -1) db *= 0.5;
-            side = -1;
-          } else {
-            b = c;
-            db = dc;
-            if (side == 1) da *= 0.5;
-            side = 1;
-          }
-        }
-        // phi may be kinked at the minimum (two face distances equal there): then G's gradient is
-        // the mix of the two sides' gradients that keeps d/ds at zero (Danskin's theorem).
-        const double va = at(a);
-        const Vec3 ga = g;
-        const double vb = at(b);
-        const Vec3 gb = g;
-        const double sa = -glm::dot(ga, move_tool_), sb = -glm::dot(gb, move_tool_);
-        const double lambda = sb - sa > 0.0 ? std::clamp(sb / (sb - sa), 0.0, 1.0) : 0.5;
-        gradient = rotation_ * (lambda * ga + (1.0 - lambda) * gb);
-        return std::min(va, vb);
-      }
+  // phi(y0 - s m) and its gradient at s; d/ds = -grad . m, monotone since phi is convex, so the
+  // minimum over [0, 1] is where the derivative changes sign.
+  struct Sample {
+    double s, value, slope;
+    Vec3 grad;
+  };
+  const auto at = [&](double s) {
+    Sample q{s, 0.0, 0.0, Vec3(0.0)};
+    q.value = partDistance(*part_, y0 - s * move_tool_, q.grad);
+    q.slope = -glm::dot(q.grad, move_tool_);
+    return q;
+  };
+  Sample a = at(0.0);
+  if (!(glm::dot(move_tool_, move_tool_) > 0.0) || a.slope >= 0.0) {
+    gradient = rotation_ * a.grad;
+    return a.value;
+  }
+  Sample b = at(1.0);
+  if (b.slope <= 0.0) {
+    gradient = rotation_ * b.grad;
+    return b.value;
+  }
+  // Illinois regula falsi on the derivative, with a bisection step whenever the bracket fails to
+  // halve in two steps: superlinear where phi is smooth, still bracketing where it is kinked.
+  const double tiny_slope = 1e-14 * glm::length(move_tool_);
+  double wa = a.slope, wb = b.slope;  // the secant's (Illinois-halved) end weights
+  int side = 0;
+  double width = 1.0;
+  for (int i = 0; i < kInnerIterations && b.s - a.s > 1e-15; ++i) {
+    double c = (a.s * wb - b.s * wa) / (wb - wa);
+    if (i % 2 == 1) {
+      if (b.s - a.s > 0.5 * width) c = 0.5 * (a.s + b.s);
+      width = b.s - a.s;
+    }
+    if (!(c > a.s && c < b.s)) c = 0.5 * (a.s + b.s);
+    const Sample m = at(c);
+    if (std::abs(m.slope) <= tiny_slope) {
+      a = b = m;
+      break;
+    }
+    if (m.slope < 0.0) {
+      a = m;
+      wa = m.slope;
+      if (side == -1) wb *= 0.5;
+      side = -1;
+    } else {
+      b = m;
+      wb = m.slope;
+      if (side == 1) wa *= 0.5;
+      side = 1;
     }
   }
-  const double v = at(best_s);
-  gradient = rotation_ * g;
-  return v;
+  // phi may be kinked at the minimum (two face distances equal there): then G's gradient is the
+  // mix of the two sides' gradients that keeps d/ds at zero (Danskin's theorem).
+  const double lambda =
+      b.slope - a.slope > 0.0 ? std::clamp(b.slope / (b.slope - a.slope), 0.0, 1.0) : 0.5;
+  gradient = rotation_ * (lambda * a.grad + (1.0 - lambda) * b.grad);
+  return std::min(a.value, b.value);
 }
 
 bool SweepRootFinder::end(Vec3 point, int k, double start, double stop, double dir, double& t,

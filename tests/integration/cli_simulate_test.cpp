@@ -250,8 +250,8 @@ TEST_F(CliSimulate, UnwritableReportExitsOne) {
   EXPECT_NE(run.err.find(report_path.string()), std::string::npos) << run.err;
 }
 
-// Merging off (a negative tolerance): every source move is cut as it is, no more and no fewer.
-// Today the planner adds a zero-length move at the start of each chain (moves_applied 26).
+// Merging off (a negative tolerance): every source move is cut as it is, no more and no fewer
+// (the planner once added a zero-length move at the start of each chain: moves_applied 26).
 TEST_F(CliSimulate, MergingOffAppliesEachMoveOnce) {
   const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) +
                              " --report - --resolution 1 --merge-tolerance -1");
@@ -264,8 +264,8 @@ TEST_F(CliSimulate, MergingOffAppliesEachMoveOnce) {
 }
 
 // A scene's merge_tolerance_mm must be finite ("settings.merge_tolerance_mm: inf is not a finite
-// number"); the option that overrides it must be held to the same. Today both are taken: NaN
-// writes "merge_tolerance_mm":NaN (not JSON), inf merges the whole zig-zag into one move.
+// number"); the option that overrides it is held to the same (NaN once wrote
+// "merge_tolerance_mm":NaN, not JSON, and inf merged the whole zig-zag into one move).
 TEST_F(CliSimulate, NonFiniteMergeToleranceIsRefused) {
   for (const char* value : {"nan", "inf", "-inf"}) {
     SCOPED_TRACE(value);
@@ -277,7 +277,7 @@ TEST_F(CliSimulate, NonFiniteMergeToleranceIsRefused) {
 }
 
 // A spacing whose square overflows: refused with the option named, or a report that is JSON with
-// finite volumes. Today: exit 0 and "stock_volume_mm3":NaN.
+// finite volumes (1e308 once gave exit 0 and "stock_volume_mm3":NaN).
 TEST_F(CliSimulate, HugeResolutionIsRefusedOrReportedFinite) {
   const CliRun run =
       dextwin("simulate " + quoted(scene("pocket.json")) + " --report - --resolution 1e308");

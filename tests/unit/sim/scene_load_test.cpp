@@ -14,14 +14,7 @@
 #include <string_view>
 #include <variant>
 
-// sceneFromProto needs the generated schema header, which the test target sees only when it is
-// linked to dextwin_proto; the tests of the message entry point run when it is there.
-#if __has_include("dextwin/v1/scene.pb.h")
 #include "dextwin/v1/scene.pb.h"
-#define DEXTWIN_HAVE_SCENE_PROTO 1
-#else
-#define DEXTWIN_HAVE_SCENE_PROTO 0
-#endif
 
 namespace dextwin::sim {
 namespace {
@@ -822,7 +815,6 @@ TEST(SceneLoadErrors, FileErrorsStartWithThePath) {
 // ---------------------------------------------------------------------------------------------
 // The message entry point.
 
-#if DEXTWIN_HAVE_SCENE_PROTO
 TEST(SceneFromProto, ChecksTheMessageAsTheJsonPathDoes) {
   dextwin::v1::Scene msg;
   msg.set_name("proto");
@@ -858,13 +850,6 @@ TEST(SceneFromProto, ChecksTheMessageAsTheJsonPathDoes) {
   msg.clear_stock();
   EXPECT_TRUE(failsNaming(sceneFromProto(msg), {"stock: missing"}));
 }
-#else
-TEST(SceneFromProto, ChecksTheMessageAsTheJsonPathDoes) {
-  GTEST_SKIP() << "dextwin/v1/scene.pb.h is not on this target's include path (link "
-                  "sim_scene_tests to dextwin_proto); sceneFromProto is covered through "
-                  "loadSceneJson";
-}
-#endif
 
 }  // namespace
 }  // namespace dextwin::sim

@@ -66,9 +66,6 @@ class PartSweep {
     double h;
   };
 
-  bool planar() const {
-    return method_ == Method::kAxialPlanar || method_ == Method::kRadialPlanar;
-  }
   // Kernels of the closed forms. axialAt: f is the ray's foot in the (i, j) plane. radialAt: the
   // ray runs along x' at y' = w in ray-aligned 2-D coordinates, the cross-section radius is rho and
   // the rim's profile normal pn.
@@ -88,7 +85,7 @@ class PartSweep {
   Method method_ = Method::kGeneral;
   int ray_axis_;
   Aabb bounds_;
-  Vec3 from_, to_;
+  Vec3 from_;
   // Fast paths: the tool axis is grid axis k_ with sign sigma_; (i_, j_) are the other two axes.
   int k_ = 2, i_ = 0, j_ = 1;
   double sigma_ = 1;
