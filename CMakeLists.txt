@@ -37,6 +37,7 @@ find_package(TBB REQUIRED)
 find_package(Boost 1.81 REQUIRED COMPONENTS json)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(meshoptimizer REQUIRED)
 
 add_subdirectory(proto)
 add_subdirectory(sim)

@@ -5,8 +5,13 @@ add_library(dextwin_sim STATIC
   src/convex_part.cpp
   src/cutter.cpp
   src/dexel_grid.cpp
+  src/dual_contouring.cpp
   src/grid_frame.cpp
   src/math.cpp
+  src/mesh_deviation.cpp
+  src/mesh_export.cpp
+  src/mesh_simplify.cpp
+  src/mesh_topology.cpp
   src/interval_arena.cpp
   src/motion_plan.cpp
   src/normal_codec.cpp
@@ -15,16 +20,19 @@ add_library(dextwin_sim STATIC
   src/part_sweep.cpp
   src/point_query.cpp
   src/polygon.cpp
+  src/qef.cpp
   src/revolved_profile.cpp
   src/scene_load.cpp
   src/simulation.cpp
   src/stock.cpp
+  src/surface_mesher.cpp
   src/surface_area.cpp
   src/sweep_root_finding.cpp
   src/tool.cpp
   src/tri_dexel.cpp
+  src/triangle_mesh.cpp
   src/volume.cpp)
 target_include_directories(dextwin_sim PUBLIC include)
 target_link_libraries(dextwin_sim
   PUBLIC glm::glm
-  PRIVATE dextwin_proto TBB::tbb dextwin_warnings)
+  PRIVATE dextwin_proto TBB::tbb meshoptimizer::meshoptimizer dextwin_warnings)

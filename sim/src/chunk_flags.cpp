@@ -1,5 +1,8 @@
 #include "dextwin/sim/chunk_flags.h"
 
+#include "dextwin/sim/chunk_window.h"
+
+#include <algorithm>
 #include <atomic>
 
 namespace dextwin::sim {
@@ -10,15 +13,23 @@ ChunkFlags::ChunkFlags(const glm::ivec3& cells, int chunk_cells)
       flags_(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z, 0) {}
 
 void ChunkFlags::markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1) {
+  const int u = axisU(k), v = axisV(k);
+  // Every chunk whose mesh window (chunk_window.h) reaches the changed rays and nodes.
+  const auto chunkRange = [&](int axis, int first, int last, int halo, int& c0, int& c1) {
+    const int top = dims_[axis] * chunk_cells_ - 1;
+    c0 = std::clamp(first - halo, 0, top) / chunk_cells_;
+    c1 = std::clamp(last + halo, 0, top) / chunk_cells_;
+  };
+  int u0, u1, v0, v1, k0, k1;
+  chunkRange(u, iu0, iu1, kMeshHaloRays, u0, u1);
+  chunkRange(v, iv, iv, kMeshHaloRays, v0, v1);
+  chunkRange(k, idx0, idx1, kMeshHaloAlong, k0, k1);
   glm::ivec3 c;
-  c[axisV(k)] = iv / chunk_cells_;
-  const int c0 = std::max(0, idx0) / chunk_cells_;
-  const int c1 = std::min(idx1, dims_[k] * chunk_cells_ - 1) / chunk_cells_;
-  for (int cu = iu0 / chunk_cells_; cu <= iu1 / chunk_cells_; ++cu) {
-    c[axisU(k)] = cu;
-    for (int ck = c0; ck <= c1; ++ck) {
-      c[k] = ck;
-      std::atomic_ref<std::uint8_t>(flags_[index(c)]).store(1, std::memory_order_relaxed);
+  for (c[v] = v0; c[v] <= v1; ++c[v]) {
+    for (c[u] = u0; c[u] <= u1; ++c[u]) {
+      for (c[k] = k0; c[k] <= k1; ++c[k]) {
+        std::atomic_ref<std::uint8_t>(flags_[index(c)]).store(1, std::memory_order_relaxed);
+      }
     }
   }
 }

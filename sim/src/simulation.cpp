@@ -18,6 +18,7 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
   TriDexelSettings settings;
   settings.resolution_mm = options.resolution_mm.value_or(scene.settings.resolution_mm);
   settings.grid_offset_cells = options.grid_offset_cells.value_or(scene.settings.grid_offset_cells);
+  settings.chunk_cells = options.chunk_cells;
   const double h = settings.resolution_mm;
 
   auto t0 = Clock::now();

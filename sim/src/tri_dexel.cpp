@@ -10,6 +10,10 @@ Result<TriDexel> TriDexel::create(const Stock& stock, const TriDexelSettings& se
                    std::to_string(o) + " is outside [0, 1)"};
     }
   }
+  if (settings.chunk_cells < 4 || settings.chunk_cells > 62) {
+    return Error{"chunk_cells: " + std::to_string(settings.chunk_cells) +
+                 " is outside 4 ... 62 (a chunk and its mesh window must fit 64 nodes)"};
+  }
   auto frame = GridFrame::fit(stock.bounds(), settings.resolution_mm, settings.grid_offset_cells,
                               settings.max_dexels);
   if (!frame) return frame.error();

@@ -25,3 +25,13 @@ dextwin_sim_test(sim_scene_tests
   scene_load_test.cpp
   scene_fuzz_test.cpp)
 target_link_libraries(sim_scene_tests PRIVATE dextwin_proto)  # sceneFromProto takes the message
+
+# Surfaces: dual contouring against exact geometry, chunks and snapshots, levels of detail,
+# topology, measures and export.
+dextwin_sim_test(sim_mesh_tests
+  mesh_topology_test.cpp
+  mesh_export_test.cpp
+  surface_mesher_test.cpp
+  mesh_accuracy_test.cpp
+  mesh_incremental_test.cpp
+  mesh_lod_test.cpp)

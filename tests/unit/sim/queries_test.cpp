@@ -2,6 +2,7 @@
 // areas are known in closed form, so measureVolume, surfaceAreaByTag, containsPoint, the chunk
 // flags and the cut records are checked against geometry with tolerances derived from h.
 #include "dextwin/sim/chunk_flags.h"
+#include "dextwin/sim/chunk_window.h"
 #include "dextwin/sim/cutter.h"
 #include "dextwin/sim/point_query.h"
 #include "dextwin/sim/surface_area.h"
@@ -217,9 +218,9 @@ TEST_F(SlotAtTenthMm, ContainsPointMatchesGeometryAwayFromSurfaces) {
 }
 
 TEST_F(SlotAtTenthMm, DirtyChunksAreThoseAroundTheSlot) {
-  // chunk_cells 32 over 400 x 300 x 200 cells.
+  // chunk_cells 48 over 400 x 300 x 200 cells.
   const ChunkFlags& flags = slot_->model->chunks();
-  EXPECT_EQ(flags.dims(), glm::ivec3(13, 10, 7));
+  EXPECT_EQ(flags.dims(), glm::ivec3(9, 7, 5));
   const auto dirty = flags.dirtyChunks();
   std::set<std::tuple<int, int, int>> got;
   for (const glm::ivec3& c : dirty) got.insert({c.x, c.y, c.z});
@@ -242,10 +243,12 @@ TEST_F(SlotAtTenthMm, DirtyChunksAreThoseAroundTheSlot) {
                               << std::get<2>(c) << " holds slot nodes but is not marked";
   }
   // No chunk away from the slot: every marked chunk meets the node range of the slot's bounds
-  // grown by two nodes (ends are marked with the nodes on either side of them).
+  // grown by two nodes (ends are marked with the nodes on either side of them) and by the mesh
+  // window's halo (chunk_window.h: two nodes along a ray, one ray across).
+  const int grow = 2 + std::max(kMeshHaloAlong, kMeshHaloRays);
   const auto nodeRange = [&](double lo, double hi, int& a, int& b) {
-    a = static_cast<int>(std::floor(lo / kH - 0.5)) - 2;
-    b = static_cast<int>(std::ceil(hi / kH - 0.5)) + 2;
+    a = static_cast<int>(std::floor(lo / kH - 0.5)) - grow;
+    b = static_cast<int>(std::ceil(hi / kH - 0.5)) + grow;
   };
   int x0, x1, y0, y1, z0, z1;
   nodeRange(kX0 - kR, kX1 + kR, x0, x1);
@@ -256,8 +259,8 @@ TEST_F(SlotAtTenthMm, DirtyChunksAreThoseAroundTheSlot) {
                       (c.y + 1) * cc - 1 >= y0 && c.z * cc <= z1 && (c.z + 1) * cc - 1 >= z0;
     EXPECT_TRUE(near) << "chunk " << c.x << ", " << c.y << ", " << c.z << " is far from the slot";
   }
-  // Here the two sets coincide: chunks 2..10 in x, 3..5 in y, 4..6 in z.
-  EXPECT_EQ(got.size(), 9u * 3u * 3u);
+  // Here the two sets coincide: chunks 1..6 in x, 2..3 in y, 3..4 in z.
+  EXPECT_EQ(got.size(), 6u * 2u * 2u);
 }
 
 TEST(ChunkFlagsClear, ClearEmptiesThem) {

@@ -1,8 +1,9 @@
 // ChunkFlags: which chunks of the lattice a cut changed, for the mesher to revisit.
 //
-// Chunk c holds the lattice nodes c * chunk_cells ... (c + 1) * chunk_cells - 1 on each axis. It
-// is marked when a dexel end on a lattice edge that starts at one of its nodes changes, or a node's
-// inside/outside state changes. Marking is thread-safe.
+// Chunk c holds the lattice nodes c * chunk_cells ... (c + 1) * chunk_cells - 1 on each axis. A
+// change to the dexels on some rays between some nodes marks every chunk whose mesh window
+// (chunk_window.h) reaches them, so re-meshing the marked chunks gives the same surface as
+// meshing everything. Marking is thread-safe.
 #pragma once
 
 #include "dextwin/sim/math.h"
@@ -21,8 +22,8 @@ class ChunkFlags {
   const glm::ivec3& dims() const { return dims_; }
   std::size_t size() const { return flags_.size(); }
 
-  // Marks the chunks of nodes idx0..idx1 along axis k on the rays iu0..iu1 of row iv of that
-  // axis's grid.
+  // Marks the chunks that read nodes idx0..idx1 along axis k of the rays iu0..iu1 in row iv of
+  // that axis's grid.
   void markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1);
   bool dirty(const glm::ivec3& chunk) const;
   std::vector<glm::ivec3> dirtyChunks() const;

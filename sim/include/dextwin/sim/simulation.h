@@ -16,6 +16,7 @@ struct SimulationOptions {
   std::optional<double> resolution_mm;       // default: the scene's
   std::optional<Vec3> grid_offset_cells;     // default: the scene's
   std::optional<double> merge_tolerance_mm;  // default: the scene's, or h / 20
+  int chunk_cells = 48;                      // lattice cells per mesh chunk edge (4 ... 62)
   int threads = 1;
 };
 

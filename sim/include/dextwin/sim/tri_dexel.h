@@ -26,7 +26,7 @@ struct CutRecord {
 struct TriDexelSettings {
   double resolution_mm = 0.1;
   Vec3 grid_offset_cells{0.0};
-  int chunk_cells = 32;
+  int chunk_cells = 48;  // mesh chunk edge in cells, 4 ... 62 (chunk_window.h)
   // Refuse lattices with more rays than this (three grids together).
   std::size_t max_dexels = std::size_t{200} * 1000 * 1000;
 };

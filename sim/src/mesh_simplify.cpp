@@ -1,0 +1,132 @@
+#include "dextwin/sim/mesh_simplify.h"
+
+#include <meshoptimizer.h>
+
+#include <map>
+#include <unordered_map>
+
+namespace dextwin::sim {
+namespace {
+
+// Removes slivers that simplification leaves between collinear locked vertices (a vertex b on
+// the segment a-c of its own triangle): each is flipped with the triangle across its longest
+// edge, (a, b, c) + (a, c, d) -> (a, b, d) + (b, c, d), which keeps every outer edge and so
+// every border. Repeats while flips make progress.
+void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_t count,
+                 const std::vector<glm::vec3>& positions) {
+  // Slivers this flat are flipped: the seam polylines of curved edges bulge by about
+  // chord / (8 R) over a chord, 0.005 for two cells on a R5 arc at h = 0.1, 0.03 at R0.8.
+  constexpr double kSliver = 0.05;
+  const auto normal = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    const glm::dvec3 pa(positions[a]);
+    return glm::cross(glm::dvec3(positions[b]) - pa, glm::dvec3(positions[c]) - pa);
+  };
+  const auto edgeKey = [](std::uint32_t a, std::uint32_t b) {
+    return (std::uint64_t{a} << 32) | b;
+  };
+  std::unordered_map<std::uint64_t, std::size_t> edge_to_tri;  // directed edge -> triangle
+  // The longest edge of triangle (x0, x1, x2) if its height is below kSliver of that edge.
+  const auto sliverEdgeOf = [&](std::uint32_t x0, std::uint32_t x1, std::uint32_t x2) -> int {
+    const glm::dvec3 p[3] = {glm::dvec3(positions[x0]), glm::dvec3(positions[x1]),
+                             glm::dvec3(positions[x2])};
+    int longest = 0;
+    double l2 = -1;
+    for (int e = 0; e < 3; ++e) {
+      const double d = glm::dot(p[(e + 1) % 3] - p[e], p[(e + 1) % 3] - p[e]);
+      if (d > l2) l2 = d, longest = e;
+    }
+    const double twice_area = glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    return twice_area <= kSliver * l2 ? longest : -1;
+  };
+  const auto sliverEdge = [&](std::size_t t) {
+    return sliverEdgeOf(tris[t], tris[t + 1], tris[t + 2]);
+  };
+  for (std::size_t t = first; t < first + count; t += 3) {
+    for (int e = 0; e < 3; ++e) edge_to_tri[edgeKey(tris[t + e], tris[t + (e + 1) % 3])] = t;
+  }
+  const auto setTriangle = [&](std::size_t t, std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    for (int e = 0; e < 3; ++e) edge_to_tri.erase(edgeKey(tris[t + e], tris[t + (e + 1) % 3]));
+    tris[t] = x, tris[t + 1] = y, tris[t + 2] = z;
+    for (int e = 0; e < 3; ++e) edge_to_tri[edgeKey(tris[t + e], tris[t + (e + 1) % 3])] = t;
+  };
+  // Each flip replaces a sliver's longest edge by a shorter one, so this ends; the bound only
+  // guards against a cycle on exactly coincident points.
+  std::size_t budget = 4 * count;
+  bool progress = true;
+  while (progress && budget > 0) {
+    progress = false;
+    for (std::size_t t = first; t < first + count && budget > 0; t += 3) {
+      const int e = sliverEdge(t);
+      if (e < 0) continue;
+      // Longest edge a -> c; b opposite. The sliver runs a -> c -> b -> a.
+      const std::uint32_t a = tris[t + e], c = tris[t + (e + 1) % 3], b = tris[t + (e + 2) % 3];
+      const auto it = edge_to_tri.find(edgeKey(c, a));
+      if (it == edge_to_tri.end() || it->second == t) continue;
+      const std::size_t n = it->second;
+      std::uint32_t d = a;
+      for (int j = 0; j < 3; ++j) {
+        if (tris[n + j] != a && tris[n + j] != c) d = tris[n + j];
+      }
+      if (d == a || d == b) continue;
+      // Only where both new triangles face the way the neighbour does (b projects inside a-c).
+      // A new triangle may be a sliver again (a run of collinear border vertices): it is
+      // flipped in turn. A fin of border vertices (a curved seam that the simplifier closed
+      // with chords) only moves its diagonals; the budget ends that.
+      const glm::dvec3 n_ref = normal(c, a, d);
+      if (!(glm::dot(normal(b, a, d), n_ref) > 0) || !(glm::dot(normal(c, b, d), n_ref) > 0)) {
+        continue;
+      }
+      // Keeps the outer edges c -> b, b -> a (sliver) and a -> d, d -> c (neighbour).
+      setTriangle(t, b, a, d);
+      setTriangle(n, c, b, d);
+      progress = true;
+      --budget;
+    }
+  }
+}
+
+}  // namespace
+
+MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material) {
+  MeshLod lod;
+  lod.target_error_mm = error_mm;
+  if (mesh.empty()) return lod;
+  const float* positions = &mesh.positions[0].x;
+  const std::size_t vertices = mesh.vertexCount();
+  const float scale = meshopt_simplifyScale(positions, vertices, sizeof(glm::vec3));
+  if (!(scale > 0.0f)) return lod;
+  // The groups of each material, in the order the materials first appear.
+  std::map<std::uint64_t, std::vector<std::size_t>> by_material;
+  std::vector<std::uint64_t> order;
+  for (std::size_t g = 0; g < mesh.groups.size(); ++g) {
+    const std::uint64_t key = material(mesh.groups[g].tag);
+    auto [it, inserted] = by_material.try_emplace(key);
+    if (inserted) order.push_back(key);
+    it->second.push_back(g);
+  }
+  std::vector<std::uint32_t> in, out;
+  for (std::uint64_t key : order) {
+    const std::vector<std::size_t>& groups = by_material[key];
+    in.clear();
+    for (std::size_t g : groups) {
+      const TagRange& r = mesh.groups[g];
+      in.insert(in.end(), mesh.indices.begin() + r.first_index,
+                mesh.indices.begin() + r.first_index + r.index_count);
+    }
+    out.resize(in.size());
+    float error = 0.0f;
+    const std::size_t n = meshopt_simplify(
+        out.data(), in.data(), in.size(), positions, vertices, sizeof(glm::vec3), 0,
+        static_cast<float>(error_mm / scale), meshopt_SimplifyLockBorder, &error);
+    if (n == 0) continue;
+    flipSlivers(out, 0, n, mesh.positions);
+    lod.groups.push_back({mesh.groups[groups.front()].tag,
+                          static_cast<std::uint32_t>(lod.indices.size()),
+                          static_cast<std::uint32_t>(n)});
+    lod.indices.insert(lod.indices.end(), out.begin(), out.begin() + static_cast<long>(n));
+    lod.estimated_error_mm = std::max(lod.estimated_error_mm, double(error) * scale);
+  }
+  return lod;
+}
+
+}  // namespace dextwin::sim
