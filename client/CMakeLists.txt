@@ -1,6 +1,7 @@
 # dextwin: the command-line client. For now it runs scenes offline in-process (`simulate`).
 add_executable(dextwin
   cli/main.cpp
+  cli/mesh_run.cpp
   cli/simulate_command.cpp
   cli/simulation_report.cpp)
 target_link_libraries(dextwin PRIVATE dextwin_sim Boost::json CLI11::CLI11 dextwin_warnings)

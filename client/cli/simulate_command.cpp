@@ -1,6 +1,9 @@
 #include "simulate_command.h"
 
+#include "mesh_run.h"
 #include "simulation_report.h"
+
+#include "dextwin/sim/mesh_export.h"
 
 #include "dextwin/sim/scene_load.h"
 #include "dextwin/sim/simulation.h"
@@ -27,7 +30,15 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
       ->check(CLI::Range(0.0, 0.999999));
   cmd->add_option("--merge-tolerance", args.merge_tolerance_mm,
                   "Merge collinear moves within this many mm (default h/20; negative: never)");
-  cmd->add_option("--threads", args.threads, "Worker threads for cutting")
+  cmd->add_option("--mesh", args.mesh_path,
+                  "Write the surface mesh: binary STL (.stl) or PLY with a tag per face (.ply)");
+  cmd->add_option("--lod", args.lod_error_mm,
+                  "Simplify the mesh within this geometric error in mm (default: full resolution)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--chunk-cells", args.chunk_cells,
+                  "Lattice cells per mesh chunk edge (re-meshing and level-of-detail unit)")
+      ->check(CLI::Range(4, 62));
+  cmd->add_option("--threads", args.threads, "Worker threads for cutting and meshing")
       ->check(CLI::Range(1, 256));
   cmd->add_flag("--print", args.print, "Also print the report to stdout");
   cmd->callback([&args, &exit_code] { exit_code = runSimulate(args); });
@@ -36,6 +47,12 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
 int runSimulate(const SimulateArgs& args) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
+  if (!args.mesh_path.empty()) {  // refuse a bad name before the work
+    if (auto format = sim::meshFormatOf(args.mesh_path); !format) {
+      std::cerr << "dextwin simulate: --mesh: " << format.error().message << "\n";
+      return 2;
+    }
+  }
   auto scene = sim::loadSceneFile(args.scene_path);
   if (!scene) {
     std::cerr << "dextwin simulate: " << scene.error().message << "\n";
@@ -48,6 +65,7 @@ int runSimulate(const SimulateArgs& args) {
   if (args.grid_offset_cells) options.grid_offset_cells = sim::Vec3(*args.grid_offset_cells);
   options.merge_tolerance_mm = args.merge_tolerance_mm;
   options.threads = args.threads;
+  options.chunk_cells = args.chunk_cells;
   auto run = sim::simulate(*scene, options);
   if (!run) {
     std::cerr << "dextwin simulate: " << args.scene_path << ": " << run.error().message << "\n";
@@ -55,9 +73,19 @@ int runSimulate(const SimulateArgs& args) {
   }
   ReportTimings timings;
   timings.load_ms = load_ms;
+  const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm);
+  if (!args.mesh_path.empty()) {
+    const auto te = Clock::now();
+    const sim::TriangleMesh& out = mesh.lod ? mesh.lod->mesh : mesh.full.mesh;
+    if (auto written = sim::writeMeshFile(out, args.mesh_path); !written) {
+      std::cerr << "dextwin simulate: --mesh: " << written.error().message << "\n";
+      return 1;
+    }
+    timings.export_ms = std::chrono::duration<double, std::milli>(Clock::now() - te).count();
+  }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   const std::string text =
-      boost::json::serialize(simulationReport(*scene, *run, args.threads, timings));
+      boost::json::serialize(simulationReport(*scene, *run, &mesh, args.threads, timings));
 
   if (args.report_path == "-") {
     std::cout << text << "\n";

@@ -14,6 +14,9 @@ struct SimulateArgs {
   std::optional<double> resolution_mm;
   std::optional<double> grid_offset_cells;
   std::optional<double> merge_tolerance_mm;
+  std::string mesh_path;               // .stl or .ply
+  std::optional<double> lod_error_mm;  // export the simplified mesh within this error
+  int chunk_cells = 48;
   int threads = 1;
   bool print = false;
 };

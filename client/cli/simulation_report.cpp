@@ -1,6 +1,7 @@
 #include "simulation_report.h"
 
 #include "dextwin/sim/surface_area.h"
+#include "dextwin/sim/surface_mesher.h"
 #include "dextwin/sim/volume.h"
 
 #include <boost/json/array.hpp>
@@ -20,10 +21,66 @@ boost::json::object byGrid(const std::array<double, 3>& v) {
   return {{"x", v[0]}, {"y", v[1]}, {"z", v[2]}};
 }
 
+// Area per surface: stock faces by name, cuts by tool and tooth.
+boost::json::array areaReport(const sim::TriDexel& model,
+                              const std::map<std::uint32_t, double>& by_tag) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> cut_area;
+  boost::json::array areas;
+  for (const auto& [tag, area] : by_tag) {
+    if (const sim::CutRecord* r = model.cutRecord(tag)) {
+      cut_area[{r->tool_id, r->tooth_id}] += area;
+    } else {
+      areas.push_back(
+          boost::json::object{{"surface", sim::stockFaceName(tag)}, {"area_mm2", area}});
+    }
+  }
+  for (const auto& [key, area] : cut_area) {
+    areas.push_back(boost::json::object{
+        {"surface", "cut"}, {"tool_id", key.first}, {"tooth_id", key.second}, {"area_mm2", area}});
+  }
+  return areas;
+}
+
+boost::json::object measuredMesh(const sim::TriDexel& model, const MeasuredMesh& m) {
+  return {{"triangles", m.mesh.triangleCount()},
+          {"vertices", m.mesh.vertexCount()},
+          {"watertight", m.topology.watertight},
+          {"boundary_edges", m.topology.boundary_edges},
+          {"non_manifold_edges", m.topology.non_manifold_edges},
+          {"misoriented_edges", m.topology.misoriented_edges},
+          {"degenerate_triangles", m.topology.degenerate_triangles},
+          {"volume_mm3", m.volume_mm3},
+          {"area_mm2", areaReport(model, m.area_by_tag_mm2)}};
+}
+
+boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
+  boost::json::object m = measuredMesh(model, run.full);
+  const sim::MeshUpdateStats& st = run.stats;
+  m["chunks"] = run.snapshot->chunks.size();
+  m["chunk_cells"] = run.snapshot->chunk_cells;
+  m["render_vertices"] = run.snapshot->vertexCount();  // split at sharp edges and chunk seams
+  m["dual_cells"] = st.contour.cells;
+  m["ambiguous_nodes"] = st.contour.ambiguous_nodes;
+  m["borrowed_crossings"] = st.contour.borrowed_crossings;
+  m["synthetic_crossings"] = st.contour.synthetic_crossings;
+  m["lost_ends"] = st.contour.lost_ends;
+  if (run.lod) {
+    boost::json::object lod = measuredMesh(model, *run.lod);
+    lod["target_error_mm"] = *run.lod_error_mm;
+    lod["estimated_error_mm"] = run.lod_estimated_error_mm;
+    lod["triangle_ratio"] =
+        static_cast<double>(run.lod->mesh.triangleCount()) /
+        static_cast<double>(std::max<std::size_t>(1, run.full.mesh.triangleCount()));
+    m["lod"] = std::move(lod);
+  }
+  return m;
+}
+
 }  // namespace
 
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     int threads, const ReportTimings& timings) {
+                                     const MeshRun* mesh, int threads,
+                                     const ReportTimings& timings) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const sim::TriDexel& model = run.model;
@@ -37,21 +94,8 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
   std::size_t stored = 0;
   for (int k = 0; k < 3; ++k) stored += model.grid(k).storedIntervals();
 
-  // Area per surface: stock faces by name, cuts by tool and tooth.
-  std::map<std::pair<std::uint32_t, std::uint32_t>, double> cut_area;
-  boost::json::array areas;
-  for (const auto& [tag, area] : sim::surfaceAreaByTag(model)) {
-    if (const sim::CutRecord* r = model.cutRecord(tag)) {
-      cut_area[{r->tool_id, r->tooth_id}] += area;
-    } else {
-      areas.push_back(
-          boost::json::object{{"surface", sim::stockFaceName(tag)}, {"area_mm2", area}});
-    }
-  }
-  for (const auto& [key, area] : cut_area) {
-    areas.push_back(boost::json::object{
-        {"surface", "cut"}, {"tool_id", key.first}, {"tooth_id", key.second}, {"area_mm2", area}});
-  }
+  boost::json::array areas = areaReport(model, sim::surfaceAreaByTag(model));
+
   // Measuring: the stock's volume before the cut (in simulate) and the queries above.
   const double report_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   const double measure_ms = run.timings.measure_ms + report_ms;
@@ -92,10 +136,19 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
                                  {"interval_updates", run.cut.interval_updates},
                                  {"general_method_rays", run.cut.general_rays}};
   r["surface_area_mm2"] = std::move(areas);
-  r["timings_ms"] =
-      boost::json::object{{"load", timings.load_ms},     {"setup", run.timings.setup_ms},
-                          {"plan", run.timings.plan_ms}, {"cut", run.timings.cut_ms},
-                          {"measure", measure_ms},       {"total", timings.total_ms + report_ms}};
+  boost::json::object t{{"load", timings.load_ms},     {"setup", run.timings.setup_ms},
+                        {"plan", run.timings.plan_ms}, {"cut", run.timings.cut_ms},
+                        {"measure", measure_ms},       {"total", timings.total_ms + report_ms}};
+  if (mesh) {
+    r["mesh"] = meshReport(model, *mesh);
+    t["mesh"] = mesh->stats.wall_ms;
+    t["mesh_contour_work"] = mesh->stats.contour_ms;
+    t["mesh_lod_work"] = mesh->stats.lod_ms;
+    t["mesh_merge"] = mesh->merge_ms;
+    t["mesh_measure"] = mesh->measure_ms;
+    t["mesh_export"] = timings.export_ms;
+  }
+  r["timings_ms"] = std::move(t);
   return r;
 }
 

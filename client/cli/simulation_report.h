@@ -5,6 +5,8 @@
 #include "dextwin/sim/scene.h"
 #include "dextwin/sim/simulation.h"
 
+#include "mesh_run.h"
+
 #include <boost/json/object.hpp>
 
 namespace dextwin::cli {
@@ -12,10 +14,13 @@ namespace dextwin::cli {
 // Times the report cannot see for itself: loading the scene, and everything up to the report.
 struct ReportTimings {
   double load_ms = 0;
+  double export_ms = 0;  // writing --mesh
   double total_ms = 0;
 };
 
+// `mesh` may be null (no surface was made).
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     int threads, const ReportTimings& timings);
+                                     const MeshRun* mesh, int threads,
+                                     const ReportTimings& timings);
 
 }  // namespace dextwin::cli

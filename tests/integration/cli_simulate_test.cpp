@@ -290,5 +290,115 @@ TEST_F(CliSimulate, HugeResolutionIsRefusedOrReportedFinite) {
   EXPECT_TRUE(hasNumbers(report, {"stock_volume_mm3", "removed_volume_mm3", "final_volume_mm3"}));
 }
 
+// The mesh section of the report, and `--mesh` export in both formats.
+const boost::json::object& meshOf(const boost::json::object& report) {
+  return report.at("mesh").as_object();
+}
+
+// Reads a binary PLY's header: the vertex and face counts, and where the data starts.
+struct PlyHeader {
+  std::size_t vertices = 0, faces = 0, data_offset = 0;
+  bool tags = false, normals = false;
+};
+PlyHeader readPlyHeader(const std::string& bytes) {
+  PlyHeader h;
+  const std::size_t end = bytes.find("end_header\n");
+  if (end == std::string::npos) return h;
+  h.data_offset = end + std::string("end_header\n").size();
+  std::istringstream lines(bytes.substr(0, end));
+  std::string line;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string a, b, c;
+    words >> a >> b >> c;
+    if (a == "element" && b == "vertex") h.vertices = std::stoul(c);
+    if (a == "element" && b == "face") h.faces = std::stoul(c);
+    if (a == "property" && c == "tag") h.tags = true;
+    if (a == "property" && c == "nx") h.normals = true;
+  }
+  return h;
+}
+
+TEST_F(CliSimulate, PocketMeshIsWatertightAndItsPlyHasEveryTriangle) {
+  const fs::path report_path = path("pocket.json"), ply = path("pocket.ply");
+  const CliRun run =
+      dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +
+              quoted(report_path.string()) + " --resolution 0.5 --mesh " + quoted(ply.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  ASSERT_TRUE(report.contains("mesh"));
+  const boost::json::object& mesh = meshOf(report);
+  ASSERT_TRUE(hasNumbers(mesh, {"triangles", "vertices", "volume_mm3", "chunks"}));
+  EXPECT_TRUE(mesh.at("watertight").as_bool());
+  EXPECT_EQ(number(mesh, "non_manifold_edges"), 0.0);
+  // The mesh encloses what the dexels hold: within 1e-4 (measured 2.5e-5 at h = 0.5), and the
+  // exact remaining volume 500000 - 48655.23 mm^3 within 1e-4 too.
+  const double final = number(report, "final_volume_mm3");
+  EXPECT_NEAR(number(mesh, "volume_mm3"), final, 1e-4 * final);
+  EXPECT_NEAR(number(mesh, "volume_mm3"), 500000.0 - kPocketRemovedMm3, 1e-4 * final);
+  EXPECT_TRUE(std::isfinite(number(report.at("timings_ms").as_object(), "mesh")));
+  ASSERT_TRUE(mesh.at("area_mm2").is_array());
+  double area = 0;
+  for (const auto& a : mesh.at("area_mm2").as_array()) area += number(a.as_object(), "area_mm2");
+  // Box faces 40000 mm^2 plus the pocket's walls (the floor replaces the top it removed).
+  EXPECT_GT(area, 40000.0);
+
+  const std::string bytes = readText(ply);
+  const PlyHeader h = readPlyHeader(bytes);
+  EXPECT_EQ(static_cast<double>(h.faces), number(mesh, "triangles"));
+  EXPECT_EQ(static_cast<double>(h.vertices), number(mesh, "vertices"));
+  EXPECT_TRUE(h.tags);
+  EXPECT_TRUE(h.normals);
+  // Vertices: 6 floats; faces: a count byte, 3 indices and a tag.
+  EXPECT_EQ(bytes.size(), h.data_offset + h.vertices * 24 + h.faces * 17);
+}
+
+TEST_F(CliSimulate, LodStlHasTheSimplifiedTriangles) {
+  const fs::path report_path = path("lod.json"), stl = path("lod.stl");
+  const CliRun run = dextwin("simulate " + quoted(scene("scallops.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 0.5 --lod 0.25 --mesh " +
+                             quoted(stl.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  const boost::json::object& mesh = meshOf(report);
+  ASSERT_TRUE(mesh.contains("lod"));
+  const boost::json::object& lod = mesh.at("lod").as_object();
+  ASSERT_TRUE(hasNumbers(
+      lod, {"triangles", "target_error_mm", "estimated_error_mm", "triangle_ratio", "volume_mm3"}));
+  EXPECT_EQ(number(lod, "target_error_mm"), 0.25);
+  EXPECT_LE(number(lod, "estimated_error_mm"), 0.25);
+  EXPECT_LT(number(lod, "triangles"), 0.2 * number(mesh, "triangles"));
+  EXPECT_EQ(number(lod, "boundary_edges"), 0.0);  // seams stay closed
+  EXPECT_NEAR(number(lod, "volume_mm3"), number(mesh, "volume_mm3"),
+              1e-3 * number(mesh, "volume_mm3"));
+  // Binary STL: an 80-byte header, a count, 50 bytes per triangle.
+  const std::string bytes = readText(stl);
+  ASSERT_GE(bytes.size(), 84u);
+  EXPECT_NE(bytes.substr(0, 5), "solid");  // a text STL marker would mislead readers
+  EXPECT_EQ(bytes.size(), 84 + 50 * static_cast<std::size_t>(number(lod, "triangles")));
+}
+
+TEST_F(CliSimulate, UnknownMeshExtensionExitsTwoBeforeAnyWork) {
+  const fs::path report_path = path("unused.json");
+  const CliRun run =
+      dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +
+              quoted(report_path.string()) + " --mesh " + quoted(path("part.obj").string()));
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("part.obj"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(".stl"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(report_path));
+  EXPECT_FALSE(fs::exists(path("part.obj")));
+}
+
+TEST_F(CliSimulate, UnwritableMeshPathExitsOneAndNamesIt) {
+  const fs::path target = path("no such dir") / "part.ply";
+  const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) +
+                             " --resolution 1 --mesh " + quoted(target.string()));
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(target.string()), std::string::npos) << run.err;
+}
+
 }  // namespace
 }  // namespace dextwin::cli

@@ -1,0 +1,48 @@
+#include "mesh_run.h"
+
+#include <chrono>
+
+namespace dextwin::cli {
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm) {
+  using Clock = std::chrono::steady_clock;
+  sim::MesherSettings settings;
+  settings.threads = threads;
+  if (lod_error_mm) settings.lod_errors_mm = {*lod_error_mm};
+  sim::SurfaceMesher mesher(settings);
+  MeshRun run;
+  run.lod_error_mm = lod_error_mm;
+  run.stats = mesher.update(model);
+  run.snapshot = mesher.snapshot();
+  for (const auto& c : run.snapshot->chunks) {
+    if (!c->lods.empty()) {
+      run.lod_estimated_error_mm =
+          std::max(run.lod_estimated_error_mm, c->lods[0].estimated_error_mm);
+    }
+  }
+
+  const auto measure = [&](int lod) {
+    auto t0 = Clock::now();
+    MeasuredMesh m;
+    m.mesh = sim::mergeChunks(*run.snapshot, {lod});
+    run.merge_ms += msSince(t0);
+    t0 = Clock::now();
+    m.topology = sim::analyzeTopology(m.mesh);
+    m.volume_mm3 = sim::meshVolume(m.mesh);
+    m.area_by_tag_mm2 = sim::meshAreaByTag(m.mesh);
+    run.measure_ms += msSince(t0);
+    return m;
+  };
+  run.full = measure(-1);
+  if (lod_error_mm) run.lod = measure(0);
+  return run;
+}
+
+}  // namespace dextwin::cli
