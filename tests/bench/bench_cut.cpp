@@ -14,6 +14,7 @@
 #include "dextwin/sim/scene_load.h"
 #include "dextwin/sim/simulation.h"
 #include "dextwin/sim/volume.h"
+#include "exact_solid.h"
 
 #include <benchmark/benchmark.h>
 
@@ -27,14 +28,8 @@
 namespace dextwin::sim {
 namespace {
 
-constexpr double kPocketRemovedMm3 = 48655.232595869005;
 const double kResolutions[] = {0.5, 0.25, 0.125, 0.1, 0.05};
-
-double scallopsRemovedMm3() {
-  const auto F = [](double u) { return u / 2 * std::sqrt(25 - u * u) + 12.5 * std::asin(u / 5); };
-  return 100 * (40 * F(1) + 2 * F(5));
-}
-const double kCuspMm = 5 - std::sqrt(24.0);
+const double kCuspMm = kScallopHeightMm;
 
 const Scene& scene(const std::string& name) {
   static Scene pocket, scallops;

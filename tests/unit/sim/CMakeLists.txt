@@ -2,6 +2,7 @@
 function(dextwin_sim_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE dextwin_sim GTest::gtest_main dextwin_warnings)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "sim")
 endfunction()

@@ -6,6 +6,8 @@
 #include "dextwin/sim/scene_load.h"
 #include "dextwin/sim/simulation.h"
 #include "dextwin/sim/volume.h"
+#include "exact_solid.h"
+#include "scene_runs.h"
 
 #include <gtest/gtest.h>
 
@@ -14,30 +16,6 @@
 
 namespace dextwin::sim {
 namespace {
-
-constexpr double kPocketRemovedMm3 = 48655.232595869005;  // DESIGN.md, pocket
-
-// 100 x the scallops cross-section under z = 50 above the envelope of the R5 circles 2 mm apart.
-double scallopsRemovedMm3() {
-  const auto F = [](double u) { return u / 2 * std::sqrt(25 - u * u) + 12.5 * std::asin(u / 5); };
-  return 100 * (40 * F(1) + 2 * F(5));
-}
-
-Scene loadScene(const char* name) {
-  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/" + name);
-  EXPECT_TRUE(scene.ok()) << (scene.ok() ? "" : scene.error().message);
-  return std::move(scene).value();
-}
-
-Simulation run(const Scene& scene, double h, int threads = 1, Vec3 offset = Vec3(0.0)) {
-  SimulationOptions o;
-  o.resolution_mm = h;
-  o.threads = threads;
-  o.grid_offset_cells = offset;
-  auto sim = simulate(scene, o);
-  EXPECT_TRUE(sim.ok()) << (sim.ok() ? "" : sim.error().message);
-  return std::move(sim).value();
-}
 
 double removed(const Simulation& s) {
   return s.stock_volume.mean_mm3 - measureVolume(s.model).mean_mm3;

@@ -11,6 +11,9 @@
 #include "dextwin/sim/tri_dexel.h"
 #include "dextwin/sim/triangle_mesh.h"
 #include "dextwin/sim/volume.h"
+#include "exact_solid.h"
+#include "mesh_probe.h"
+#include "scene_runs.h"
 
 #include <gtest/gtest.h>
 
@@ -30,110 +33,9 @@
 namespace dextwin::sim {
 namespace {
 
-constexpr double kPocketRemovedMm3 = 48655.232595869005;    // DESIGN.md, pocket
-const double kScallopHeightMm = 5 - std::sqrt(25.0 - 1.0);  // R - sqrt(R^2 - (s/2)^2), 0.10102
-
-// 100 x the scallops cross-section under z = 50 above the envelope of the R5 circles 2 mm apart.
-double scallopsRemovedMm3() {
-  const auto F = [](double u) { return u / 2 * std::sqrt(25 - u * u) + 12.5 * std::asin(u / 5); };
-  return 100 * (40 * F(1) + 2 * F(5));
-}
-
-Scene loadScene(const char* name) {
-  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/" + name);
-  EXPECT_TRUE(scene.ok()) << (scene.ok() ? "" : scene.error().message);
-  return std::move(scene).value();
-}
-
-Simulation run(const Scene& scene, double h, Vec3 offset = Vec3(0.0)) {
-  SimulationOptions o;
-  o.resolution_mm = h;
-  o.grid_offset_cells = offset;
-  auto sim = simulate(scene, o);
-  EXPECT_TRUE(sim.ok()) << (sim.ok() ? "" : sim.error().message);
-  return std::move(sim).value();
-}
-
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
-
-// Distance from p to the segment [a, b].
-double segmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = b - a;
-  const double len2 = glm::dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return glm::length(p - (a + t * ab));
-}
-
-// The exact machined solid of a scene: its stock box less the sweeps of its one tool (a flat end
-// mill moving horizontally, or a ball end mill), as a signed distance (negative inside).
-class ExactSolid {
- public:
-  enum class Kind { kFlat, kBall };
-
-  // radius_mm, length_mm: the tool's (the scene files' values); moves: the scene's poses.
-  ExactSolid(const Scene& scene, Kind kind, double radius_mm, double length_mm)
-      : kind_(kind), radius_(radius_mm), length_(length_mm) {
-    const BoxShape& box = std::get<BoxShape>(scene.stock.shape());
-    lo_ = box.min_mm;
-    hi_ = box.max_mm;
-    const auto& poses = scene.processes.at(0).toolpath.poses;
-    for (std::size_t i = 1; i < poses.size(); ++i) {
-      Vec3 a = poses[i - 1].position_mm, b = poses[i].position_mm;
-      if (kind_ == Kind::kBall) {  // the poses are the tip; the ball's centre is R above it
-        a.z += radius_;
-        b.z += radius_;
-      }
-      moves_.emplace_back(a, b);
-    }
-  }
-
-  const Vec3& lo() const { return lo_; }
-  const Vec3& hi() const { return hi_; }
-
-  double boxSdf(const Vec3& p) const {
-    const Vec3 q = glm::abs(p - 0.5 * (lo_ + hi_)) - 0.5 * (hi_ - lo_);
-    return glm::length(glm::max(q, Vec3(0.0))) + std::min(std::max(q.x, std::max(q.y, q.z)), 0.0);
-  }
-
-  // The union of the sweeps (negative inside the removed material).
-  double cutSdf(const Vec3& p) const {
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& [a, b] : moves_) {
-      if (kind_ == Kind::kBall) {
-        d = std::min(d, segmentDistance(p, a, b) - radius_);
-      } else {
-        // A flat end mill swept along a horizontal segment at its tip height a.z: the 2D capsule
-        // (distance to the segment in xy minus R) extruded over z in [a.z, a.z + length].
-        const double d2 =
-            segmentDistance(Vec3(p.x, p.y, 0), Vec3(a.x, a.y, 0), Vec3(b.x, b.y, 0)) - radius_;
-        const double dz = std::abs(p.z - (a.z + 0.5 * length_)) - 0.5 * length_;
-        const Vec2 w(d2, dz);
-        d = std::min(d, std::min(std::max(w.x, w.y), 0.0) + glm::length(glm::max(w, Vec2(0.0))));
-      }
-    }
-    return d;
-  }
-
-  // Flat end mill only: the pocket's outline in xy, the 2D capsules' union (negative inside).
-  double wallSdf(const Vec3& p) const {
-    double d = std::numeric_limits<double>::infinity();
-    for (const auto& [a, b] : moves_) {
-      d = std::min(
-          d, segmentDistance(Vec3(p.x, p.y, 0), Vec3(a.x, a.y, 0), Vec3(b.x, b.y, 0)) - radius_);
-    }
-    return d;
-  }
-
-  double sdf(const Vec3& p) const { return std::max(boxSdf(p), -cutSdf(p)); }
-
- private:
-  Kind kind_;
-  double radius_, length_;
-  Vec3 lo_, hi_;
-  std::vector<std::pair<Vec3, Vec3>> moves_;
-};
 
 // A stock face region of the pocket kind: the plane z = z_mm over [lo, hi] in xy, away from walls.
 struct FloorRegion {
@@ -289,7 +191,7 @@ struct Meshed {
 // Simulates the scene at h and meshes it; merges the chunks into one mesh when `merge`.
 Meshed simulateAndMesh(const Scene& scene, double h, Vec3 offset = Vec3(0.0), bool merge = true) {
   auto t0 = std::chrono::steady_clock::now();
-  Simulation sim = run(scene, h, offset);
+  Simulation sim = run(scene, h, 1, offset);
   const double sim_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
   SurfaceMesher mesher;
@@ -358,54 +260,6 @@ ExactSolid scallopsSolid(const Scene& scene) {
   EXPECT_EQ(scene.tools.at(0).kind, ToolKind::kBallEndMill);
   return ExactSolid(scene, ExactSolid::Kind::kBall, 5.0, 20.0);
 }
-
-// Möller–Trumbore for the ray from `origin` straight down (-z); the hit's distance along it.
-std::optional<double> rayDown(const Vec3& origin, const Vec3& a, const Vec3& b, const Vec3& c) {
-  constexpr double kEps = 1e-9;  // inclusive on edges: rays through mesh edges and vertices hit
-  const Vec3 dir(0, 0, -1);
-  const Vec3 e1 = b - a, e2 = c - a;
-  const Vec3 pvec = glm::cross(dir, e2);
-  const double det = glm::dot(e1, pvec);
-  if (std::abs(det) < 1e-15) return std::nullopt;  // a vertical triangle
-  const double inv = 1.0 / det;
-  const Vec3 tvec = origin - a;
-  const double u = glm::dot(tvec, pvec) * inv;
-  if (u < -kEps || u > 1 + kEps) return std::nullopt;
-  const Vec3 qvec = glm::cross(tvec, e1);
-  const double v = glm::dot(dir, qvec) * inv;
-  if (v < -kEps || u + v > 1 + kEps) return std::nullopt;
-  return glm::dot(e2, qvec) * inv;
-}
-
-// The mesh's top surface z(y) along the line x = x0, for y in [y0, y1].
-class TopProfile {
- public:
-  TopProfile(const TriangleMesh& mesh, double x0, double y0, double y1) : x0_(x0) {
-    for (std::size_t t = 0; t < mesh.triangleCount(); ++t) {
-      const Vec3& a = mesh.positions_mm[mesh.indices[3 * t]];
-      const Vec3& b = mesh.positions_mm[mesh.indices[3 * t + 1]];
-      const Vec3& c = mesh.positions_mm[mesh.indices[3 * t + 2]];
-      if (std::min({a.x, b.x, c.x}) > x0 || std::max({a.x, b.x, c.x}) < x0) continue;
-      if (std::min({a.y, b.y, c.y}) > y1 || std::max({a.y, b.y, c.y}) < y0) continue;
-      triangles_.push_back({a, b, c});
-    }
-  }
-  std::size_t triangles() const { return triangles_.size(); }
-  // The highest hit, or NaN when the ray misses.
-  double z(double y) const {
-    const double top = 100.0;
-    double best = std::numeric_limits<double>::infinity();
-    for (const auto& t : triangles_) {
-      if (const auto hit = rayDown(Vec3(x0_, y, top), t[0], t[1], t[2]))
-        best = std::min(best, *hit);
-    }
-    return std::isfinite(best) ? top - best : std::nan("");
-  }
-
- private:
-  double x0_;
-  std::vector<std::array<Vec3, 3>> triangles_;
-};
 
 // Between the passes y = 30 and y = 32 at x = x0: the scallop height (max z - min z) and the cusp
 // (y = 31) against the exact answers, within 0.05 h.

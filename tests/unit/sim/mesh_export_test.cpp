@@ -2,6 +2,7 @@
 // counts, normals, vertices, face indices and tags, exact sizes), the format of a path's
 // extension, and writing files to a temporary folder and to a folder that does not exist.
 #include "dextwin/sim/mesh_export.h"
+#include "box_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -21,33 +22,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The corner quads of a box, counter-clockwise seen from outside, with corner i at
-// (i & 1, (i >> 1) & 1, (i >> 2) & 1), and each face's outward normal: -z, +z, -y, +y, -x, +x.
-constexpr std::array<std::array<std::uint32_t, 4>, 6> kBoxQuads = {{
-    {0, 2, 3, 1},
-    {4, 5, 7, 6},
-    {0, 1, 5, 4},
-    {2, 6, 7, 3},
-    {0, 4, 6, 2},
-    {1, 3, 7, 5},
-}};
 const std::array<Vec3, 6> kBoxNormals = {Vec3(0, 0, -1), Vec3(0, 0, 1),  Vec3(0, -1, 0),
                                          Vec3(0, 1, 0),  Vec3(-1, 0, 0), Vec3(1, 0, 0)};
 
 // The box [origin, origin + size] (float-exact coordinates) with per-vertex normals along the
 // corner's diagonal and tags that use all 32 bits.
 TriangleMesh boxMesh() {
-  const Vec3 origin_mm(1.5, -2.25, 3.0), size_mm(2.0, 3.0, 0.5);
-  TriangleMesh mesh;
+  TriangleMesh mesh =
+      dextwin::sim::boxMesh(Vec3(1.5, -2.25, 3.0), Vec3(2.0, 3.0, 0.5), {0, 0, 0, 0, 0, 0});
   for (std::uint32_t i = 0; i < 8; ++i) {
-    const Vec3 c(i & 1, (i >> 1) & 1, (i >> 2) & 1);
-    mesh.positions_mm.push_back(origin_mm + size_mm * c);
-    mesh.normals.push_back(glm::normalize(glm::vec3(c) * 2.0f - glm::vec3(1.0f)));
+    const glm::vec3 c(i & 1, (i >> 1) & 1, (i >> 2) & 1);
+    mesh.normals.push_back(glm::normalize(c * 2.0f - glm::vec3(1.0f)));
   }
-  for (std::uint32_t f = 0; f < 6; ++f) {
-    const auto& q = kBoxQuads[f];
-    mesh.indices.insert(mesh.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
-    mesh.triangle_tags.insert(mesh.triangle_tags.end(), {0x80000000u + f, 7u * f});
+  for (std::uint32_t f = 0; f < 6; ++f) {  // tags that use all 32 bits
+    mesh.triangle_tags[2 * f] = 0x80000000u + f;
+    mesh.triangle_tags[2 * f + 1] = 7u * f;
   }
   return mesh;
 }

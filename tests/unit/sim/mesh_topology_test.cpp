@@ -3,6 +3,7 @@
 // and four triangles, degenerate triangles and the empty mesh; vertex numberings that need the
 // radix sort's high digits and indices of 2^31 and above.
 #include "dextwin/sim/mesh_topology.h"
+#include "box_mesh.h"
 
 #include <gtest/gtest.h>
 
@@ -20,29 +21,11 @@ namespace {
 
 constexpr std::uint32_t kTagBase = 10;  // face f of a box has tag kTagBase + f
 
-// The corner quads of a box, counter-clockwise seen from outside, with corner i at
-// (i & 1, (i >> 1) & 1, (i >> 2) & 1): faces -z, +z, -y, +y, -x, +x.
-constexpr std::array<std::array<std::uint32_t, 4>, 6> kBoxQuads = {{
-    {0, 2, 3, 1},
-    {4, 5, 7, 6},
-    {0, 1, 5, 4},
-    {2, 6, 7, 3},
-    {0, 4, 6, 2},
-    {1, 3, 7, 5},
-}};
-
 // An axis-aligned box [origin, origin + size] of 8 vertices and 12 outward triangles, two per face.
 TriangleMesh boxMesh(const Vec3& origin_mm, const Vec3& size_mm) {
-  TriangleMesh mesh;
-  for (std::uint32_t i = 0; i < 8; ++i) {
-    mesh.positions_mm.push_back(origin_mm + size_mm * Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
-  }
-  for (std::uint32_t f = 0; f < 6; ++f) {
-    const auto& q = kBoxQuads[f];
-    mesh.indices.insert(mesh.indices.end(), {q[0], q[1], q[2], q[0], q[2], q[3]});
-    mesh.triangle_tags.insert(mesh.triangle_tags.end(), {kTagBase + f, kTagBase + f});
-  }
-  return mesh;
+  return dextwin::sim::boxMesh(
+      origin_mm, size_mm,
+      {kTagBase, kTagBase + 1, kTagBase + 2, kTagBase + 3, kTagBase + 4, kTagBase + 5});
 }
 
 // The unit cube [0, 1]^3.
