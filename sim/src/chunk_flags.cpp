@@ -16,9 +16,10 @@ void ChunkFlags::markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1) {
   const int u = axisU(k), v = axisV(k);
   // Every chunk whose mesh window (chunk_window.h) reaches the changed rays and nodes.
   const auto chunkRange = [&](int axis, int first, int last, int halo, int& c0, int& c1) {
-    const int top = dims_[axis] * chunk_cells_ - 1;
-    c0 = std::clamp(first - halo, 0, top) / chunk_cells_;
-    c1 = std::clamp(last + halo, 0, top) / chunk_cells_;
+    const long long top = static_cast<long long>(dims_[axis]) * chunk_cells_ - 1;
+    c0 =
+        static_cast<int>(std::clamp(static_cast<long long>(first) - halo, 0LL, top) / chunk_cells_);
+    c1 = static_cast<int>(std::clamp(static_cast<long long>(last) + halo, 0LL, top) / chunk_cells_);
   };
   int u0, u1, v0, v1, k0, k1;
   chunkRange(u, iu0, iu1, kMeshHaloRays, u0, u1);

@@ -72,7 +72,7 @@ void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratc
         ++stats.interval_updates;
         changed_lo = std::min(changed_lo, iu);
         changed_hi = std::max(changed_hi, iu);
-        t_lo = std::min(t_lo, hit.t0);
+        t_lo = std::min(t_lo, std::max(hit.t0, 0.0));  // within the ray: node indices fit
         t_hi = std::max(t_hi, std::min(hit.t1, length));
       }
     }

@@ -35,4 +35,5 @@ dextwin_sim_test(sim_mesh_tests
   surface_mesher_test.cpp
   mesh_accuracy_test.cpp
   mesh_incremental_test.cpp
-  mesh_lod_test.cpp)
+  mesh_lod_test.cpp
+  dual_contouring_test.cpp)
