@@ -1,5 +1,7 @@
 #include "dextwin/sim/mesh_simplify.h"
 
+#include "dextwin/sim/mesh_deviation.h"
+
 #include <meshoptimizer.h>
 
 #include <map>
@@ -85,16 +87,12 @@ void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_
   }
 }
 
-}  // namespace
-
-MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material) {
+// One simplification of every material of the chunk with meshoptimizer's error `error_mm`.
+MeshLod simplifyOnce(const ChunkMesh& mesh, double error_mm, const MaterialKey& material) {
   MeshLod lod;
-  lod.target_error_mm = error_mm;
-  if (mesh.empty()) return lod;
   const float* positions = &mesh.positions[0].x;
   const std::size_t vertices = mesh.vertexCount();
   const float scale = meshopt_simplifyScale(positions, vertices, sizeof(glm::vec3));
-  if (!(scale > 0.0f)) return lod;
   // The groups of each material, in the order the materials first appear.
   std::map<std::uint64_t, std::vector<std::size_t>> by_material;
   std::vector<std::uint64_t> order;
@@ -115,10 +113,17 @@ MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey&
     }
     out.resize(in.size());
     float error = 0.0f;
-    const std::size_t n = meshopt_simplify(
-        out.data(), in.data(), in.size(), positions, vertices, sizeof(glm::vec3), 0,
-        static_cast<float>(error_mm / scale), meshopt_SimplifyLockBorder, &error);
-    if (n == 0) continue;
+    std::size_t n = 0;
+    if (scale > 0.0f) {
+      n = meshopt_simplify(out.data(), in.data(), in.size(), positions, vertices, sizeof(glm::vec3),
+                           0, static_cast<float>(error_mm / scale), meshopt_SimplifyLockBorder,
+                           &error);
+    }
+    if (n == 0) {  // a material never vanishes: keep it whole
+      out = in;
+      n = in.size();
+      error = 0.0f;
+    }
     flipSlivers(out, 0, n, mesh.positions);
     lod.groups.push_back({mesh.groups[groups.front()].tag,
                           static_cast<std::uint32_t>(lod.indices.size()),
@@ -126,6 +131,31 @@ MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey&
     lod.indices.insert(lod.indices.end(), out.begin(), out.begin() + static_cast<long>(n));
     lod.estimated_error_mm = std::max(lod.estimated_error_mm, double(error) * scale);
   }
+  return lod;
+}
+
+}  // namespace
+
+MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material) {
+  MeshLod lod;
+  lod.target_error_mm = error_mm;
+  if (mesh.empty()) return lod;
+  // meshoptimizer's error is a quadric estimate (distance to the planes of the collapsed
+  // triangles), which can be half the true distance near curved walls and edges: each level is
+  // checked against the bound (lodWithin) and redone with half the error until it holds.
+  double meshopt_error = error_mm;
+  for (int attempt = 1; attempt <= kLodAttempts; ++attempt, meshopt_error *= 0.5) {
+    MeshLod candidate = simplifyOnce(mesh, meshopt_error, material);
+    if (lodWithin(mesh, candidate.indices, error_mm)) {
+      candidate.target_error_mm = error_mm;
+      candidate.attempts = attempt;
+      return candidate;
+    }
+  }
+  // None held: the full-resolution triangles (exact).
+  lod.indices = mesh.indices;
+  lod.groups = mesh.groups;
+  lod.attempts = kLodAttempts + 1;
   return lod;
 }
 

@@ -8,7 +8,8 @@
 //             deviation between full and simplified meshes and the simplifier's estimate.
 //   Move      re-meshing after each small move of the pocket's R5 end mill (a new pass 2 mm below
 //             the floor), and after every 10 moves (frame-paced), per move.
-//   Live      10 000 moves of 0.02 mm at h = 0.1 mm, re-meshed after each, per move.
+//   Live      10 000 moves of 0.02 mm at h = 0.1 mm (four passes, each 0.5 mm deeper), re-meshed
+//             after each move and after every 33 (a 30 Hz frame at 1 kHz samples), per move.
 //
 //   build/release/tests/bench/bench_mesh [--benchmark_filter=Full]
 #include "dextwin/sim/cutter.h"
@@ -191,8 +192,9 @@ void BM_Lod(benchmark::State& state, const std::string& name) {
   state.SetLabel(name + " h=" + std::to_string(h).substr(0, 5) + " error bound 0.5 h");
 }
 
-// Small moves of the pocket's R5 flat end mill along y = 50 at z = 38 (2 mm below the floor),
-// cut and re-meshed every `pace` moves; times per move.
+// Small moves of the pocket's R5 flat end mill along y = y_mm from x = 25 to 75 at z = 38 (2 mm
+// below the floor), each further pass 0.5 mm deeper, cut and re-meshed every `pace` moves; times
+// per move.
 struct MoveRun {
   double cut_ms = 0, mesh_ms = 0, chunks = 0;
   int moves = 0;
@@ -202,10 +204,10 @@ MoveRun smallMoves(Simulation& sim, SurfaceMesher& mesher, double step_mm, int m
   const Tool& tool = scene("pocket").tools[0];
   Cutter cutter;
   MoveRun r;
-  double x = 25.0;
+  double x = 25.0, z = 38.0;
   for (int i = 0; i < moves; ++i) {
     const double x1 = x + step_mm;
-    const PlacedMove m{&tool, Mat3(1.0), Vec3(x, y_mm, 38.0), Vec3(x1, y_mm, 38.0),
+    const PlacedMove m{&tool, Mat3(1.0), Vec3(x, y_mm, z), Vec3(x1, y_mm, z),
                        sim.model.addCutRecord({1, 0, 1, 0, 0})};
     auto t0 = Clock::now();
     cutter.cut(sim.model, std::span<const PlacedMove>(&m, 1));
@@ -215,7 +217,12 @@ MoveRun smallMoves(Simulation& sim, SurfaceMesher& mesher, double step_mm, int m
       r.chunks += static_cast<double>(mesher.update(sim.model).chunks_visited);
       r.mesh_ms += msSince(t0);
     }
-    x = x1 > 75.0 ? 25.0 : x1;
+    if (x1 > 75.0) {  // the next pass 0.5 mm deeper: every move cuts new material
+      x = 25.0;
+      z -= 0.5;
+    } else {
+      x = x1;
+    }
   }
   r.moves = moves;
   return r;

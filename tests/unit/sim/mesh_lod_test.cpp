@@ -46,24 +46,26 @@ class PocketLod : public ::testing::Test {
 };
 LodRun* PocketLod::run_ = nullptr;
 
-TEST_F(PocketLod, DeviatesFromTheFullMeshByLessThanHalfACell) {
-  // Sampled both ways (full vertices to the level, points of the level to the full mesh) on
-  // every sixth chunk; the bound asked for is 0.5 h = 0.125 mm (measured: 0.0096 mm, flat
-  // faces end at locked chunk borders long before the error bound).
-  double worst = 0, rms2 = 0;
-  std::size_t samples = 0, measured = 0;
-  const auto& chunks = run_->snapshot->chunks;
-  for (std::size_t i = 0; i < chunks.size(); i += 6) {
-    const MeshDeviation d = lodDeviation(*chunks[i], 0);
+TEST(PocketLodDeviation, EveryChunkWithinHalfACellOfItsFullMesh) {
+  // The brute-force sampled Hausdorff distance (lodDeviation, independent of the mesher's own
+  // binned check) over every chunk at h = 0.5, where the chunks are 24 mm and the walls' arcs
+  // coarse: the bound asked for is 0.5 h. (meshoptimizer's quadric estimate alone reached 0.55 mm
+  // here: the mesher's check redoes such chunks with a smaller error.)
+  const double h = 0.5;
+  const LodRun run = meshWithLod("pocket.json", h, 0.5 * h);
+  double worst = 0;
+  std::size_t samples = 0, redone = 0;
+  for (const auto& c : run.snapshot->chunks) {
+    const MeshDeviation d = lodDeviation(*c, 0);
     worst = std::max(worst, d.maxMm());
-    rms2 += d.rms_mm * d.rms_mm * static_cast<double>(d.samples);
     samples += d.samples;
-    ++measured;
+    redone += c->lods[0].attempts > 1;
+    EXPECT_LE(c->lods[0].attempts, kLodAttempts);  // none fell back to full resolution
   }
-  std::printf("deviation over %zu chunks: max %.4f mm, rms %.5f mm\n", measured, worst,
-              std::sqrt(rms2 / static_cast<double>(samples)));
-  EXPECT_LT(worst, 0.5 * kH);
-  EXPECT_GT(samples, 10000u);
+  std::printf("%zu chunks (%zu simplified again), %zu samples: deviation max %.4f mm\n",
+              run.snapshot->chunks.size(), redone, samples, worst);
+  EXPECT_LE(worst, 0.5 * h);
+  EXPECT_GT(samples, 100000u);
 }
 
 TEST_F(PocketLod, UsesUnderFivePercentOfTheTrianglesWithClosedSeams) {

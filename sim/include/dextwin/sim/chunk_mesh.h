@@ -27,10 +27,14 @@ struct TagRange {
   friend bool operator==(const TagRange&, const TagRange&) = default;
 };
 
+// Simplifications tried per level before a chunk keeps its full-resolution triangles.
+inline constexpr int kLodAttempts = 4;
+
 // A simplified level of detail: triangles over the chunk's own vertices (a subset of them).
 struct MeshLod {
-  double target_error_mm = 0;     // the bound asked for
+  double target_error_mm = 0;     // the bound asked for, checked (mesh_deviation.h lodWithin)
   double estimated_error_mm = 0;  // the simplifier's own estimate of the error it reached
+  int attempts = 0;  // simplifications tried; more than kLodAttempts: full resolution kept
   std::vector<std::uint32_t> indices;
   std::vector<TagRange> groups;
 

@@ -5,6 +5,8 @@
 #include "dextwin/sim/chunk_mesh.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 namespace dextwin::sim {
 
@@ -22,6 +24,12 @@ struct MeshDeviation {
 // chunk, so a point near a seam may be credited a little too much (its nearest surface can lie in
 // the next chunk): an upper bound.
 MeshDeviation lodDeviation(const ChunkMesh& mesh, std::size_t lod);
+
+// Whether `lod_indices` (triangles over the chunk's vertices) lie within bound_mm of the chunk's
+// full-resolution mesh both ways, on the samples lodDeviation uses: a check fast enough to run on
+// every level the mesher makes (binned triangles, early exits).
+bool lodWithin(const ChunkMesh& mesh, const std::vector<std::uint32_t>& lod_indices,
+               double bound_mm);
 
 // Distance from p to triangle (a, b, c).
 double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);

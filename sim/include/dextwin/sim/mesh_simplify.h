@@ -18,7 +18,9 @@ namespace dextwin::sim {
 // The material a tag draws with: tags with equal keys may be simplified together.
 using MaterialKey = std::function<std::uint64_t(std::uint32_t tag)>;
 
-// The level of `mesh` within `error_mm` of it (the simplifier's quadric estimate).
+// The level of `mesh` within `error_mm` of it, checked both ways on sample points (lodWithin):
+// simplified with meshoptimizer's error at error_mm, then half of it, ... up to kLodAttempts
+// times; a chunk none of them fits keeps its full-resolution triangles.
 MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material);
 
 }  // namespace dextwin::sim
