@@ -273,10 +273,15 @@ void ChunkContourer::addCellCrossing(const glm::ivec3& cell, std::uint32_t cross
     if (cell[a] < 0 || cell[a] > nodes_[a] - 2) return;
   }
   std::int32_t& slot = cell_slot_[static_cast<std::size_t>(cellIndex(cell))];
-  if (slot < 0) {
-    slot = static_cast<std::int32_t>(cells_.size());
-    cells_.emplace_back();
-    cells_.back().cell = cell;
+  if (slot < 0) {  // a new cell: reuse a slot of an earlier chunk (no constructor per cell)
+    slot = static_cast<std::int32_t>(cell_count_++);
+    if (cell_count_ > cells_.size()) cells_.emplace_back();
+    CellData& n = cells_[static_cast<std::size_t>(slot)];
+    n.cell = cell;
+    n.count = 0;
+    n.components = 0;
+    n.clusters = 0;
+    n.used = false;
   }
   CellData& c = cells_[static_cast<std::size_t>(slot)];
   c.crossing[c.count++] = crossing;
@@ -296,14 +301,16 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
     node0_[a] = std::max(w.lo[a] - 1, -1);
     nodes_[a] = std::min(w.hi[a] + 1, f.cells[a]) - node0_[a] + 1;
   }
+  mesh.first_cell = node0_;  // window cell 0 is the cell of window node 0
+  mesh.cell_stride = S + 1;  // window cells per axis, at most
   ++stats.chunks;
   if (!gatherRays(model, w)) return mesh;
   resolveStates(stats);
 
   // Crossings on every sign-changing edge of the window's cells, in a fixed order (axis, then
   // z, y, x of the lower node): the same relative order in every chunk that sees an edge.
-  crossings_.clear();
-  cells_.clear();
+  crossing_count_ = 0;
+  cell_count_ = 0;
   // All -1 between calls: only the slots of this chunk's cells are reset at the end.
   const std::size_t window_cells =
       static_cast<std::size_t>(nodes_.x - 1) * (nodes_.y - 1) * (nodes_.z - 1);
@@ -326,10 +333,9 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
           const int x = std::countr_zero(change);
           change &= change - 1;
           const glm::ivec3 start(x, y, z);
-          Crossing c;
-          findCrossing(k, start, (s0 >> x) & 1u, c, stats);
-          const auto index = static_cast<std::uint32_t>(crossings_.size());
-          crossings_.push_back(c);
+          const auto index = static_cast<std::uint32_t>(crossing_count_++);
+          if (crossing_count_ > crossings_.size()) crossings_.emplace_back();
+          findCrossing(k, start, (s0 >> x) & 1u, crossings_[index], stats);
           const int u = axisU(k), v = axisV(k);
           for (int d = 0; d < 4; ++d) {
             glm::ivec3 cell = start;
@@ -368,7 +374,8 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
   }
 
   // The cells that owned quads use; rim cells that only other chunks' quads use get nothing.
-  for (Crossing& x : crossings_) {
+  for (std::size_t ci = 0; ci < crossing_count_; ++ci) {
+    Crossing& x = crossings_[ci];
     const int k = x.axis, u = axisU(k), v = axisV(k);
     bool owned = true;
     for (int a = 0; a < 3; ++a) {
@@ -395,7 +402,8 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
   vertex_normals_.clear();
   vertex_component_.clear();
   std::size_t used_cells = 0;
-  for (CellData& c : cells_) {
+  for (std::size_t ci = 0; ci < cell_count_; ++ci) {
+    CellData& c = cells_[ci];
     if (!c.used) continue;
     ++used_cells;
     Vec3 corner;
@@ -466,24 +474,26 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
   mesh.positions.resize(vertices);
   mesh.normals.resize(vertices);
   mesh.vertex_cells.resize(vertices);
-  for (const CellData& c : cells_) {
+  for (std::size_t ci = 0; ci < cell_count_; ++ci) {
+    const CellData& c = cells_[ci];
     if (!c.used) continue;
-    const glm::ivec3 g = node0_ + c.cell + glm::ivec3(1);  // global cell + 1 >= 0
-    const std::uint64_t cell_key = (static_cast<std::uint64_t>(g.z) * (f.cells.y + 1) + g.y) *
-                                       static_cast<std::uint64_t>(f.cells.x + 1) +
-                                   static_cast<std::uint64_t>(g.x);
+    const auto stride = static_cast<std::uint32_t>(mesh.cell_stride);
+    const std::uint32_t cell_key =
+        (static_cast<std::uint32_t>(c.cell.z) * stride + static_cast<std::uint32_t>(c.cell.y)) *
+            stride +
+        static_cast<std::uint32_t>(c.cell.x);
     for (std::uint32_t q = 0; q < c.clusters; ++q) {
       const std::uint32_t v = c.first_vertex + q;
       const Vec3& sum = vertex_normals_[v];
       mesh.positions[v] = glm::vec3(c.position[vertex_component_[v]] - origin_local);
-      mesh.normals[v] = glm::vec3(sum / glm::length(sum));
+      mesh.normals[v] = packNormal(glm::vec3(sum / glm::length(sum)));
       mesh.vertex_cells[v] = cell_key * kMaxCellComponents + vertex_component_[v];
     }
   }
 
   // A quad per owned sign-changing edge, counter-clockwise seen from outside.
   triangles_.clear();
-  for (std::uint32_t ci = 0; ci < crossings_.size(); ++ci) {
+  for (std::uint32_t ci = 0; ci < crossing_count_; ++ci) {
     const Crossing& x = crossings_[ci];
     if (!x.owned) continue;
     const int u = axisU(x.axis), v = axisV(x.axis);
@@ -553,7 +563,9 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
     out[2] = triangles_[4 * t + 3];
     tag_fill_[g] += 3;
   }
-  for (const CellData& c : cells_) cell_slot_[static_cast<std::size_t>(cellIndex(c.cell))] = -1;
+  for (std::size_t ci = 0; ci < cell_count_; ++ci) {
+    cell_slot_[static_cast<std::size_t>(cellIndex(cells_[ci].cell))] = -1;
+  }
   return mesh;
 }
 

@@ -174,6 +174,7 @@ MeshUpdateStats SurfaceMesher::remesh(TriDexel& model, const std::vector<glm::iv
   auto snap = std::make_shared<MeshSnapshot>();
   snap->version = version;
   snap->h_mm = model.frame().h_mm;
+  snap->cells = model.frame().cells;
   snap->chunk_cells = model.chunks().chunkCells();
   snap->chunk_dims = dims_;
   for (const auto& c : chunks_) {

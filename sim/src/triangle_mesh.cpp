@@ -35,7 +35,9 @@ TriangleMesh mergeChunks(const MeshSnapshot& snapshot, const MergeOptions& optio
   for (std::size_t si = 0; si < sources.size(); ++si) {
     const Source& s = sources[si];
     for (std::uint32_t i = 0; i < s.mesh->vertexCount(); ++i) {
-      if (used[s.first_ref + i]) keys.emplace_back(s.mesh->vertex_cells[i], s.first_ref + i);
+      if (used[s.first_ref + i]) {
+        keys.emplace_back(s.mesh->globalVertexKey(i, snapshot.cells), s.first_ref + i);
+      }
     }
   }
   std::sort(keys.begin(), keys.end());
@@ -59,7 +61,7 @@ TriangleMesh mergeChunks(const MeshSnapshot& snapshot, const MergeOptions& optio
       merged[ref] = id;
       // Split copies within the first chunk: their normals together make the cell's normal.
       if (ref - first.first_ref < first.mesh->vertexCount() && ref >= first.first_ref) {
-        normal_sum += Vec3(first.mesh->normals[ref - first.first_ref]);
+        normal_sum += Vec3(first.mesh->normal(ref - first.first_ref));
       }
     }
     const double len = glm::length(normal_sum);

@@ -67,7 +67,7 @@ VertexSurvey surveyVertices(const MeshSnapshot& snap, const ExactSolid& solid, d
   constexpr double kFlat = 1e-6;  // mm: float positions relative to their chunk (a few mm)
   VertexSurvey s;
   double sum2 = 0;
-  std::vector<std::uint64_t> cells;
+  std::vector<std::uint32_t> cells;
   for (const auto& chunk : snap.chunks) {
     cells = chunk->vertex_cells;
     std::sort(cells.begin(), cells.end());

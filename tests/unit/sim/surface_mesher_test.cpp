@@ -74,7 +74,7 @@ TEST(SurfaceMesher, VertexNormalsFollowTheScallopsBallSurfaces) {
       if (p.z > 49.9 || p.y < 12 || p.y > 48 || 1.0 - to_cusp < 0.3 || p.x < 1 || p.x > 99) {
         continue;
       }
-      const double a = angleDeg(Vec3(c->normals[v]), exactNormal(solid, p));
+      const double a = angleDeg(Vec3(c->normal(v)), exactNormal(solid, p));
       sum2 += a * a;
       worst = std::max(worst, a);
       ++n;
@@ -83,14 +83,16 @@ TEST(SurfaceMesher, VertexNormalsFollowTheScallopsBallSurfaces) {
   const double rms = std::sqrt(sum2 / static_cast<double>(n));
   std::printf("%zu vertices: normal error RMS %.3g deg, max %.3g deg\n", n, rms, worst);
   EXPECT_GT(n, 20000u);
-  EXPECT_LT(rms, 0.5);  // measured about 0.1 degrees
-  EXPECT_LT(worst, 0.5);
+  // The mean of a sphere's normals is the normal at the mean point (3e-4 degrees before packing);
+  // the 10-bit packing leaves RMS 0.023, max 0.052 degrees.
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(worst, 0.1);
 }
 
 TEST(SurfaceMesher, PocketWallFloorEdgeSplitsItsVertices) {
   // At the floor's edge along the straight wall y = 15 (x in 25 ... 75), each cell holding the
   // edge has two vertices: one with the floor's normal +z, one with the wall's +y, each within
-  // 0.1 degrees, at the same position on the edge (z = 40, y = 15 within 1e-5 mm).
+  // 0.15 degrees, at the same position on the edge (z = 40, y = 15 within 1e-5 mm).
   const double h = 0.25;
   Simulation s = run(loadScene("pocket.json"), h);
   SurfaceMesher mesher;
@@ -105,10 +107,10 @@ TEST(SurfaceMesher, PocketWallFloorEdgeSplitsItsVertices) {
       EXPECT_NEAR(p.y, 15.0, 1e-5);
       EXPECT_NEAR(p.z, 40.0, 1e-5);
       EXPECT_EQ(c->worldPosition(v + 1), p);
-      const Vec3 n0(c->normals[v]), n1(c->normals[v + 1]);
+      const Vec3 n0(c->normal(v)), n1(c->normal(v + 1));
       const bool floor_first = n0.z > n1.z;
-      EXPECT_LT(angleDeg(floor_first ? n0 : n1, Vec3(0, 0, 1)), 0.1);
-      EXPECT_LT(angleDeg(floor_first ? n1 : n0, Vec3(0, 1, 0)), 0.1);
+      EXPECT_LT(angleDeg(floor_first ? n0 : n1, Vec3(0, 0, 1)), 0.15);  // 10-bit normals
+      EXPECT_LT(angleDeg(floor_first ? n1 : n0, Vec3(0, 1, 0)), 0.15);
     }
   }
   // One cell per lattice step along the 50 mm of edge (seam copies in a neighbour chunk count

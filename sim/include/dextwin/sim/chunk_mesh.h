@@ -12,6 +12,8 @@
 
 #include "dextwin/sim/math.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -41,15 +43,35 @@ struct MeshLod {
   std::size_t triangleCount() const { return indices.size() / 3; }
 };
 
+// A unit normal packed as signed normalised 10:10:10:2 with x in the low bits — the layout of
+// GL_INT_2_10_10_10_REV, so a renderer uploads it as it is. At most about 0.1 degrees off.
+inline std::uint32_t packNormal(const glm::vec3& n) {
+  const auto q = [](float c) {
+    const int v = static_cast<int>(std::lround(std::clamp(c, -1.0f, 1.0f) * 511.0f));
+    return static_cast<std::uint32_t>(v) & 0x3FFu;
+  };
+  return q(n.x) | (q(n.y) << 10) | (q(n.z) << 20);
+}
+inline glm::vec3 unpackNormal(std::uint32_t p) {
+  const auto c = [p](int shift) {
+    int v = static_cast<int>((p >> shift) & 0x3FFu);
+    if (v >= 512) v -= 1024;
+    return std::max(static_cast<float>(v) / 511.0f, -1.0f);
+  };
+  return {c(0), c(10), c(20)};
+}
+
 struct ChunkMesh {
   glm::ivec3 chunk{0};
   std::uint64_t version = 0;  // the mesher version that made it
   Vec3 origin_mm{0.0};        // world position the vertex positions are relative to
   std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> normals;  // unit, per vertex
-  // Welding key of each vertex: its global dual-contouring cell times kMaxCellComponents plus
-  // its sheet (component) in the cell.
-  std::vector<std::uint64_t> vertex_cells;
+  std::vector<std::uint32_t> normals;  // unit, per vertex, packNormal'd
+  // Welding key of each vertex: its dual-contouring cell, local to the chunk, times
+  // kMaxCellComponents plus its sheet in the cell (see globalVertexKey).
+  std::vector<std::uint32_t> vertex_cells;
+  glm::ivec3 first_cell{0};  // global cell (lattice cell index, -1 ... cells - 1) of local cell 0
+  int cell_stride = 0;       // local cells per axis in the keys
   std::vector<std::uint32_t> indices;  // 3 per triangle, counter-clockwise seen from outside
   std::vector<TagRange> groups;        // the triangles by tag, ascending
   std::vector<MeshLod> lods;           // coarser levels, by increasing error
@@ -58,11 +80,22 @@ struct ChunkMesh {
   std::size_t vertexCount() const { return positions.size(); }
   bool empty() const { return indices.empty(); }
   Vec3 worldPosition(std::uint32_t vertex) const { return origin_mm + Vec3(positions[vertex]); }
+  glm::vec3 normal(std::uint32_t vertex) const { return unpackNormal(normals[vertex]); }
+  // A key of the vertex's cell and sheet that is the same in every chunk that holds a copy of it
+  // (`cells`: the lattice's cells per axis).
+  std::uint64_t globalVertexKey(std::uint32_t vertex, const glm::ivec3& cells) const {
+    const std::uint32_t k = vertex_cells[vertex], sheet = k % 4, local = k / 4;
+    const auto n = static_cast<std::uint32_t>(cell_stride);
+    const glm::ivec3 g = first_cell + glm::ivec3(local % n, (local / n) % n, local / (n * n)) +
+                         glm::ivec3(1);  // >= 0
+    return (((static_cast<std::uint64_t>(g.z) * (cells.y + 1) + g.y) * (cells.x + 1) + g.x) << 2) |
+           sheet;
+  }
   // Geometry and tags equal (versions and levels of detail aside).
   bool sameSurface(const ChunkMesh& o) const {
     return chunk == o.chunk && origin_mm == o.origin_mm && positions == o.positions &&
-           normals == o.normals && vertex_cells == o.vertex_cells && indices == o.indices &&
-           groups == o.groups;
+           normals == o.normals && vertex_cells == o.vertex_cells && first_cell == o.first_cell &&
+           cell_stride == o.cell_stride && indices == o.indices && groups == o.groups;
   }
 };
 
@@ -70,6 +103,7 @@ struct ChunkMesh {
 struct MeshSnapshot {
   std::uint64_t version = 0;
   double h_mm = 0;
+  glm::ivec3 cells{0};  // the lattice's cells per axis
   int chunk_cells = 0;
   glm::ivec3 chunk_dims{0};
   std::vector<std::shared_ptr<const ChunkMesh>> chunks;

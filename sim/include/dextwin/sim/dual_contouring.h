@@ -109,9 +109,11 @@ class ChunkContourer {
   std::vector<WindowEnd> ends_;
   std::vector<std::uint64_t> votes_[3];  // per grid: node bits along x, word per (y, z)
   std::vector<std::uint64_t> states_;    // resolved, same layout
-  std::vector<Crossing> crossings_;
+  std::vector<Crossing> crossings_;      // the first crossing_count_ are this chunk's
+  std::size_t crossing_count_ = 0;
   std::vector<std::int32_t> cell_slot_;  // window cell -> index in cells_, or -1
-  std::vector<CellData> cells_;
+  std::vector<CellData> cells_;          // the first cell_count_ are this chunk's
+  std::size_t cell_count_ = 0;
   std::vector<Vec3> vertex_normals_;  // cluster normal sums
   std::vector<std::uint8_t> vertex_component_;
   std::vector<std::uint32_t> triangles_;  // tag, i0, i1, i2 per triangle before sorting
