@@ -22,6 +22,7 @@ add_library(dextwin_sim STATIC
   src/polygon.cpp
   src/qef.cpp
   src/revolved_profile.cpp
+  src/roughness.cpp
   src/scene_load.cpp
   src/simulation.cpp
   src/stock.cpp
@@ -31,6 +32,8 @@ add_library(dextwin_sim STATIC
   src/tool.cpp
   src/tri_dexel.cpp
   src/triangle_mesh.cpp
+  src/turning_topography.cpp
+  src/vibration.cpp
   src/volume.cpp)
 target_include_directories(dextwin_sim PUBLIC include)
 target_link_libraries(dextwin_sim

@@ -9,3 +9,6 @@ add_executable(bench_mesh bench_mesh.cpp)
 target_link_libraries(bench_mesh PRIVATE dextwin_sim benchmark::benchmark dextwin_warnings)
 target_compile_definitions(bench_mesh PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 target_include_directories(bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+
+add_executable(bench_topography bench_topography.cpp)
+target_link_libraries(bench_topography PRIVATE dextwin_sim benchmark::benchmark dextwin_warnings)

@@ -37,3 +37,9 @@ dextwin_sim_test(sim_mesh_tests
   mesh_incremental_test.cpp
   mesh_lod_test.cpp
   dual_contouring_test.cpp)
+
+# Micro-topography: vibration inputs, turning height fields, roughness parameters, filters, spectra.
+dextwin_sim_test(sim_topography_tests
+  roughness_test.cpp
+  turning_topography_test.cpp
+  vibration_test.cpp)

@@ -1,0 +1,124 @@
+#include "dextwin/sim/vibration.h"
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+
+namespace dextwin::sim {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+Error invalid(const std::string& field, double value, const std::string& why) {
+  return Error{field + ": " + num(value) + " " + why};
+}
+
+Result<double> checkRate(double sample_rate_hz, std::size_t samples, const char* what) {
+  if (!(sample_rate_hz > 0) || !std::isfinite(sample_rate_hz)) {
+    return invalid("sample_rate_hz", sample_rate_hz, "must be a finite number > 0");
+  }
+  if (samples < 2) {
+    return Error{std::string(what) + ": " + std::to_string(samples) +
+                 " samples; at least 2 are needed"};
+  }
+  return sample_rate_hz;
+}
+
+}  // namespace
+
+Result<Vibration> Vibration::fromModes(std::vector<VibrationMode> modes) {
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const VibrationMode& m = modes[i];
+    const std::string at = "modes[" + std::to_string(i) + "].";
+    if (m.axis < 0 || m.axis > 2) return invalid(at + "axis", m.axis, "is not 0, 1 or 2 (x, y, z)");
+    if (!(m.frequency_hz >= 0) || !std::isfinite(m.frequency_hz)) {
+      return invalid(at + "frequency_hz", m.frequency_hz, "must be a finite number >= 0");
+    }
+    if (!std::isfinite(m.amplitude_um) || std::abs(m.amplitude_um) > 1e6) {
+      return invalid(at + "amplitude_um", m.amplitude_um, "must be finite and at most 1e6 µm");
+    }
+    if (!std::isfinite(m.phase_rad)) return invalid(at + "phase_rad", m.phase_rad, "is not finite");
+  }
+  Vibration v;
+  v.modes_ = std::move(modes);
+  return v;
+}
+
+Result<Vibration> Vibration::synthetic(const SyntheticVibration& p) {
+  if (p.modes < 0 || p.modes > 1000) return invalid("modes", p.modes, "is outside 0 ... 1000");
+  if (!(p.min_frequency_hz >= 0 && p.max_frequency_hz >= p.min_frequency_hz)) {
+    return invalid("max_frequency_hz", p.max_frequency_hz,
+                   "must be at least min_frequency_hz (" + num(p.min_frequency_hz) + ") >= 0");
+  }
+  if (!(p.min_amplitude_um >= 0 && p.max_amplitude_um >= p.min_amplitude_um)) {
+    return invalid("max_amplitude_um", p.max_amplitude_um,
+                   "must be at least min_amplitude_um (" + num(p.min_amplitude_um) + ") >= 0");
+  }
+  // mt19937_64 is specified bit for bit; the uniform doubles are made here from its raw output
+  // (std::uniform_real_distribution is not portable across standard libraries).
+  std::mt19937_64 rng(p.seed);
+  const auto unit = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<VibrationMode> modes;
+  for (int axis : p.axes) {
+    for (int i = 0; i < p.modes; ++i) {
+      VibrationMode m;
+      m.axis = axis;
+      m.frequency_hz = p.min_frequency_hz + (p.max_frequency_hz - p.min_frequency_hz) * unit();
+      m.amplitude_um = p.min_amplitude_um + (p.max_amplitude_um - p.min_amplitude_um) * unit();
+      m.phase_rad = 2 * std::numbers::pi * unit();
+      modes.push_back(m);
+    }
+  }
+  return fromModes(std::move(modes));
+}
+
+Result<Vibration> Vibration::fromDisplacement(std::vector<Vec3> samples_um, double sample_rate_hz,
+                                              double start_s) {
+  if (auto r = checkRate(sample_rate_hz, samples_um.size(), "samples_um"); !r) return r.error();
+  for (std::size_t i = 0; i < samples_um.size(); ++i) {
+    if (!isFinite(samples_um[i])) {
+      return Error{"samples_um[" + std::to_string(i) + "]: (" + num(samples_um[i].x) + ", " +
+                   num(samples_um[i].y) + ", " + num(samples_um[i].z) + ") is not finite"};
+    }
+  }
+  if (!std::isfinite(start_s)) return invalid("start_s", start_s, "is not finite");
+  Vibration v;
+  v.samples_ = std::move(samples_um);
+  v.rate_hz_ = sample_rate_hz;
+  v.start_s_ = start_s;
+  return v;
+}
+
+Vec3 Vibration::displacementUm(double t_s) const {
+  Vec3 d(0.0);
+  for (const VibrationMode& m : modes_) {
+    d[m.axis] +=
+        m.amplitude_um * std::sin(2 * std::numbers::pi * m.frequency_hz * t_s + m.phase_rad);
+  }
+  if (samples_.empty()) return d;
+  const double x = (t_s - start_s_) * rate_hz_;
+  const auto last = static_cast<double>(samples_.size() - 1);
+  if (!(x > 0)) return d + samples_.front();
+  if (x >= last) return d + samples_.back();
+  const auto i = static_cast<std::ptrdiff_t>(std::floor(x));
+  const double s = x - static_cast<double>(i);
+  const auto at = [&](std::ptrdiff_t j) {  // ends extended by holding the end sample
+    j = std::clamp<std::ptrdiff_t>(j, 0, static_cast<std::ptrdiff_t>(samples_.size()) - 1);
+    return samples_[static_cast<std::size_t>(j)];
+  };
+  // Catmull-Rom weights of the samples i - 1 ... i + 2.
+  const double s2 = s * s, s3 = s2 * s;
+  const double w0 = -0.5 * s3 + s2 - 0.5 * s;
+  const double w1 = 1.5 * s3 - 2.5 * s2 + 1.0;
+  const double w2 = -1.5 * s3 + 2.0 * s2 + 0.5 * s;
+  const double w3 = 0.5 * s3 - 0.5 * s2;
+  return d + w0 * at(i - 1) + w1 * at(i) + w2 * at(i + 1) + w3 * at(i + 2);
+}
+
+}  // namespace dextwin::sim

@@ -1,0 +1,85 @@
+// Micro-topography benchmarks: run time together with the error reached, against DESIGN.md's
+// exact answers for the `turning` scene (Rt = 3.068 µm, Ra = 0.787 µm without vibration).
+//
+//   Patch      the display height field (angles x axial points over 100 mm) with the paper's two
+//              0.5 µm modes, against resolution; the paper's case is 359 x 1000.
+//   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
+//              against samples per feed mark: time, and the Rt and Ra errors reached.
+//
+//   build/release/tests/bench/bench_topography
+#include "dextwin/sim/roughness.h"
+#include "dextwin/sim/turning_topography.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+
+namespace dextwin::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+TurningCut standardCut() {
+  TurningCut c;
+  c.spindle_rpm = 1400;
+  c.feed_mm_per_rev = 0.14;
+  c.nose_radius_mm = 0.8;
+  c.radius_mm = 50;
+  c.z_start_mm = 0;
+  c.z_end_mm = 100;
+  return c;
+}
+
+void BM_Patch(benchmark::State& state) {
+  const int angles = static_cast<int>(state.range(0)), points = static_cast<int>(state.range(1));
+  const auto v = Vibration::fromModes({{0, 91.93, 0.5, 0.0}, {0, 117.83, 0.5, 1.0}});
+  const auto t = TurningTopography::create(standardCut(), *v);
+  HeightPatch p;
+  for (auto _ : state) {
+    p = t->patch("turned", angles, points, 0.0, 100.0);
+    benchmark::DoNotOptimize(p.offsets_um.data());
+  }
+  state.counters["samples_per_feed"] = t->sampling(p).samples_per_feed;
+  state.counters["aliased"] = t->sampling(p).aliased;
+  state.counters["Mpoints_per_s"] = benchmark::Counter(
+      static_cast<double>(angles) * points * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_Roughness(benchmark::State& state) {
+  const int per_feed = static_cast<int>(state.range(0));
+  const auto t = TurningTopography::create(standardCut(), Vibration());
+  const double spacing = 0.14 / per_feed;
+  const int n = 6 * static_cast<int>(std::lround(0.8 / spacing));  // whole samples a cut-off
+  ProfileRoughness r{};
+  for (auto _ : state) {
+    std::vector<double> mm = t->axialProfileUm(0.3, 40.0, spacing, n);
+    for (double& h : mm) h *= 1e-3;
+    r = profileRoughness(mm, spacing, {}).value();
+    benchmark::DoNotOptimize(r);
+  }
+  const double rt0 = 1e3 * (0.8 - std::sqrt(0.8 * 0.8 - 0.14 * 0.14 / 4));
+  state.counters["Rt_err"] = (r.Rt_um - rt0) / rt0;
+  state.counters["Ra_err"] = (r.Ra_um - 0.787) / 0.787;  // 0.787 µm: DESIGN.md, 3 digits
+  state.counters["samples"] = n;
+}
+
+BENCHMARK(BM_Patch)
+    ->Args({90, 250})
+    ->Args({180, 500})
+    ->Args({359, 1000})
+    ->Args({359, 10000})
+    ->Args({720, 20000})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Roughness)
+    ->Arg(10)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace dextwin::sim
+
+BENCHMARK_MAIN();
