@@ -6,6 +6,7 @@ add_library(dextwin_sim STATIC
   src/cutter.cpp
   src/dexel_grid.cpp
   src/dual_contouring.cpp
+  src/fft.cpp
   src/grid_frame.cpp
   src/math.cpp
   src/mesh_deviation.cpp

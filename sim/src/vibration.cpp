@@ -9,6 +9,8 @@
 namespace dextwin::sim {
 namespace {
 
+constexpr double kPi = std::numbers::pi;
+
 std::string num(double v) {
   std::ostringstream s;
   s << v;
@@ -93,6 +95,69 @@ Result<Vibration> Vibration::fromDisplacement(std::vector<Vec3> samples_um, doub
   v.rate_hz_ = sample_rate_hz;
   v.start_s_ = start_s;
   return v;
+}
+
+Result<Vibration> Vibration::fromAcceleration(const std::vector<Vec3>& samples_m_s2,
+                                              double sample_rate_hz, double start_s) {
+  if (auto r = checkRate(sample_rate_hz, samples_m_s2.size(), "samples_m_s2"); !r) {
+    return r.error();
+  }
+  if (samples_m_s2.size() < 8) {
+    return Error{"samples_m_s2: " + std::to_string(samples_m_s2.size()) +
+                 " samples; integrating acceleration needs at least 8"};
+  }
+  for (std::size_t i = 0; i < samples_m_s2.size(); ++i) {
+    if (!isFinite(samples_m_s2[i])) {
+      return Error{"samples_m_s2[" + std::to_string(i) + "] is not finite"};
+    }
+  }
+  const std::size_t n = samples_m_s2.size();
+  const double dt = 1.0 / sample_rate_hz;
+  // Hann weights and the record's time mapped to [-1, 1] for a well-conditioned cubic fit.
+  std::vector<double> weight(n), x(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = static_cast<double>(i) / static_cast<double>(n - 1);
+    weight[i] = std::sin(kPi * s) * std::sin(kPi * s);
+    x[i] = 2 * s - 1;
+  }
+  std::vector<Vec3> displacement(n);
+  std::vector<double> vel(n), pos(n);
+  for (int a = 0; a < 3; ++a) {
+    vel[0] = pos[0] = 0;
+    for (std::size_t i = 1; i < n; ++i) {
+      vel[i] = vel[i - 1] + 0.5 * dt * (samples_m_s2[i - 1][a] + samples_m_s2[i][a]);
+      pos[i] = pos[i - 1] + 0.5 * dt * (vel[i - 1] + vel[i]);
+    }
+    // The unknown initial position and velocity and a bias drifting linearly leave exactly a
+    // cubic in time: remove the Hann-weighted least-squares cubic (normal equations in x).
+    double m[4][5] = {};
+    for (std::size_t i = 0; i < n; ++i) {
+      const double p[4] = {1.0, x[i], x[i] * x[i], x[i] * x[i] * x[i]};
+      for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) m[r][c] += weight[i] * p[r] * p[c];
+        m[r][4] += weight[i] * p[r] * pos[i];
+      }
+    }
+    for (int col = 0; col < 4; ++col) {  // Gauss-Jordan with partial pivoting
+      int piv = col;
+      for (int r = col + 1; r < 4; ++r) {
+        if (std::abs(m[r][col]) > std::abs(m[piv][col])) piv = r;
+      }
+      for (int c = 0; c < 5; ++c) std::swap(m[col][c], m[piv][c]);
+      for (int r = 0; r < 4; ++r) {
+        if (r == col) continue;
+        const double f = m[r][col] / m[col][col];
+        for (int c = col; c < 5; ++c) m[r][c] -= f * m[col][c];
+      }
+    }
+    const double c0 = m[0][4] / m[0][0], c1 = m[1][4] / m[1][1], c2 = m[2][4] / m[2][2],
+                 c3 = m[3][4] / m[3][3];
+    for (std::size_t i = 0; i < n; ++i) {
+      const double trend = c0 + x[i] * (c1 + x[i] * (c2 + x[i] * c3));
+      displacement[i][a] = (pos[i] - trend) * 1e6;  // m -> µm
+    }
+  }
+  return fromDisplacement(std::move(displacement), sample_rate_hz, start_s);
 }
 
 Vec3 Vibration::displacementUm(double t_s) const {

@@ -1,10 +1,12 @@
-// Vibration inputs: synthetic modes (seeded, reproducible) and displacement samples interpolated
-// by cubic convolution — against exact sinusoids and polynomials.
+// Vibration inputs: synthetic modes (seeded, reproducible), displacement samples interpolated by
+// cubic convolution, and acceleration integrated twice with its drift removed — against exact
+// sinusoids and polynomials.
 #include "dextwin/sim/vibration.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 namespace dextwin::sim {
@@ -91,6 +93,37 @@ TEST(Vibration, CubicInterpolationIsExactForQuadraticsAndCloseForSines) {
   EXPECT_EQ(vs->displacementUm(5.0), s.back());
 }
 
+TEST(Vibration, AccelerationIsIntegratedWithoutDrift) {
+  // a(t) = -A w^2 sin(w t + phi) plus a sensor bias that drifts linearly, over 20.37 periods (not
+  // a whole number: removing means after integrating would leave a parabola of several µm, an
+  // unweighted line fit 5 % of A at the ends): the displacement A sin(w t + phi) comes back
+  // within 1 % of A everywhere, 0.2 % away from the ends.
+  const double f = 91.93, w = 2 * kPi * f, amplitude_um = 0.5, rate = 20000.0;
+  const int n = static_cast<int>(std::round(rate * 20.37 / f));
+  std::vector<Vec3> acc;
+  for (int i = 0; i < n; ++i) {
+    const double t = i / rate;
+    const double bias = 0.3 + 0.05 * t;
+    acc.emplace_back(-amplitude_um * 1e-6 * w * w * std::sin(w * t + 0.7) + bias, bias, 0.0);
+  }
+  auto v = Vibration::fromAcceleration(acc, rate, 0.0);
+  ASSERT_TRUE(v.ok()) << v.error().message;
+  double worst = 0, worst_inside = 0, worst_y = 0;
+  for (int i = 0; i < n; ++i) {
+    const double t = i / rate;
+    const Vec3 d = v->displacementUm(t);
+    const double e = std::abs(d.x - amplitude_um * std::sin(w * t + 0.7));
+    worst = std::max(worst, e);
+    if (i > n / 10 && i < n - n / 10) worst_inside = std::max(worst_inside, e);
+    worst_y = std::max(worst_y, std::abs(d.y));
+  }
+  std::printf("integrated: worst %.3g um, inside %.3g um, bias-only axis %.3g um\n", worst,
+              worst_inside, worst_y);
+  EXPECT_LT(worst, 0.01 * amplitude_um);
+  EXPECT_LT(worst_inside, 0.002 * amplitude_um);
+  EXPECT_LT(worst_y, 1e-6);  // a bias and its drift are not vibration
+}
+
 TEST(Vibration, BadInputNamesTheField) {
   auto a = Vibration::fromModes({{3, 10, 1, 0}});
   ASSERT_FALSE(a.ok());
@@ -107,6 +140,10 @@ TEST(Vibration, BadInputNamesTheField) {
   auto e = Vibration::fromDisplacement({Vec3(0.0)}, 100.0);
   ASSERT_FALSE(e.ok());
   EXPECT_NE(e.error().message.find("samples_um: 1 samples"), std::string::npos);
+  auto g = Vibration::fromAcceleration({Vec3(0.0), Vec3(0.0), Vec3(0.0)}, 100.0, 0.0);
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.error().message.find("samples_m_s2: 3 samples"), std::string::npos)
+      << g.error().message;
   SyntheticVibration p;
   p.min_frequency_hz = 200;
   p.max_frequency_hz = 100;

@@ -1,9 +1,16 @@
 // Vibration: the tool's displacement from its nominal path over time, per machine axis, in µm —
-// from synthetic modes or measured displacement samples.
+// from synthetic modes, measured displacement samples, or measured acceleration samples.
 //
 // Samples are interpolated by cubic convolution (Keys, a = -1/2, i.e. Catmull-Rom): C1, exact for
 // polynomials up to degree 2, with an error for a sine of 20 samples per period below 0.2 % of
 // its amplitude. Outside the sampled span the displacement is held at the first or last sample.
+//
+// Acceleration is integrated twice by the trapezoidal rule. The unknown initial velocity and
+// position and a sensor bias that drifts linearly leave exactly a cubic in time in the result;
+// it is removed by a least-squares cubic weighted by a Hann window, whose projection of a
+// vibration of many periods is negligible (unlike an unweighted fit, which takes away about
+// 6 / (2 pi n) of the amplitude of n periods at the record's ends). Drift that is not a cubic
+// (integrated noise) stays; records of many vibration periods are assumed.
 #pragma once
 
 #include "dextwin/sim/error.h"
@@ -43,6 +50,10 @@ class Vibration {
   // Displacement samples in µm at sample_rate_hz, the first at start_s.
   static Result<Vibration> fromDisplacement(std::vector<Vec3> samples_um, double sample_rate_hz,
                                             double start_s = 0.0);
+  // Acceleration samples in m/s^2 at sample_rate_hz, the first at start_s (see above).
+  static Result<Vibration> fromAcceleration(const std::vector<Vec3>& samples_m_s2,
+                                            double sample_rate_hz, double start_s = 0.0);
+
   // Displacement at time t_s, µm per machine axis.
   Vec3 displacementUm(double t_s) const;
 
