@@ -12,3 +12,4 @@ target_include_directories(bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/tests/suppor
 
 add_executable(bench_topography bench_topography.cpp)
 target_link_libraries(bench_topography PRIVATE dextwin_sim benchmark::benchmark dextwin_warnings)
+target_include_directories(bench_topography PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)

@@ -9,6 +9,7 @@
 //   build/release/tests/bench/bench_topography
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/turning_topography.h"
+#include "standard_turning.h"
 
 #include <benchmark/benchmark.h>
 
@@ -20,21 +21,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-TurningCut standardCut() {
-  TurningCut c;
-  c.spindle_rpm = 1400;
-  c.feed_mm_per_rev = 0.14;
-  c.nose_radius_mm = 0.8;
-  c.radius_mm = 50;
-  c.z_start_mm = 0;
-  c.z_end_mm = 100;
-  return c;
-}
-
 void BM_Patch(benchmark::State& state) {
   const int angles = static_cast<int>(state.range(0)), points = static_cast<int>(state.range(1));
   const auto v = Vibration::fromModes({{0, 91.93, 0.5, 0.0}, {0, 117.83, 0.5, 1.0}});
-  const auto t = TurningTopography::create(standardCut(), *v);
+  const auto t = TurningTopography::create(standardTurningCut(), *v);
   HeightPatch p;
   for (auto _ : state) {
     p = t->patch("turned", angles, points, 0.0, 100.0);
@@ -48,7 +38,7 @@ void BM_Patch(benchmark::State& state) {
 
 void BM_Roughness(benchmark::State& state) {
   const int per_feed = static_cast<int>(state.range(0));
-  const auto t = TurningTopography::create(standardCut(), Vibration());
+  const auto t = TurningTopography::create(standardTurningCut(), Vibration());
   const double spacing = 0.14 / per_feed;
   const int n = 6 * static_cast<int>(std::lround(0.8 / spacing));  // whole samples a cut-off
   ProfileRoughness r{};
@@ -58,9 +48,8 @@ void BM_Roughness(benchmark::State& state) {
     r = profileRoughness(mm, spacing, {}).value();
     benchmark::DoNotOptimize(r);
   }
-  const double rt0 = 1e3 * (0.8 - std::sqrt(0.8 * 0.8 - 0.14 * 0.14 / 4));
-  state.counters["Rt_err"] = (r.Rt_um - rt0) / rt0;
-  state.counters["Ra_err"] = (r.Ra_um - 0.787) / 0.787;  // 0.787 µm: DESIGN.md, 3 digits
+  state.counters["Rt_err"] = (r.Rt_um - kTurningRt0Um) / kTurningRt0Um;
+  state.counters["Ra_err"] = (r.Ra_um - kTurningRaUm) / kTurningRaUm;  // DESIGN.md, 3 digits
   state.counters["samples"] = n;
 }
 

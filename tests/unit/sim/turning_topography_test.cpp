@@ -3,6 +3,7 @@
 // and float height fields that keep half-micrometre modes on a 50 mm radius.
 #include "dextwin/sim/turning_topography.h"
 #include "dextwin/sim/roughness.h"
+#include "standard_turning.h"
 
 #include <gtest/gtest.h>
 
@@ -13,19 +14,7 @@
 namespace dextwin::sim {
 namespace {
 
-// The standard `turning` scene (DESIGN.md): 1400 rpm, 0.14 mm/rev, nose radius 0.8 mm, Ø100.
-TurningCut standardCut() {
-  TurningCut c;
-  c.spindle_rpm = 1400;
-  c.feed_mm_per_rev = 0.14;
-  c.nose_radius_mm = 0.8;
-  c.radius_mm = 50;
-  c.z_start_mm = 0;
-  c.z_end_mm = 100;
-  return c;
-}
-
-const double kRt0Um = 1e3 * (0.8 - std::sqrt(0.8 * 0.8 - 0.14 * 0.14 / 4));  // 3.068 µm
+const double kRt0Um = kTurningRt0Um;  // 3.068 µm
 
 std::vector<double> toMm(const std::vector<double>& um) {
   std::vector<double> mm(um.size());
@@ -45,13 +34,13 @@ ProfileRoughness roughnessAt(const TurningTopography& t, double theta) {
 
 TEST(TurningTopography, VibrationFreeCutHasTheExactScallop) {
   // DESIGN.md: Rt = r - sqrt(r^2 - f^2 / 4) = 3.068 µm and Ra = 0.787 µm, within 1 %.
-  auto t = TurningTopography::create(standardCut(), Vibration());
+  auto t = TurningTopography::create(standardTurningCut(), Vibration());
   ASSERT_TRUE(t.ok());
   for (double theta : {0.0, 1.3, 4.0}) {
     const ProfileRoughness r = roughnessAt(*t, theta);
     EXPECT_NEAR(r.Rt_um, kRt0Um, 0.01 * kRt0Um) << theta;
     EXPECT_NEAR(r.Rz_um, kRt0Um, 0.01 * kRt0Um) << theta;
-    EXPECT_NEAR(r.Ra_um, 0.787, 0.01 * 0.787) << theta;
+    EXPECT_NEAR(r.Ra_um, kTurningRaUm, 0.01 * kTurningRaUm) << theta;
   }
   // At angle 0 revolution k's nose centre passes z = 0.14 k: the groove bottoms lie on the
   // nominal radius, the cusps between them Rt0 above it.
@@ -65,7 +54,7 @@ TEST(TurningTopography, RadialModeAddsTwiceItsAmplitudeAndIsFoundOnTheSurface) {
   // unfiltered profile's peak-to-valley height (ISO 4287 Pt) grows to Rt0 + 2A, within 5 % of 2A.
   const double amplitude_um = 1.0, f_hz = 91.93;
   auto v = Vibration::fromModes({{0, f_hz, amplitude_um, 0.4}});
-  auto t = TurningTopography::create(standardCut(), *v);
+  auto t = TurningTopography::create(standardTurningCut(), *v);
   ASSERT_TRUE(t.ok());
   const double spacing = 0.14 / 500;
   const std::vector<double> p = t->axialProfileUm(0.7, 20.0, spacing, 20 * 500 * 7);  // 19.6 mm
@@ -75,7 +64,7 @@ TEST(TurningTopography, RadialModeAddsTwiceItsAmplitudeAndIsFoundOnTheSurface) {
   // revolution over 100 revolutions): within 1 % (found within 0.1 % here), amplitude within 5 %.
   const int per_rev = 359;
   const std::vector<double> bottoms = t->grooveBottomsUm(50.0, 100.0, per_rev);
-  const double rate = per_rev * standardCut().revolutionsPerSecond();
+  const double rate = per_rev * standardTurningCut().revolutionsPerSecond();
   const auto peak = dominantFrequency(bottoms, rate, 30.0, 1000.0);
   ASSERT_TRUE(peak.ok()) << peak.error().message;
   EXPECT_NEAR(peak->frequency, f_hz, 0.001 * f_hz);
@@ -87,7 +76,7 @@ TEST(TurningTopography, HalfMicrometreModesSurviveInFloatOffsets) {
   // float patch holds offsets, so each value equals the double height to float precision
   // (3e-7 of a few µm), and both modes come back from the float values with 0.5 µm each (5 %).
   auto v = Vibration::fromModes({{0, 91.93, 0.5, 0.0}, {0, 117.83, 0.5, 1.0}});
-  auto t = TurningTopography::create(standardCut(), *v);
+  auto t = TurningTopography::create(standardTurningCut(), *v);
   ASSERT_TRUE(t.ok());
   const HeightPatch p = t->patch("turned", 359, 1000, 0.0, 100.0);
   ASSERT_EQ(p.offsets_um.size(), 359u * 1000u);
@@ -101,7 +90,7 @@ TEST(TurningTopography, HalfMicrometreModesSurviveInFloatOffsets) {
   // An absolute radius in float would round to 3.8 nm steps at 50 mm; offsets keep 0.5 pm.
   std::vector<double> bottoms = t->grooveBottomsUm(50.0, 200.0, 359);
   for (double& b : bottoms) b = static_cast<float>(b);
-  const double rate = 359 * standardCut().revolutionsPerSecond();
+  const double rate = 359 * standardTurningCut().revolutionsPerSecond();
   for (const auto& [lo, hi, f] :
        {std::tuple{60.0, 105.0, 91.93}, std::tuple{105.0, 200.0, 117.83}}) {
     const auto peak = dominantFrequency(bottoms, rate, lo, hi);
@@ -112,7 +101,7 @@ TEST(TurningTopography, HalfMicrometreModesSurviveInFloatOffsets) {
 }
 
 TEST(TurningTopography, PatchSamplingSaysWhenItAliasesTheFeedMarks) {
-  auto t = TurningTopography::create(standardCut(), Vibration());
+  auto t = TurningTopography::create(standardTurningCut(), Vibration());
   ASSERT_TRUE(t.ok());
   // The paper's 1000 points over 100 mm: 0.1 mm apart, 1.4 samples per 0.14 mm feed mark.
   const PatchSampling coarse = t->sampling(t->patch("display", 8, 1000, 0, 100));
@@ -126,7 +115,7 @@ TEST(TurningTopography, PatchSamplingSaysWhenItAliasesTheFeedMarks) {
 }
 
 TEST(TurningTopography, BeyondThePassTheStockRemains) {
-  TurningCut c = standardCut();
+  TurningCut c = standardTurningCut();
   c.z_start_mm = 10;
   c.z_end_mm = 20;
   c.stock_allowance_mm = 0.25;
@@ -148,21 +137,21 @@ TEST(TurningTopography, BeyondThePassTheStockRemains) {
 }
 
 TEST(TurningTopography, BadCutNamesTheField) {
-  TurningCut c = standardCut();
+  TurningCut c = standardTurningCut();
   c.feed_mm_per_rev = -0.1;
   auto a = TurningTopography::create(c, Vibration());
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.error().message.find("feed_mm_per_rev: -0.1"), std::string::npos)
       << a.error().message;
-  c = standardCut();
+  c = standardTurningCut();
   c.z_end_mm = c.z_start_mm;
   auto b = TurningTopography::create(c, Vibration());
   ASSERT_FALSE(b.ok());
   EXPECT_NE(b.error().message.find("z_end_mm: 0"), std::string::npos) << b.error().message;
-  c = standardCut();
+  c = standardTurningCut();
   c.axial_axis = c.radial_axis;
   EXPECT_FALSE(TurningTopography::create(c, Vibration()).ok());
-  c = standardCut();
+  c = standardTurningCut();
   c.spindle_rpm = std::nan("");
   auto d = TurningTopography::create(c, Vibration());
   ASSERT_FALSE(d.ok());
