@@ -22,6 +22,7 @@ add_library(dextwin_sim STATIC
   src/point_query.cpp
   src/polygon.cpp
   src/qef.cpp
+  src/revolved_cut.cpp
   src/revolved_profile.cpp
   src/roughness.cpp
   src/scene_load.cpp

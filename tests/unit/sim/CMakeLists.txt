@@ -40,6 +40,7 @@ dextwin_sim_test(sim_mesh_tests
 
 # Micro-topography: vibration inputs, turning height fields, roughness parameters, filters, spectra.
 dextwin_sim_test(sim_topography_tests
+  revolved_cut_test.cpp
   roughness_test.cpp
   turning_topography_test.cpp
   vibration_test.cpp)
