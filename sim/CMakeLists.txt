@@ -34,6 +34,7 @@ add_library(dextwin_sim STATIC
   src/tool.cpp
   src/tri_dexel.cpp
   src/triangle_mesh.cpp
+  src/turning_analysis.cpp
   src/turning_topography.cpp
   src/vibration.cpp
   src/volume.cpp)

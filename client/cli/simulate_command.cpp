@@ -73,6 +73,17 @@ int runSimulate(const SimulateArgs& args) {
   }
   ReportTimings timings;
   timings.load_ms = load_ms;
+  std::vector<TurningRun> turning;
+  for (std::size_t i = 0; i < scene->processes.size(); ++i) {
+    if (!scene->processes[i].turning) continue;
+    auto analysis = sim::analyzeTurning(*scene->processes[i].turning);
+    if (!analysis) {
+      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i
+                << "].turning: " << analysis.error().message << "\n";
+      return 2;
+    }
+    turning.push_back({i, std::move(analysis).value()});
+  }
   const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm);
   if (!args.mesh_path.empty()) {
     const auto te = Clock::now();
@@ -85,7 +96,7 @@ int runSimulate(const SimulateArgs& args) {
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   const std::string text =
-      boost::json::serialize(simulationReport(*scene, *run, &mesh, args.threads, timings));
+      boost::json::serialize(simulationReport(*scene, *run, &mesh, turning, args.threads, timings));
 
   if (args.report_path == "-") {
     std::cout << text << "\n";

@@ -79,8 +79,8 @@ boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
 }  // namespace
 
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     const MeshRun* mesh, int threads,
-                                     const ReportTimings& timings) {
+                                     const MeshRun* mesh, const std::vector<TurningRun>& turning,
+                                     int threads, const ReportTimings& timings) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const sim::TriDexel& model = run.model;
@@ -147,6 +147,45 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
     t["mesh_merge"] = mesh->merge_ms;
     t["mesh_measure"] = mesh->measure_ms;
     t["mesh_export"] = timings.export_ms;
+  }
+  if (!turning.empty()) {
+    boost::json::array roughness, passes;
+    double topography_ms = 0;
+    for (const TurningRun& tr : turning) {
+      const sim::TurningAnalysis& a = tr.analysis;
+      boost::json::object e{{"patch", a.patch_name},
+                            {"Ra_um", a.roughness.Ra_um},
+                            {"Rq_um", a.roughness.Rq_um},
+                            {"Rz_um", a.roughness.Rz_um},
+                            {"Rt_um", a.roughness.Rt_um},
+                            {"Sa_um", a.areal.Sa_um},
+                            {"Sq_um", a.areal.Sq_um},
+                            {"Sz_um", a.areal.Sz_um},
+                            {"cutoff_mm", a.cutoff_mm},
+                            {"evaluation_length_mm", a.roughness.evaluation_length_mm},
+                            {"profiles", a.profiles},
+                            {"profile_spacing_mm", a.profile_spacing_mm},
+                            {"patch_rows", a.patch.rows},
+                            {"patch_cols", a.patch.cols},
+                            {"patch_samples_per_feed", a.sampling.samples_per_feed},
+                            {"patch_aliases_feed_marks", a.sampling.aliased}};
+      if (a.chatter) {
+        e["chatter_frequency_hz"] = a.chatter->frequency;
+        e["chatter_amplitude_um"] = a.chatter->amplitude;
+        e["chatter_wavelength_mm"] = a.chatter_wavelength_mm;
+      }
+      roughness.push_back(std::move(e));
+      passes.push_back(boost::json::object{{"process", tr.process},
+                                           {"name", scene.processes[tr.process].name},
+                                           {"dexel_form", "revolved profile"},
+                                           {"form_error_bound_um", a.form_error_bound_um},
+                                           {"revolutions", a.revolutions},
+                                           {"cutting_time_s", a.cutting_time_s}});
+      topography_ms += a.patch_ms + a.roughness_ms;
+    }
+    r["roughness"] = std::move(roughness);
+    r["turning"] = std::move(passes);
+    t["topography"] = topography_ms;
   }
   r["timings_ms"] = std::move(t);
   return r;

@@ -4,10 +4,13 @@
 
 #include "dextwin/sim/scene.h"
 #include "dextwin/sim/simulation.h"
+#include "dextwin/sim/turning_analysis.h"
 
 #include "mesh_run.h"
 
 #include <boost/json/object.hpp>
+
+#include <vector>
 
 namespace dextwin::cli {
 
@@ -18,9 +21,15 @@ struct ReportTimings {
   double total_ms = 0;
 };
 
+// One turning process's analysis, with the index of the process in the scene.
+struct TurningRun {
+  std::size_t process = 0;
+  sim::TurningAnalysis analysis;
+};
+
 // `mesh` may be null (no surface was made).
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     const MeshRun* mesh, int threads,
-                                     const ReportTimings& timings);
+                                     const MeshRun* mesh, const std::vector<TurningRun>& turning,
+                                     int threads, const ReportTimings& timings);
 
 }  // namespace dextwin::cli

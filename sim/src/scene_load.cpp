@@ -286,6 +286,92 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
   return true;
 }
 
+// A turning process: the tool a turning insert, the spindle along a lattice axis, the numbers in
+// range, the vibration's modes and samples valid.
+Result<TurningProcess> checkTurning(Checker& c, const std::string& at, const pb::Turning& t,
+                                    const pb::Scene& msg, const std::map<std::uint32_t, int>& ids) {
+  TurningProcess out;
+  const auto tool = ids.find(t.tool_id());
+  if (tool == ids.end()) {
+    return Error{at + ".tool_id: " + std::to_string(t.tool_id()) + " names no tool"};
+  }
+  const pb::Tool& insert = msg.tools(tool->second);
+  if (insert.shape_case() != pb::Tool::kTurningInsert) {
+    return Error{at + ".tool_id: " + std::to_string(t.tool_id()) +
+                 " is not a turning insert (tools[" + std::to_string(tool->second) + "])"};
+  }
+  out.tool_id = t.tool_id();
+  out.nose_radius_mm = insert.turning_insert().nose_radius_mm();
+  Vec3 axis(0.0);
+  if (!t.has_spindle_axis()) return Error{at + ".spindle_axis: missing"};
+  if (!c.direction(at + ".spindle_axis", t.spindle_axis(), axis)) return Error{c.error()};
+  out.axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(std::abs(axis[k]) - 1.0) < 1e-12) out.axis = k;
+  }
+  if (out.axis < 0) {
+    return Error{at + ".spindle_axis: (" + num(axis.x) + ", " + num(axis.y) + ", " + num(axis.z) +
+                 ") is not along x, y or z (the revolved cut needs a lattice axis)"};
+  }
+  if (!c.vec(at + ".spindle_axis_point_mm", t.spindle_axis_point_mm(), out.axis_point_mm) ||
+      !c.positive(at + ".spindle_rpm", t.spindle_rpm()) ||
+      !c.length(at + ".feed_mm_per_rev", t.feed_mm_per_rev()) ||
+      !c.length(at + ".finished_radius_mm", t.finished_radius_mm()) ||
+      !c.finite(at + ".start_mm", t.start_mm()) || !c.finite(at + ".end_mm", t.end_mm()) ||
+      !c.finite(at + ".start_s", t.start_s())) {
+    return Error{c.error()};
+  }
+  if (t.spindle_rpm() > 1e6) {
+    return Error{at + ".spindle_rpm: " + num(t.spindle_rpm()) + " is above 1e6"};
+  }
+  if (t.start_mm() == t.end_mm()) {
+    return Error{at + ".end_mm: " + num(t.end_mm()) + " equals start_mm: the pass has no length"};
+  }
+  if (std::abs(t.end_mm() - t.start_mm()) / t.feed_mm_per_rev() > 1e7) {
+    return Error{at + ".feed_mm_per_rev: " + num(t.feed_mm_per_rev()) +
+                 " makes more than 1e7 revolutions over the pass"};
+  }
+  out.spindle_rpm = t.spindle_rpm();
+  out.feed_mm_per_rev = t.feed_mm_per_rev();
+  out.finished_radius_mm = t.finished_radius_mm();
+  out.start_mm = t.start_mm();
+  out.end_mm = t.end_mm();
+  out.start_s = t.start_s();
+  // The vibration: modes and samples, each checked by the kernel's own constructors.
+  const pb::Vibration& v = t.vibration();
+  std::vector<VibrationMode> modes;
+  for (int i = 0; i < v.modes_size(); ++i) {
+    const pb::VibrationMode& m = v.modes(i);
+    if (m.axis() > 2) {
+      return Error{at + ".vibration.modes[" + std::to_string(i) +
+                   "].axis: " + std::to_string(m.axis()) + " is not 0, 1 or 2 (x, y, z)"};
+    }
+    modes.push_back(
+        {static_cast<int>(m.axis()), m.frequency_hz(), m.amplitude_um(), m.phase_rad()});
+  }
+  auto with_modes = Vibration::fromModes(std::move(modes));
+  if (!with_modes) return Error{at + ".vibration." + with_modes.error().message};
+  out.vibration = std::move(with_modes).value();
+  if (v.displacement_um_size() > 0) {
+    std::vector<Vec3> samples;
+    for (const pb::Vec3& d : v.displacement_um()) samples.emplace_back(d.x(), d.y(), d.z());
+    auto sampled = Vibration::fromDisplacement(std::move(samples), v.sample_rate_hz(), v.start_s());
+    if (!sampled) return Error{at + ".vibration." + sampled.error().message};
+    out.vibration = Vibration::combined(out.vibration, *sampled);
+  }
+  const pb::PatchSettings& patch = t.patch();
+  const std::uint64_t cells =
+      std::uint64_t{std::max(patch.angles(), 1u)} * std::max(patch.axial_points(), 1u);
+  if (patch.angles() > 100000 || patch.axial_points() > 1000000 || cells > 50000000) {
+    return Error{at + ".patch: " + std::to_string(patch.angles()) + " x " +
+                 std::to_string(patch.axial_points()) +
+                 " is larger than the limit (100000 angles, 1000000 axial points, 5e7 in all)"};
+  }
+  if (patch.angles() > 0) out.patch_angles = static_cast<int>(patch.angles());
+  if (patch.axial_points() > 0) out.patch_axial_points = static_cast<int>(patch.axial_points());
+  return out;
+}
+
 }  // namespace
 
 Result<Scene> sceneFromProto(const pb::Scene& msg) {
@@ -315,7 +401,18 @@ Result<Scene> sceneFromProto(const pb::Scene& msg) {
     const pb::Process& p = msg.processes(i);
     Process proc;
     proc.name = p.name();
-    if (p.kind_case() != pb::Process::kToolpath) return Error{at + ": has no kind (set toolpath)"};
+    if (p.kind_case() == pb::Process::kTurning) {
+      auto turning = checkTurning(c, at + ".turning", p.turning(), msg, ids);
+      if (!turning) return turning.error();
+      turning->patch_name =
+          p.turning().patch().name().empty() ? p.name() : p.turning().patch().name();
+      proc.turning = std::move(turning).value();
+      scene.processes.push_back(std::move(proc));
+      continue;
+    }
+    if (p.kind_case() != pb::Process::kToolpath) {
+      return Error{at + ": has no kind (set toolpath or turning)"};
+    }
     const pb::Toolpath& tp = p.toolpath();
     if (!ids.contains(tp.tool_id())) {
       std::string known;

@@ -1,5 +1,7 @@
 #include "dextwin/sim/simulation.h"
 
+#include "dextwin/sim/revolved_cut.h"
+
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -58,7 +60,40 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
   t0 = Clock::now();
   CutterOptions cut_options;
   cut_options.threads = options.threads;
-  const CutStats cut = Cutter(cut_options).cut(*model, placed);
+  const Cutter cutter(cut_options);
+  CutStats cut;
+  RevolvedCutStats revolved;
+  // In scene order: each process's moves (planned moves keep their process's order), or its
+  // revolved cut.
+  std::size_t next = 0;
+  for (std::size_t pi = 0; pi < scene.processes.size(); ++pi) {
+    const Process& proc = scene.processes[pi];
+    if (proc.turning) {
+      const TurningProcess& t = *proc.turning;
+      RevolvedCut rc;
+      rc.axis = t.axis;
+      rc.axis_point_mm = t.axis_point_mm;
+      rc.radius_mm = t.finished_radius_mm;
+      rc.nose_radius_mm = t.nose_radius_mm;
+      rc.start_mm = t.start_mm;
+      rc.end_mm = t.end_mm;
+      const auto moves_of_pass = static_cast<std::uint32_t>(
+          std::ceil(std::abs(t.end_mm - t.start_mm) / t.feed_mm_per_rev));  // revolutions
+      rc.tag =
+          model->addCutRecord({t.tool_id, 0, static_cast<std::uint32_t>(pi), 0, moves_of_pass});
+      auto r = cutRevolved(*model, rc);
+      if (!r) return Error{"processes[" + std::to_string(pi) + "].turning: " + r.error().message};
+      revolved.ray_tests += r->ray_tests;
+      revolved.interval_updates += r->interval_updates;
+      continue;
+    }
+    std::size_t end = next;
+    while (end < moves.size() && moves[end].process == pi) ++end;
+    cut += cutter.cut(*model, std::span<const PlacedMove>(placed.data() + next, end - next));
+    next = end;
+  }
+  cut.ray_tests += revolved.ray_tests;
+  cut.interval_updates += revolved.interval_updates;
   const double cut_ms = msSince(t0);
 
   return Simulation{std::move(model).value(),

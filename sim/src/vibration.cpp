@@ -160,6 +160,13 @@ Result<Vibration> Vibration::fromAcceleration(const std::vector<Vec3>& samples_m
   return fromDisplacement(std::move(displacement), sample_rate_hz, start_s);
 }
 
+Vibration Vibration::combined(const Vibration& a, const Vibration& b) {
+  Vibration v = b.samples_.empty() ? a : b;
+  v.modes_ = a.modes_;
+  v.modes_.insert(v.modes_.end(), b.modes_.begin(), b.modes_.end());
+  return v;
+}
+
 Vec3 Vibration::displacementUm(double t_s) const {
   Vec3 d(0.0);
   for (const VibrationMode& m : modes_) {

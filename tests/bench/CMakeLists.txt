@@ -13,3 +13,4 @@ target_include_directories(bench_mesh PRIVATE ${PROJECT_SOURCE_DIR}/tests/suppor
 add_executable(bench_topography bench_topography.cpp)
 target_link_libraries(bench_topography PRIVATE dextwin_sim benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_topography PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_topography PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")

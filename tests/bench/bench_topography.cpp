@@ -3,18 +3,25 @@
 //
 //   Patch      the display height field (angles x axial points over 100 mm) with the paper's two
 //              0.5 µm modes, against resolution; the paper's case is 359 x 1000.
+//   TurningScene  the standard scene end to end at h = 0.1 mm: machining time over simulation time.
 //   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
 //   build/release/tests/bench/bench_topography
 #include "dextwin/sim/roughness.h"
+#include "dextwin/sim/scene_load.h"
+#include "dextwin/sim/simulation.h"
+#include "dextwin/sim/turning_analysis.h"
 #include "dextwin/sim/turning_topography.h"
+#include "dextwin/sim/volume.h"
 #include "standard_turning.h"
 
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
+#include <string>
 
 namespace dextwin::sim {
 namespace {
@@ -53,6 +60,38 @@ void BM_Roughness(benchmark::State& state) {
   state.counters["samples"] = n;
 }
 
+// The standard `turning` scene end to end at h = 0.1 mm: the dexels' revolved cut plus the
+// micro-topography (the 359 x 1000 patch, roughness profiles, areal patch, chatter), against the
+// 30.6 s the machine takes to cut it.
+void BM_TurningScene(benchmark::State& state) {
+  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/turning.json");
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  SimulationOptions o;
+  o.resolution_mm = 0.1;
+  double sim_ms = 0, topo_ms = 0, volume_err = 0, ra = 0, cutting_s = 0;
+  for (auto _ : state) {
+    auto t0 = Clock::now();
+    auto sim = simulate(*scene, o);
+    sim_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    t0 = Clock::now();
+    auto a = analyzeTurning(*scene->processes[0].turning);
+    topo_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const double exact = std::numbers::pi * 2500.0 * 100.0;
+    volume_err = (measureVolume(sim->model).mean_mm3 - exact) / exact;
+    ra = a->roughness.Ra_um;
+    cutting_s = a->cutting_time_s;
+  }
+  state.counters["sim_ms"] = sim_ms;
+  state.counters["topography_ms"] = topo_ms;
+  state.counters["machining_over_sim"] = cutting_s * 1e3 / (sim_ms + topo_ms);
+  state.counters["vol_err"] = volume_err;
+  state.counters["Ra_err"] = (ra - kTurningRaUm) / kTurningRaUm;
+}
+
+BENCHMARK(BM_TurningScene)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_Patch)
     ->Args({90, 250})
     ->Args({180, 500})

@@ -400,5 +400,40 @@ TEST_F(CliSimulate, UnwritableMeshPathExitsOneAndNamesIt) {
   EXPECT_NE(run.err.find(target.string()), std::string::npos) << run.err;
 }
 
+TEST_F(CliSimulate, TurningReportsRoughnessChatterAndTheRevolvedCut) {
+  // The standard turning scene at h = 0.5 (the micro-topography does not depend on h): Ra 0.787
+  // µm within 1 % (the 0.5 µm modes move it by under 0.1 %), Rt at least the vibration-free
+  // 3.068 µm and at most 3.068 + 2 x (0.5 + 0.5) µm, the first mode found within 0.1 %, the
+  // display patch flagged as aliasing the 0.14 mm feed marks, and the turned Ø100 x 100 part's
+  // mesh closed with its exact volume within 1e-4.
+  const fs::path report_path = path("turning.json");
+  const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 0.5");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  ASSERT_TRUE(report.contains("roughness"));
+  const boost::json::array& roughness = report.at("roughness").as_array();
+  ASSERT_EQ(roughness.size(), 1u);
+  const boost::json::object& r = roughness[0].as_object();
+  EXPECT_EQ(r.at("patch").as_string(), "turned surface");
+  ASSERT_TRUE(hasNumbers(r, {"Ra_um", "Rq_um", "Rz_um", "Rt_um", "Sa_um", "Sz_um", "cutoff_mm",
+                             "chatter_frequency_hz", "chatter_wavelength_mm"}));
+  EXPECT_NEAR(number(r, "Ra_um"), 0.787, 0.01 * 0.787);
+  EXPECT_GE(number(r, "Rt_um"), 3.068 * 0.99);
+  EXPECT_LE(number(r, "Rt_um"), 3.068 + 2.0);
+  EXPECT_EQ(number(r, "cutoff_mm"), 0.8);  // ISO 4288 for a 0.14 mm spacing
+  const double f = number(r, "chatter_frequency_hz");
+  EXPECT_TRUE(std::abs(f - 91.93) < 0.001 * 91.93 || std::abs(f - 117.83) < 0.001 * 117.83) << f;
+  EXPECT_TRUE(r.at("patch_aliases_feed_marks").as_bool());
+  const boost::json::object& pass = report.at("turning").as_array()[0].as_object();
+  EXPECT_EQ(pass.at("dexel_form").as_string(), "revolved profile");
+  EXPECT_NEAR(number(pass, "cutting_time_s"), 100 / 0.14 / (1400 / 60.0), 1e-9);
+  const boost::json::object& mesh = meshOf(report);
+  EXPECT_TRUE(mesh.at("watertight").as_bool());
+  const double exact = 3.14159265358979 * 2500 * 100;
+  EXPECT_NEAR(number(mesh, "volume_mm3"), exact, 1e-4 * exact);
+}
+
 }  // namespace
 }  // namespace dextwin::cli

@@ -106,8 +106,11 @@ constexpr std::string_view kGrindScene = R"({"name": "grind",
 
 std::vector<std::string> seedScenes() {
   return {readText(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"),
-          readText(std::string(DEXTWIN_SCENES_DIR) + "/scallops.json"), std::string(kMillsScene),
-          std::string(kLatheScene), std::string(kGrindScene)};
+          readText(std::string(DEXTWIN_SCENES_DIR) + "/scallops.json"),
+          readText(std::string(DEXTWIN_SCENES_DIR) + "/turning.json"),
+          std::string(kMillsScene),
+          std::string(kLatheScene),
+          std::string(kGrindScene)};
 }
 
 // Uniform in [0, n): plain modulo of mt19937's output (fully specified, unlike the standard

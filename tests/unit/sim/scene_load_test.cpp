@@ -851,5 +851,64 @@ TEST(SceneFromProto, ChecksTheMessageAsTheJsonPathDoes) {
   EXPECT_TRUE(failsNaming(sceneFromProto(msg), {"stock: missing"}));
 }
 
+TEST(SceneLoadStandard, TurningLoadsWithItsNumbers) {
+  const auto scene = loadSceneFile(scenePath("turning.json"));
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  ASSERT_EQ(scene->processes.size(), 1u);
+  ASSERT_TRUE(scene->processes[0].turning.has_value());
+  const TurningProcess& t = *scene->processes[0].turning;
+  EXPECT_EQ(t.axis, 2);
+  EXPECT_EQ(t.nose_radius_mm, 0.8);
+  EXPECT_EQ(t.spindle_rpm, 1400);
+  EXPECT_EQ(t.feed_mm_per_rev, 0.14);
+  EXPECT_EQ(t.finished_radius_mm, 50);
+  EXPECT_EQ(t.start_mm, 100);
+  EXPECT_EQ(t.end_mm, 0);
+  ASSERT_EQ(t.vibration.modes().size(), 2u);
+  EXPECT_EQ(t.vibration.modes()[1].frequency_hz, 117.83);
+  EXPECT_EQ(t.vibration.modes()[1].amplitude_um, 0.5);
+  EXPECT_EQ(t.patch_name, "turned surface");
+  EXPECT_EQ(t.patch_angles, 359);
+  EXPECT_EQ(t.patch_axial_points, 1000);
+  EXPECT_TRUE(scene->processes[0].toolpath.poses.empty());
+}
+
+TEST(SceneLoad, BadTurningNamesTheField) {
+  const std::string insert = R"({"id": 2, "turning_insert": {"nose_radius_mm": 0.8,
+      "included_angle_rad": 1, "edge_length_mm": 5, "thickness_mm": 2}})";
+  const auto turning = [&](const std::string& fields) {
+    SceneParts p;
+    p.stock = R"({"cylinder": {"base_center_mm": {}, "axis": {"z": 1}, "radius_mm": 10,
+        "length_mm": 20}})";
+    p.tools = "[" + insert + R"(, {"id": 1, "flat_end_mill": {"radius_mm": 2, "length_mm": 10}}])";
+    p.processes = R"([{"name": "turn", "turning": {)" + fields + "}}]";
+    return loadSceneJson(sceneJson(p));
+  };
+  const std::string good = R"("tool_id": 2, "spindle_axis": {"z": 1}, "spindle_rpm": 1000,
+      "feed_mm_per_rev": 0.1, "finished_radius_mm": 9, "start_mm": 20, "end_mm": 0)";
+  EXPECT_TRUE(turning(good).ok()) << turning(good).error().message;
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string f = good;
+    f.replace(f.find(from), from.size(), to);
+    return turning(f);
+  };
+  EXPECT_TRUE(failsNaming(with(R"("tool_id": 2)", R"("tool_id": 1)"),
+                          {"processes[0].turning.tool_id: 1", "not a turning insert"}));
+  EXPECT_TRUE(failsNaming(with(R"("tool_id": 2)", R"("tool_id": 9)"),
+                          {"processes[0].turning.tool_id: 9", "names no tool"}));
+  EXPECT_TRUE(failsNaming(with(R"({"z": 1})", R"({"x": 1, "z": 1})"),
+                          {"processes[0].turning.spindle_axis", "not along x, y or z"}));
+  EXPECT_TRUE(failsNaming(with(R"("spindle_rpm": 1000)", R"("spindle_rpm": -3)"),
+                          {"processes[0].turning.spindle_rpm: -3"}));
+  EXPECT_TRUE(failsNaming(with(R"("end_mm": 0)", R"("end_mm": 20)"),
+                          {"processes[0].turning.end_mm: 20", "no length"}));
+  EXPECT_TRUE(failsNaming(with(R"("end_mm": 0)", R"("end_mm": 0, "vibration": {"modes": [
+                              {"axis": 5, "frequency_hz": 10, "amplitude_um": 1}]})"),
+                          {"processes[0].turning.vibration.modes[0].axis: 5"}));
+  EXPECT_TRUE(failsNaming(with(R"("end_mm": 0)", R"("end_mm": 0, "vibration": {
+                              "displacement_um": [{}, {}], "sample_rate_hz": 0})"),
+                          {"processes[0].turning.vibration.sample_rate_hz: 0"}));
+}
+
 }  // namespace
 }  // namespace dextwin::sim

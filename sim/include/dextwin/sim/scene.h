@@ -5,6 +5,7 @@
 #include "dextwin/sim/math.h"
 #include "dextwin/sim/stock.h"
 #include "dextwin/sim/tool.h"
+#include "dextwin/sim/vibration.h"
 
 #include <cstdint>
 #include <optional>
@@ -24,9 +25,28 @@ struct Toolpath {
   std::vector<Pose> poses;
 };
 
+// A turning pass (the schema's dextwin.v1.Turning, validated).
+struct TurningProcess {
+  std::uint32_t tool_id = 0;
+  double nose_radius_mm = 0;  // the insert's
+  int axis = 2;               // the spindle axis' lattice axis
+  Vec3 axis_point_mm{0.0};
+  double spindle_rpm = 0;
+  double feed_mm_per_rev = 0;
+  double finished_radius_mm = 0;
+  double start_mm = 0, end_mm = 0;
+  double start_s = 0;
+  Vibration vibration;
+  std::string patch_name;
+  int patch_angles = 359;
+  int patch_axial_points = 1000;
+};
+
+// A toolpath, or (when `turning` is set, toolpath empty) a turning pass.
 struct Process {
   std::string name;
   Toolpath toolpath;
+  std::optional<TurningProcess> turning;
 };
 
 struct SceneSettings {

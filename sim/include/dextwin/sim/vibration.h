@@ -54,6 +54,9 @@ class Vibration {
   static Result<Vibration> fromAcceleration(const std::vector<Vec3>& samples_m_s2,
                                             double sample_rate_hz, double start_s = 0.0);
 
+  // The sum of two vibrations: a's and b's modes, and b's samples (or a's when b has none).
+  static Vibration combined(const Vibration& a, const Vibration& b);
+
   // Displacement at time t_s, µm per machine axis.
   Vec3 displacementUm(double t_s) const;
 
