@@ -77,10 +77,8 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
       rc.nose_radius_mm = t.nose_radius_mm;
       rc.start_mm = t.start_mm;
       rc.end_mm = t.end_mm;
-      const auto moves_of_pass = static_cast<std::uint32_t>(
-          std::ceil(std::abs(t.end_mm - t.start_mm) / t.feed_mm_per_rev));  // revolutions
-      rc.tag =
-          model->addCutRecord({t.tool_id, 0, static_cast<std::uint32_t>(pi), 0, moves_of_pass});
+      // One cut record for the pass (it has no poses: first and last move 0).
+      rc.tag = model->addCutRecord({t.tool_id, 0, static_cast<std::uint32_t>(pi), 0, 0});
       auto r = cutRevolved(*model, rc);
       if (!r) return Error{"processes[" + std::to_string(pi) + "].turning: " + r.error().message};
       revolved.ray_tests += r->ray_tests;
