@@ -2,7 +2,11 @@
 
 #include "dextwin/sim/normal_codec.h"
 
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -59,7 +63,7 @@ std::string RevolvedCut::problem() const {
   return {};
 }
 
-Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut) {
+Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut, int threads) {
   if (const std::string p = cut.problem(); !p.empty()) return Error{p};
   const GridFrame& f = model.frame();
   Local c;
@@ -71,17 +75,19 @@ Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut) {
   c.a0 = std::min(cut.start_mm, cut.end_mm) - o;
   c.a1 = std::max(cut.start_mm, cut.end_mm) - o;
   RevolvedCutStats stats;
+  tbb::task_arena arena(std::max(1, threads));
   const auto enc = [](const Vec3& n) { return encodeNormal(n); };
   for (int k = 0; k < 3; ++k) {
     DexelGrid& grid = model.grid(k);
     const double length = f.rayLength(k);
     const std::uint32_t q_end = f.quantize(k, length);
-    for (int iv = 0; iv < grid.countV(); ++iv) {
+    // One row of rays; rows of different pool blocks may be cut from different threads.
+    const auto cutRow = [&](int iv, RevolvedCutStats& row_stats) {
       int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
       double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
       for (int iu = 0; iu < grid.countU(); ++iu) {
         const Vec3 p = grid.rayPoint(iu, iv);  // local, its own axis coordinate 0
-        ++stats.ray_tests;
+        ++row_stats.ray_tests;
         bool changed = false;
         double lo = 0, hi = 0;
         if (k == c.axis) {
@@ -144,7 +150,7 @@ Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut) {
           }
         }
         if (changed) {
-          ++stats.interval_updates;
+          ++row_stats.interval_updates;
           changed_lo = std::min(changed_lo, iu);
           changed_hi = std::max(changed_hi, iu);
           t_lo = std::min(t_lo, std::max(lo, 0.0));
@@ -156,7 +162,22 @@ Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut) {
         const int idx1 = static_cast<int>(std::floor(t_hi / f.h_mm - 0.5)) + 1;
         model.chunks().markRays(k, changed_lo, changed_hi, iv, idx0, idx1);
       }
-    }
+    };
+    const int rows = grid.countV(), block = DexelGrid::kRowsPerPool;
+    const int blocks = (rows + block - 1) / block;
+    std::atomic<std::uint64_t> tests{0}, updates{0};
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, blocks, 1), [&](const auto& r) {
+        RevolvedCutStats local;
+        for (int b = r.begin(); b != r.end(); ++b) {
+          for (int iv = b * block; iv < std::min(rows, (b + 1) * block); ++iv) cutRow(iv, local);
+        }
+        tests += local.ray_tests;
+        updates += local.interval_updates;
+      });
+    });
+    stats.ray_tests += tests;
+    stats.interval_updates += updates;
   }
   return stats;
 }

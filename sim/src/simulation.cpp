@@ -79,7 +79,7 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
       rc.end_mm = t.end_mm;
       // One cut record for the pass (it has no poses: first and last move 0).
       rc.tag = model->addCutRecord({t.tool_id, 0, static_cast<std::uint32_t>(pi), 0, 0});
-      auto r = cutRevolved(*model, rc);
+      auto r = cutRevolved(*model, rc, options.threads);
       if (!r) return Error{"processes[" + std::to_string(pi) + "].turning: " + r.error().message};
       revolved.ray_tests += r->ray_tests;
       revolved.interval_updates += r->interval_updates;

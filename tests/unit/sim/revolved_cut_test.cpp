@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -24,7 +25,7 @@ struct Turned {
   TriDexel model;
   RevolvedCutStats stats;
 };
-Turned turn(double h, int axis = 2) {
+Turned turn(double h, int axis = 2, int threads = 1) {
   Vec3 dir(0.0);
   dir[axis] = 1.0;
   const Stock stock(CylinderShape{Vec3(0.0), dir, 10.0, 40.0, 0.0});
@@ -40,7 +41,7 @@ Turned turn(double h, int axis = 2) {
   cut.start_mm = 10.0;
   cut.end_mm = 30.0;
   cut.tag = model->addCutRecord({7, 0, 0, 0, 0});
-  auto stats = cutRevolved(*model, cut);
+  auto stats = cutRevolved(*model, cut, threads);
   EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message);
   return {std::move(model).value(), stats.value()};
 }
@@ -126,6 +127,26 @@ TEST(RevolvedCut, MeshOfTheTurnedPartIsClosedWithTheDexelVolume) {
   EXPECT_EQ(topo.non_manifold_edges, 0u);
   const double exact = exactVolume();
   EXPECT_NEAR(meshVolume(mesh), exact, 5e-4 * exact);
+}
+
+TEST(RevolvedCut, TwoThreadsCutTheSameDexelsBitForBit) {
+  const Turned a = turn(0.25, 1, 1), b = turn(0.25, 1, 2);
+  EXPECT_EQ(a.stats.interval_updates, b.stats.interval_updates);
+  std::size_t rays = 0;
+  for (int k = 0; k < 3; ++k) {
+    const DexelGrid& ga = a.model.grid(k);
+    const DexelGrid& gb = b.model.grid(k);
+    DexelGrid::Scratch sa, sb;
+    for (int iv = 0; iv < ga.countV(); ++iv) {
+      for (int iu = 0; iu < ga.countU(); ++iu) {
+        const auto ra = ga.ray(iu, iv, sa);
+        const auto rb = gb.ray(iu, iv, sb);
+        ASSERT_TRUE(std::equal(ra.begin(), ra.end(), rb.begin(), rb.end())) << k << " " << iu;
+        ++rays;
+      }
+    }
+  }
+  EXPECT_GT(rays, 10000u);
 }
 
 TEST(RevolvedCut, BadCutNamesTheField) {

@@ -36,6 +36,8 @@ struct RevolvedCutStats {
   std::uint64_t interval_updates = 0;  // rays whose intervals changed
 };
 
-Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut);
+// Cuts in parallel over blocks of rows on `threads` threads; the dexels are the same bit for bit
+// whatever the thread count (each ray is cut once, independently).
+Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut, int threads = 1);
 
 }  // namespace dextwin::sim
