@@ -1,16 +1,10 @@
 #include "mesh_run.h"
 
+#include "dextwin/sim/stopwatch.h"
+
 #include <chrono>
 
 namespace dextwin::cli {
-namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
-
 MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm) {
   using Clock = std::chrono::steady_clock;
   sim::MesherSettings settings;
@@ -32,12 +26,12 @@ MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_err
     auto t0 = Clock::now();
     MeasuredMesh m;
     m.mesh = sim::mergeChunks(*run.snapshot, {lod});
-    run.merge_ms += msSince(t0);
+    run.merge_ms += sim::msSince(t0);
     t0 = Clock::now();
     m.topology = sim::analyzeTopology(m.mesh);
     m.volume_mm3 = sim::meshVolume(m.mesh);
     m.area_by_tag_mm2 = sim::meshAreaByTag(m.mesh);
-    run.measure_ms += msSince(t0);
+    run.measure_ms += sim::msSince(t0);
     return m;
   };
   run.full = measure(-1);

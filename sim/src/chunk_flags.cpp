@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 
 namespace dextwin::sim {
 
@@ -33,6 +34,13 @@ void ChunkFlags::markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1) {
       }
     }
   }
+}
+
+void ChunkFlags::markSpan(int k, int iu0, int iu1, int iv, double t_lo_mm, double t_hi_mm,
+                          double h_mm) {
+  const int idx0 = static_cast<int>(std::floor(t_lo_mm / h_mm - 0.5));
+  const int idx1 = static_cast<int>(std::floor(t_hi_mm / h_mm - 0.5)) + 1;
+  markRays(k, iu0, iu1, iv, idx0, idx1);
 }
 
 bool ChunkFlags::dirty(const glm::ivec3& chunk) const {

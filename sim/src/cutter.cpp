@@ -77,9 +77,7 @@ void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratc
       }
     }
     if (changed_hi >= 0) {
-      const int idx0 = static_cast<int>(std::floor(t_lo / frame.h_mm - 0.5));
-      const int idx1 = static_cast<int>(std::floor(t_hi / frame.h_mm - 0.5)) + 1;
-      model.chunks().markRays(k, changed_lo, changed_hi, iv, idx0, idx1);
+      model.chunks().markSpan(k, changed_lo, changed_hi, iv, t_lo, t_hi, frame.h_mm);
     }
   }
 }

@@ -186,7 +186,7 @@ bool ChunkContourer::insideAt(const glm::ivec3& n) const {
   return (states_[static_cast<std::size_t>(n.z) * nodes_.y + n.y] >> n.x) & 1u;
 }
 
-bool ChunkContourer::findCrossing(int k, const glm::ivec3& start, bool lower_inside, Crossing& out,
+void ChunkContourer::findCrossing(int k, const glm::ivec3& start, bool lower_inside, Crossing& out,
                                   ContourStats& stats) const {
   const GridFrame& f = *frame_;
   const int u = axisU(k), v = axisV(k);
@@ -265,7 +265,6 @@ bool ChunkContourer::findCrossing(int k, const glm::ivec3& start, bool lower_ins
     ++stats.synthetic_crossings;
   }
   out.point = p;
-  return true;
 }
 
 void ChunkContourer::addCellCrossing(const glm::ivec3& cell, std::uint32_t crossing) {

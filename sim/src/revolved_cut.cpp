@@ -158,9 +158,7 @@ Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut, in
         }
       }
       if (changed_hi >= 0) {
-        const int idx0 = static_cast<int>(std::floor(t_lo / f.h_mm - 0.5));
-        const int idx1 = static_cast<int>(std::floor(t_hi / f.h_mm - 0.5)) + 1;
-        model.chunks().markRays(k, changed_lo, changed_hi, iv, idx0, idx1);
+        model.chunks().markSpan(k, changed_lo, changed_hi, iv, t_lo, t_hi, f.h_mm);
       }
     };
     const int rows = grid.countV(), block = DexelGrid::kRowsPerPool;

@@ -1,5 +1,7 @@
 #include "dextwin/sim/simulation.h"
 
+#include "dextwin/sim/stopwatch.h"
+
 #include "dextwin/sim/revolved_cut.h"
 
 #include <chrono>
@@ -7,14 +9,6 @@
 #include <string>
 
 namespace dextwin::sim {
-namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
-
 Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options) {
   using Clock = std::chrono::steady_clock;
   TriDexelSettings settings;

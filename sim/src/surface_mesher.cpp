@@ -1,5 +1,7 @@
 #include "dextwin/sim/surface_mesher.h"
 
+#include "dextwin/sim/stopwatch.h"
+
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/task_arena.h>
@@ -8,10 +10,6 @@
 
 namespace dextwin::sim {
 namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::size_t chunkIndex(const glm::ivec3& c, const glm::ivec3& dims) {
   return (static_cast<std::size_t>(c.z) * dims.y + c.y) * dims.x + c.x;

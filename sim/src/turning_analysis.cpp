@@ -1,5 +1,7 @@
 #include "dextwin/sim/turning_analysis.h"
 
+#include "dextwin/sim/stopwatch.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -7,10 +9,6 @@
 
 namespace dextwin::sim {
 namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 std::vector<double> toMm(const std::vector<double>& um) {
   std::vector<double> mm(um.size());
@@ -87,8 +85,9 @@ Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
   a.profiles = 8;
   for (int i = 0; i < a.profiles; ++i) {
     const double theta = 2 * std::numbers::pi * i / a.profiles;
-    auto r = profileRoughness(toMm(topo->axialProfileUm(theta, pz0, a.profile_spacing_mm, n)),
-                              a.profile_spacing_mm, settings);
+    const std::vector<double> heights = topo->axialProfileUm(theta, pz0, a.profile_spacing_mm, n);
+    for (double h : heights) a.form_error_bound_um = std::max(a.form_error_bound_um, std::abs(h));
+    auto r = profileRoughness(toMm(heights), a.profile_spacing_mm, settings);
     if (!r) return r.error();
     a.roughness.Ra_um += r->Ra_um / a.profiles;
     a.roughness.Rq_um += r->Rq_um / a.profiles;

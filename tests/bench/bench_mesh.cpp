@@ -228,10 +228,10 @@ MoveRun smallMoves(Simulation& sim, SurfaceMesher& mesher, double step_mm, int m
   return r;
 }
 
-void reportMoves(benchmark::State& state, const MoveRun& r) {
+void reportMoves(benchmark::State& state, const MoveRun& r, int pace) {
   state.counters["cut_ms_per_move"] = r.cut_ms / r.moves;
   state.counters["mesh_ms_per_move"] = r.mesh_ms / r.moves;
-  state.counters["chunks_per_update"] = r.chunks / std::ceil(r.moves / 1.0);
+  state.counters["chunks_per_update"] = r.chunks / std::ceil(static_cast<double>(r.moves) / pace);
 }
 
 void BM_Move(benchmark::State& state) {
@@ -250,8 +250,7 @@ void BM_Move(benchmark::State& state) {
     total.chunks += r.chunks;
     total.moves += r.moves;
   }
-  reportMoves(state, total);
-  state.counters["chunks_per_update"] = total.chunks / std::ceil(double(total.moves) / pace);
+  reportMoves(state, total, pace);
   // The incremental mesh equals a fresh one (asserted in the tests; counted here).
   SurfaceMesher fresh;
   fresh.rebuild(sim.model);
@@ -280,8 +279,7 @@ void BM_Live(benchmark::State& state) {
     r = smallMoves(sim, mesher, 0.02, 10000, pace, 60.0);
     state.SetIterationTime(msSince(t0) * 1e-3);
   }
-  reportMoves(state, r);
-  state.counters["chunks_per_update"] = r.chunks / std::ceil(double(r.moves) / pace);
+  reportMoves(state, r, pace);
   state.SetLabel("pocket h=0.1 10000 moves of 0.02 mm, re-mesh every " + std::to_string(pace));
 }
 

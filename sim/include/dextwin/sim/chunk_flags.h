@@ -25,6 +25,9 @@ class ChunkFlags {
   // Marks the chunks that read nodes idx0..idx1 along axis k of the rays iu0..iu1 in row iv of
   // that axis's grid.
   void markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1);
+  // The same for a changed span [t_lo_mm, t_hi_mm] along those rays (lattice-local, within the
+  // ray): the nodes on either side of it, on a lattice of spacing h_mm.
+  void markSpan(int k, int iu0, int iu1, int iv, double t_lo_mm, double t_hi_mm, double h_mm);
   bool dirty(const glm::ivec3& chunk) const;
   std::vector<glm::ivec3> dirtyChunks() const;
   std::size_t dirtyCount() const;

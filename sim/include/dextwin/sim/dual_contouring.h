@@ -93,7 +93,7 @@ class ChunkContourer {
   bool gatherRays(const TriDexel& model, const ChunkWindow& w);
   void resolveStates(ContourStats& stats);
   bool insideAt(const glm::ivec3& node) const;
-  bool findCrossing(int k, const glm::ivec3& start, bool lower_inside, Crossing& out,
+  void findCrossing(int k, const glm::ivec3& start, bool lower_inside, Crossing& out,
                     ContourStats& stats) const;
   void addCellCrossing(const glm::ivec3& cell, std::uint32_t crossing);
   int cellIndex(const glm::ivec3& c) const {

@@ -47,8 +47,9 @@ class SurfaceMesher {
   // Re-meshes the chunks the model's flags mark (all of them on the first call) and clears them.
   MeshUpdateStats update(TriDexel& model);
 
-  // The newest published snapshot (never null; empty before the first update). Lock-free for the
-  // caller's purposes: an atomic shared_ptr load.
+  // The newest published snapshot (never null; empty before the first update): one atomic
+  // shared_ptr load, which never waits for the mesher's work (libstdc++ guards the pointer swap
+  // with a short internal spin lock, not a mutex).
   std::shared_ptr<const MeshSnapshot> snapshot() const { return published_.load(); }
   const MesherSettings& settings() const { return settings_; }
 

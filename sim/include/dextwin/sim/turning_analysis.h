@@ -32,7 +32,9 @@ struct TurningAnalysis {
   std::optional<SpectralPeak> chatter;
   double chatter_wavelength_mm = 0;
   // The revolved cut puts the dexel surface on the nominal groove bottoms; the true surface lies
-  // within this of it (the display patch's largest offset from the nominal radius), µm.
+  // within this of it: the largest offset from the nominal radius found on the display patch and
+  // the fine profiles (sampled, so a peak between samples can add up to about the slope there
+  // times half a sample spacing), µm.
   double form_error_bound_um = 0;
   double revolutions = 0, cutting_time_s = 0;
   double patch_ms = 0, roughness_ms = 0;
