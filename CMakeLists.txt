@@ -38,6 +38,10 @@ find_package(Boost 1.81 REQUIRED COMPONENTS json)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(meshoptimizer REQUIRED)
+# OpenImageIO through pkg-config: Debian 12's CMake config wants openimageio-tools and a missing
+# /usr/include/opencv4 (../shared/BUILD-NOTES.md).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 add_subdirectory(proto)
 add_subdirectory(sim)

@@ -2,6 +2,7 @@
 add_executable(dextwin
   cli/main.cpp
   cli/mesh_run.cpp
+  cli/patch_output.cpp
   cli/simulate_command.cpp
   cli/simulation_report.cpp)
 target_link_libraries(dextwin PRIVATE dextwin_sim Boost::json CLI11::CLI11 dextwin_warnings)

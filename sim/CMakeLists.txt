@@ -1,6 +1,8 @@
 # dextwin_sim: geometry, tools, the tri-dexel kernel and scenes. Knows no GL, sockets or server
 # threads; only scene_load.cpp knows protobuf.
 add_library(dextwin_sim STATIC
+  src/broach_topography.cpp
+  src/broaching_analysis.cpp
   src/chunk_flags.cpp
   src/convex_part.cpp
   src/cutter.cpp
@@ -8,6 +10,7 @@ add_library(dextwin_sim STATIC
   src/dual_contouring.cpp
   src/fft.cpp
   src/grid_frame.cpp
+  src/grit_field.cpp
   src/math.cpp
   src/mesh_deviation.cpp
   src/mesh_export.cpp
@@ -19,6 +22,7 @@ add_library(dextwin_sim STATIC
   src/page_buffer.cpp
   src/part_distance.cpp
   src/part_sweep.cpp
+  src/patch_export.cpp
   src/point_query.cpp
   src/polygon.cpp
   src/qef.cpp
@@ -41,4 +45,5 @@ add_library(dextwin_sim STATIC
 target_include_directories(dextwin_sim PUBLIC include)
 target_link_libraries(dextwin_sim
   PUBLIC glm::glm
-  PRIVATE dextwin_proto TBB::tbb meshoptimizer::meshoptimizer dextwin_warnings)
+  PRIVATE dextwin_proto TBB::tbb meshoptimizer::meshoptimizer PkgConfig::OpenImageIO
+          Boost::headers dextwin_warnings)

@@ -1,6 +1,7 @@
 #include "simulate_command.h"
 
 #include "mesh_run.h"
+#include "patch_output.h"
 #include "simulation_report.h"
 
 #include "dextwin/sim/mesh_export.h"
@@ -35,6 +36,11 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
   cmd->add_option("--lod", args.lod_error_mm,
                   "Simplify the mesh within this geometric error in mm (default: full resolution)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--patches", args.patches_dir,
+                  "Write each analysed surface's height patch (32-bit float image) and "
+                  "roughness profiles (CSV) into this directory, creating it");
+  cmd->add_option("--patch-format", args.patch_format, "Image format of --patches: exr or tiff")
+      ->check(CLI::IsMember({"exr", "tiff"}));
   cmd->add_option("--chunk-cells", args.chunk_cells,
                   "Lattice cells per mesh chunk edge (re-meshing and level-of-detail unit)")
       ->check(CLI::Range(4, 62));
@@ -73,16 +79,49 @@ int runSimulate(const SimulateArgs& args) {
   }
   ReportTimings timings;
   timings.load_ms = load_ms;
-  std::vector<TurningRun> turning;
+  std::vector<TurningRun> turning;  // turning and grinding passes
   for (std::size_t i = 0; i < scene->processes.size(); ++i) {
-    if (!scene->processes[i].turning) continue;
-    auto analysis = sim::analyzeTurning(*scene->processes[i].turning);
+    const sim::Process& p = scene->processes[i];
+    if (!p.turning && !p.grinding) continue;
+    const char* kind = p.turning ? "turning" : "grinding";
+    auto analysis = p.turning ? sim::analyzeTurning(*p.turning) : sim::analyzeGrinding(*p.grinding);
     if (!analysis) {
-      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i
-                << "].turning: " << analysis.error().message << "\n";
+      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i << "]." << kind
+                << ": " << analysis.error().message << "\n";
       return 2;
     }
-    turning.push_back({i, std::move(analysis).value()});
+    turning.push_back({i, kind, std::move(analysis).value()});
+  }
+  std::vector<BroachingRun> broaching;
+  for (std::size_t i = 0; i < scene->processes.size(); ++i) {
+    const sim::Process& p = scene->processes[i];
+    if (!p.broaching) continue;
+    auto analysis = sim::analyzeBroaching(*p.broaching, p.broaching->teeth, scene->stock);
+    if (!analysis) {
+      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i
+                << "].broaching: " << analysis.error().message << "\n";
+      return 2;
+    }
+    broaching.push_back({i, std::move(analysis).value()});
+  }
+  std::vector<PatchFiles> patch_files;
+  if (!args.patches_dir.empty()) {
+    const auto tp = Clock::now();
+    std::vector<PatchSource> sources;
+    for (const TurningRun& tr : turning) {
+      sources.push_back({tr.process, &tr.analysis.patch, &tr.analysis.profile_traces});
+    }
+    for (const BroachingRun& br : broaching)
+      sources.push_back({br.process, &br.analysis.patch, nullptr});
+    const sim::PatchImageFormat format =
+        args.patch_format == "tiff" ? sim::PatchImageFormat::kTiff : sim::PatchImageFormat::kExr;
+    auto files = writePatchFiles(sources, args.patches_dir, format);
+    if (!files) {
+      std::cerr << "dextwin simulate: --patches: " << files.error().message << "\n";
+      return 1;
+    }
+    patch_files = std::move(files).value();
+    timings.patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
   }
   const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm);
   if (!args.mesh_path.empty()) {
@@ -95,8 +134,9 @@ int runSimulate(const SimulateArgs& args) {
     timings.export_ms = std::chrono::duration<double, std::milli>(Clock::now() - te).count();
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  const std::string text =
-      boost::json::serialize(simulationReport(*scene, *run, &mesh, turning, args.threads, timings));
+  const std::string text = boost::json::serialize(
+      simulationReport(*scene, *run, &mesh, {std::move(turning), std::move(broaching)},
+                       args.threads, timings, patch_files));
 
   if (args.report_path == "-") {
     std::cout << text << "\n";

@@ -16,6 +16,8 @@ struct SimulateArgs {
   std::optional<double> merge_tolerance_mm;
   std::string mesh_path;               // .stl or .ply
   std::optional<double> lod_error_mm;  // export the simplified mesh within this error
+  std::string patches_dir;             // height patches (images) and profiles (CSV)
+  std::string patch_format = "exr";    // of the patch images: exr or tiff
   int chunk_cells = 48;
   int threads = 1;
   bool print = false;

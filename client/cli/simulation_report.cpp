@@ -1,5 +1,7 @@
 #include "simulation_report.h"
 
+#include <string_view>
+
 #include "dextwin/sim/surface_area.h"
 #include "dextwin/sim/surface_mesher.h"
 #include "dextwin/sim/volume.h"
@@ -79,8 +81,10 @@ boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
 }  // namespace
 
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     const MeshRun* mesh, const std::vector<TurningRun>& turning,
-                                     int threads, const ReportTimings& timings) {
+                                     const MeshRun* mesh, const ProcessAnalyses& analyses,
+                                     int threads, const ReportTimings& timings,
+                                     const std::vector<PatchFiles>& patch_files) {
+  const std::vector<TurningRun>& turning = analyses.revolving;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const sim::TriDexel& model = run.model;
@@ -148,12 +152,15 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
     t["mesh_measure"] = mesh->measure_ms;
     t["mesh_export"] = timings.export_ms;
   }
-  if (!turning.empty()) {
-    boost::json::array roughness, passes;
+  if (!turning.empty() || !analyses.broaching.empty()) {
+    boost::json::array roughness, turning_passes, grinding_passes, broaching_passes;
     double topography_ms = 0;
     for (const TurningRun& tr : turning) {
       const sim::TurningAnalysis& a = tr.analysis;
+      const bool grinding = std::string_view(tr.kind) == "grinding";
       boost::json::object e{{"patch", a.patch_name},
+                            {"process", tr.process},
+                            {"process_kind", tr.kind},
                             {"Ra_um", a.roughness.Ra_um},
                             {"Rq_um", a.roughness.Rq_um},
                             {"Rz_um", a.roughness.Rz_um},
@@ -175,17 +182,84 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
         e["chatter_wavelength_mm"] = a.chatter_wavelength_mm;
       }
       roughness.push_back(std::move(e));
-      passes.push_back(boost::json::object{{"process", tr.process},
-                                           {"name", scene.processes[tr.process].name},
-                                           {"dexel_form", "revolved profile"},
-                                           {"form_error_bound_um", a.form_error_bound_um},
-                                           {"revolutions", a.revolutions},
-                                           {"cutting_time_s", a.cutting_time_s}});
+      (grinding ? grinding_passes : turning_passes)
+          .push_back(boost::json::object{
+              {"process", tr.process},
+              {"name", scene.processes[tr.process].name},
+              {"dexel_form", grinding ? "revolved wheel profile" : "revolved profile"},
+              {"form_error_bound_um", a.form_error_bound_um},
+              {"revolutions", a.revolutions},
+              {"cutting_time_s", a.cutting_time_s}});
       topography_ms += a.patch_ms + a.roughness_ms;
     }
+    for (const BroachingRun& br : analyses.broaching) {
+      const sim::BroachingAnalysis& a = br.analysis;
+      boost::json::object e{{"patch", a.patch_name},
+                            {"process", br.process},
+                            {"process_kind", "broaching"},
+                            {"cutoff_mm", a.cutoff_mm},
+                            {"profiles", a.profiles},
+                            {"profile_spacing_mm", a.profile_spacing_mm},
+                            {"patch_rows", a.patch.rows},
+                            {"patch_cols", a.patch.cols},
+                            {"patch_samples_per_mark", a.patch_samples_per_mark}};
+      if (a.roughness) {
+        e["Ra_um"] = a.roughness->Ra_um;
+        e["Rq_um"] = a.roughness->Rq_um;
+        e["Rz_um"] = a.roughness->Rz_um;
+        e["Rt_um"] = a.roughness->Rt_um;
+        e["evaluation_length_mm"] = a.roughness->evaluation_length_mm;
+      } else {
+        e["roughness_note"] = a.roughness_note;
+      }
+      if (a.areal) {
+        e["Sa_um"] = a.areal->Sa_um;
+        e["Sq_um"] = a.areal->Sq_um;
+        e["Sz_um"] = a.areal->Sz_um;
+      } else {
+        e["areal_note"] = a.areal_note;
+      }
+      if (a.dominant) {
+        e["chatter_frequency_hz"] = a.dominant_frequency_hz;
+        e["chatter_amplitude_um"] = a.dominant->amplitude;
+        e["chatter_wavelength_mm"] = a.dominant_wavelength_mm;
+      }
+      roughness.push_back(std::move(e));
+      boost::json::array shares;
+      for (const sim::ToothShare& ts : a.tooth_shares) {
+        shares.push_back({{"tooth_id", ts.tooth_id}, {"share", ts.share}});
+      }
+      broaching_passes.push_back(
+          boost::json::object{{"process", br.process},
+                              {"name", scene.processes[br.process].name},
+                              {"dexel_form", "each tooth a prism swept along its shifted stroke"},
+                              {"form_error_bound_um", a.form_error_bound_um},
+                              {"cutting_time_s", a.cutting_time_s},
+                              {"contour_length_mm", a.contour_length_mm},
+                              {"patch_tooth_shares", std::move(shares)}});
+      topography_ms += a.setup_ms + a.patch_ms + a.roughness_ms;
+    }
     r["roughness"] = std::move(roughness);
-    r["turning"] = std::move(passes);
+    if (!broaching_passes.empty()) r["broaching"] = std::move(broaching_passes);
+    if (!turning_passes.empty()) r["turning"] = std::move(turning_passes);
+    if (!grinding_passes.empty()) r["grinding"] = std::move(grinding_passes);
     t["topography"] = topography_ms;
+  }
+  if (!patch_files.empty()) {
+    boost::json::array files;
+    for (const PatchFiles& f : patch_files) {
+      boost::json::object e{{"process", f.process},
+                            {"patch", f.patch_name},
+                            {"image", f.image_path},
+                            {"format", f.format == sim::PatchImageFormat::kExr ? "exr" : "tiff"}};
+      if (!f.profiles_path.empty()) {
+        e["profiles"] = f.profiles_path;
+        e["profile_rows"] = f.profile_rows;
+      }
+      files.push_back(std::move(e));
+    }
+    r["patch_files"] = std::move(files);
+    t["patch_export"] = timings.patches_ms;
   }
   r["timings_ms"] = std::move(t);
   return r;

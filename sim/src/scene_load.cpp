@@ -6,11 +6,13 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 namespace dextwin::sim {
@@ -286,50 +288,113 @@ bool checkTool(Checker& c, const std::string& at, const pb::Tool& t, Tool& out) 
   return true;
 }
 
+// The spindle axis of a revolving process: along a lattice axis (the revolved cut needs one).
+Result<int> checkSpindleAxis(Checker& c, const std::string& at, bool has_axis,
+                             const pb::Vec3& spindle_axis) {
+  Vec3 axis(0.0);
+  if (!has_axis) return Error{at + ".spindle_axis: missing"};
+  if (!c.direction(at + ".spindle_axis", spindle_axis, axis)) return Error{c.error()};
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(std::abs(axis[k]) - 1.0) < 1e-12) return k;
+  }
+  return Error{at + ".spindle_axis: (" + num(axis.x) + ", " + num(axis.y) + ", " + num(axis.z) +
+               ") is not along x, y or z (the revolved cut needs a lattice axis)"};
+}
+
+// A vibration: modes and samples, each checked by the kernel's own constructors.
+Result<Vibration> checkVibration(const std::string& at, const pb::Vibration& v) {
+  std::vector<VibrationMode> modes;
+  for (int i = 0; i < v.modes_size(); ++i) {
+    const pb::VibrationMode& m = v.modes(i);
+    if (m.axis() > 2) {
+      return Error{at + ".modes[" + std::to_string(i) + "].axis: " + std::to_string(m.axis()) +
+                   " is not 0, 1 or 2 (x, y, z)"};
+    }
+    modes.push_back(
+        {static_cast<int>(m.axis()), m.frequency_hz(), m.amplitude_um(), m.phase_rad()});
+  }
+  auto with_modes = Vibration::fromModes(std::move(modes));
+  if (!with_modes) return Error{at + "." + with_modes.error().message};
+  if (v.displacement_um_size() == 0) return with_modes;
+  std::vector<Vec3> samples;
+  for (const pb::Vec3& d : v.displacement_um()) samples.emplace_back(d.x(), d.y(), d.z());
+  auto sampled = Vibration::fromDisplacement(std::move(samples), v.sample_rate_hz(), v.start_s());
+  if (!sampled) return Error{at + "." + sampled.error().message};
+  return Vibration::combined(*with_modes, *sampled);
+}
+
+// A patch's resolution, within the work bound; 0 keeps the default.
+std::string checkPatch(const std::string& at, const pb::PatchSettings& patch, int& rows,
+                       int& cols) {
+  const std::uint64_t cells =
+      std::uint64_t{std::max(patch.angles(), 1u)} * std::max(patch.axial_points(), 1u);
+  if (patch.angles() > 100000 || patch.axial_points() > 1000000 || cells > 50000000) {
+    return at + ".patch: " + std::to_string(patch.angles()) + " x " +
+           std::to_string(patch.axial_points()) +
+           " is larger than the limit (100000 angles, 1000000 axial points, 5e7 in all)";
+  }
+  if (patch.angles() > 0) rows = static_cast<int>(patch.angles());
+  if (patch.axial_points() > 0) cols = static_cast<int>(patch.axial_points());
+  return {};
+}
+
+// The tool a process names, which must be of one kind.
+Result<const pb::Tool*> namedTool(const std::string& at, std::uint32_t id, const pb::Scene& msg,
+                                  const std::map<std::uint32_t, int>& ids, pb::Tool::ShapeCase kind,
+                                  const char* kind_name) {
+  const auto tool = ids.find(id);
+  if (tool == ids.end()) {
+    return Error{at + ".tool_id: " + std::to_string(id) + " names no tool"};
+  }
+  const pb::Tool& t = msg.tools(tool->second);
+  if (t.shape_case() != kind) {
+    return Error{at + ".tool_id: " + std::to_string(id) + " is not a " + kind_name + " (tools[" +
+                 std::to_string(tool->second) + "])"};
+  }
+  return &t;
+}
+
+// The pass of a revolving process along the spindle axis: rpm, feed, radius, travel, time.
+struct RevolvingPass {
+  double rpm = 0, feed = 0, radius = 0, start = 0, end = 0, start_s = 0;
+};
+std::string checkRevolvingPass(Checker& c, const std::string& at, const RevolvingPass& p,
+                               const char* feed_name) {
+  if (!c.positive(at + ".spindle_rpm", p.rpm) || !c.length(at + "." + feed_name, p.feed) ||
+      !c.length(at + ".finished_radius_mm", p.radius) || !c.finite(at + ".start_mm", p.start) ||
+      !c.finite(at + ".end_mm", p.end) || !c.finite(at + ".start_s", p.start_s)) {
+    return c.error();
+  }
+  if (p.rpm > 1e6) return at + ".spindle_rpm: " + num(p.rpm) + " is above 1e6";
+  if (p.start == p.end) {
+    return at + ".end_mm: " + num(p.end) + " equals start_mm: the pass has no length";
+  }
+  if (std::abs(p.end - p.start) / p.feed > 1e7) {
+    return at + "." + feed_name + ": " + num(p.feed) +
+           " makes more than 1e7 revolutions over the pass";
+  }
+  return {};
+}
+
 // A turning process: the tool a turning insert, the spindle along a lattice axis, the numbers in
 // range, the vibration's modes and samples valid.
 Result<TurningProcess> checkTurning(Checker& c, const std::string& at, const pb::Turning& t,
                                     const pb::Scene& msg, const std::map<std::uint32_t, int>& ids) {
   TurningProcess out;
-  const auto tool = ids.find(t.tool_id());
-  if (tool == ids.end()) {
-    return Error{at + ".tool_id: " + std::to_string(t.tool_id()) + " names no tool"};
-  }
-  const pb::Tool& insert = msg.tools(tool->second);
-  if (insert.shape_case() != pb::Tool::kTurningInsert) {
-    return Error{at + ".tool_id: " + std::to_string(t.tool_id()) +
-                 " is not a turning insert (tools[" + std::to_string(tool->second) + "])"};
-  }
+  auto insert = namedTool(at, t.tool_id(), msg, ids, pb::Tool::kTurningInsert, "turning insert");
+  if (!insert) return insert.error();
   out.tool_id = t.tool_id();
-  out.nose_radius_mm = insert.turning_insert().nose_radius_mm();
-  Vec3 axis(0.0);
-  if (!t.has_spindle_axis()) return Error{at + ".spindle_axis: missing"};
-  if (!c.direction(at + ".spindle_axis", t.spindle_axis(), axis)) return Error{c.error()};
-  out.axis = -1;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(std::abs(axis[k]) - 1.0) < 1e-12) out.axis = k;
-  }
-  if (out.axis < 0) {
-    return Error{at + ".spindle_axis: (" + num(axis.x) + ", " + num(axis.y) + ", " + num(axis.z) +
-                 ") is not along x, y or z (the revolved cut needs a lattice axis)"};
-  }
-  if (!c.vec(at + ".spindle_axis_point_mm", t.spindle_axis_point_mm(), out.axis_point_mm) ||
-      !c.positive(at + ".spindle_rpm", t.spindle_rpm()) ||
-      !c.length(at + ".feed_mm_per_rev", t.feed_mm_per_rev()) ||
-      !c.length(at + ".finished_radius_mm", t.finished_radius_mm()) ||
-      !c.finite(at + ".start_mm", t.start_mm()) || !c.finite(at + ".end_mm", t.end_mm()) ||
-      !c.finite(at + ".start_s", t.start_s())) {
+  out.nose_radius_mm = (*insert)->turning_insert().nose_radius_mm();
+  auto axis = checkSpindleAxis(c, at, t.has_spindle_axis(), t.spindle_axis());
+  if (!axis) return axis.error();
+  out.axis = *axis;
+  if (!c.vec(at + ".spindle_axis_point_mm", t.spindle_axis_point_mm(), out.axis_point_mm)) {
     return Error{c.error()};
   }
-  if (t.spindle_rpm() > 1e6) {
-    return Error{at + ".spindle_rpm: " + num(t.spindle_rpm()) + " is above 1e6"};
-  }
-  if (t.start_mm() == t.end_mm()) {
-    return Error{at + ".end_mm: " + num(t.end_mm()) + " equals start_mm: the pass has no length"};
-  }
-  if (std::abs(t.end_mm() - t.start_mm()) / t.feed_mm_per_rev() > 1e7) {
-    return Error{at + ".feed_mm_per_rev: " + num(t.feed_mm_per_rev()) +
-                 " makes more than 1e7 revolutions over the pass"};
+  const RevolvingPass pass{t.spindle_rpm(), t.feed_mm_per_rev(), t.finished_radius_mm(),
+                           t.start_mm(),    t.end_mm(),          t.start_s()};
+  if (std::string p = checkRevolvingPass(c, at, pass, "feed_mm_per_rev"); !p.empty()) {
+    return Error{p};
   }
   out.spindle_rpm = t.spindle_rpm();
   out.feed_mm_per_rev = t.feed_mm_per_rev();
@@ -337,38 +402,155 @@ Result<TurningProcess> checkTurning(Checker& c, const std::string& at, const pb:
   out.start_mm = t.start_mm();
   out.end_mm = t.end_mm();
   out.start_s = t.start_s();
-  // The vibration: modes and samples, each checked by the kernel's own constructors.
-  const pb::Vibration& v = t.vibration();
-  std::vector<VibrationMode> modes;
-  for (int i = 0; i < v.modes_size(); ++i) {
-    const pb::VibrationMode& m = v.modes(i);
-    if (m.axis() > 2) {
-      return Error{at + ".vibration.modes[" + std::to_string(i) +
-                   "].axis: " + std::to_string(m.axis()) + " is not 0, 1 or 2 (x, y, z)"};
+  auto vibration = checkVibration(at + ".vibration", t.vibration());
+  if (!vibration) return vibration.error();
+  out.vibration = std::move(vibration).value();
+  if (std::string p = checkPatch(at, t.patch(), out.patch_angles, out.patch_axial_points);
+      !p.empty()) {
+    return Error{p};
+  }
+  return out;
+}
+
+// A grinding traverse: the tool a grinding wheel (its width, edge radius and grit), otherwise
+// as a turning pass.
+Result<GrindingProcess> checkGrinding(Checker& c, const std::string& at, const pb::Grinding& g,
+                                      const pb::Scene& msg,
+                                      const std::map<std::uint32_t, int>& ids) {
+  GrindingProcess out;
+  auto wheel = namedTool(at, g.tool_id(), msg, ids, pb::Tool::kGrindingWheel, "grinding wheel");
+  if (!wheel) return wheel.error();
+  const pb::GrindingWheel& w = (*wheel)->grinding_wheel();
+  out.tool_id = g.tool_id();
+  out.wheel_width_mm = w.width_mm();
+  out.edge_radius_mm = w.edge_radius_mm();
+  const std::string gp = "tools[" + std::to_string(ids.at(g.tool_id())) + "].grinding_wheel.grit";
+  const pb::GritTopography& grit = w.grit();
+  if (!c.nonNegative(gp + ".rms_um", grit.rms_um()) ||
+      !c.nonNegative(gp + ".axial_correlation_mm", grit.axial_correlation_mm()) ||
+      !c.nonNegative(gp + ".circumferential_correlation_mm",
+                     grit.circumferential_correlation_mm())) {
+    return Error{c.error()};
+  }
+  if (grit.rms_um() > 1000) return Error{gp + ".rms_um: " + num(grit.rms_um()) + " is above 1000"};
+  out.grit.seed = grit.seed();
+  out.grit.rms_um = grit.rms_um();
+  if (grit.axial_correlation_mm() > 0) {
+    if (!c.length(gp + ".axial_correlation_mm", grit.axial_correlation_mm())) {
+      return Error{c.error()};
     }
-    modes.push_back(
-        {static_cast<int>(m.axis()), m.frequency_hz(), m.amplitude_um(), m.phase_rad()});
+    out.grit.axial_correlation_mm = grit.axial_correlation_mm();
   }
-  auto with_modes = Vibration::fromModes(std::move(modes));
-  if (!with_modes) return Error{at + ".vibration." + with_modes.error().message};
-  out.vibration = std::move(with_modes).value();
-  if (v.displacement_um_size() > 0) {
-    std::vector<Vec3> samples;
-    for (const pb::Vec3& d : v.displacement_um()) samples.emplace_back(d.x(), d.y(), d.z());
-    auto sampled = Vibration::fromDisplacement(std::move(samples), v.sample_rate_hz(), v.start_s());
-    if (!sampled) return Error{at + ".vibration." + sampled.error().message};
-    out.vibration = Vibration::combined(out.vibration, *sampled);
+  if (grit.circumferential_correlation_mm() > 0) {
+    if (!c.length(gp + ".circumferential_correlation_mm", grit.circumferential_correlation_mm())) {
+      return Error{c.error()};
+    }
+    out.grit.circumferential_correlation_mm = grit.circumferential_correlation_mm();
   }
-  const pb::PatchSettings& patch = t.patch();
-  const std::uint64_t cells =
-      std::uint64_t{std::max(patch.angles(), 1u)} * std::max(patch.axial_points(), 1u);
-  if (patch.angles() > 100000 || patch.axial_points() > 1000000 || cells > 50000000) {
-    return Error{at + ".patch: " + std::to_string(patch.angles()) + " x " +
-                 std::to_string(patch.axial_points()) +
-                 " is larger than the limit (100000 angles, 1000000 axial points, 5e7 in all)"};
+  auto axis = checkSpindleAxis(c, at, g.has_spindle_axis(), g.spindle_axis());
+  if (!axis) return axis.error();
+  out.axis = *axis;
+  if (!c.vec(at + ".spindle_axis_point_mm", g.spindle_axis_point_mm(), out.axis_point_mm)) {
+    return Error{c.error()};
   }
-  if (patch.angles() > 0) out.patch_angles = static_cast<int>(patch.angles());
-  if (patch.axial_points() > 0) out.patch_axial_points = static_cast<int>(patch.axial_points());
+  const RevolvingPass pass{
+      g.spindle_rpm(), g.traverse_mm_per_rev(), g.finished_radius_mm(), g.start_mm(), g.end_mm(),
+      g.start_s()};
+  if (std::string p = checkRevolvingPass(c, at, pass, "traverse_mm_per_rev"); !p.empty()) {
+    return Error{p};
+  }
+  out.spindle_rpm = g.spindle_rpm();
+  out.traverse_mm_per_rev = g.traverse_mm_per_rev();
+  out.finished_radius_mm = g.finished_radius_mm();
+  out.start_mm = g.start_mm();
+  out.end_mm = g.end_mm();
+  out.start_s = g.start_s();
+  auto vibration = checkVibration(at + ".vibration", g.vibration());
+  if (!vibration) return vibration.error();
+  out.vibration = std::move(vibration).value();
+  if (std::string p = checkPatch(at, g.patch(), out.patch_angles, out.patch_axial_points);
+      !p.empty()) {
+    return Error{p};
+  }
+  return out;
+}
+
+// A broaching stroke: the tool a broach, the stroke and speed in range, each tooth's offset
+// given (by tooth id, once) or drawn from the seed.
+Result<BroachingProcess> checkBroaching(Checker& c, const std::string& at, const pb::Broaching& b,
+                                        const pb::Scene& msg,
+                                        const std::map<std::uint32_t, int>& ids) {
+  BroachingProcess out;
+  auto broach = namedTool(at, b.tool_id(), msg, ids, pb::Tool::kBroach, "broach");
+  if (!broach) return broach.error();
+  out.tool_id = b.tool_id();
+  if (!b.has_start() || !b.start().has_position_mm())
+    return Error{at + ".start.position_mm: missing"};
+  if (!c.vec(at + ".start.position_mm", b.start().position_mm(), out.start.position_mm)) {
+    return Error{c.error()};
+  }
+  if (b.start().has_axis() && !c.direction(at + ".start.axis", b.start().axis(), out.start.axis)) {
+    return Error{c.error()};
+  }
+  if (!c.length(at + ".stroke_mm", b.stroke_mm()) ||
+      !c.positive(at + ".speed_mm_per_s", b.speed_mm_per_s()) ||
+      !c.finite(at + ".start_s", b.start_s()) ||
+      !c.nonNegative(at + ".tooth_jitter_um", b.tooth_jitter_um())) {
+    return Error{c.error()};
+  }
+  if (b.tooth_jitter_um() > 1000) {
+    return Error{at + ".tooth_jitter_um: " + num(b.tooth_jitter_um()) +
+                 " is above 1000 (offsets model micro vibrations)"};
+  }
+  out.stroke_mm = b.stroke_mm();
+  out.speed_mm_per_s = b.speed_mm_per_s();
+  out.start_s = b.start_s();
+  for (const pb::BroachTooth& t : (*broach)->broach().teeth()) {
+    BroachToothShape shape;
+    shape.tooth_id = t.tooth_id();
+    for (const pb::Vec2& v : t.profile_mm()) shape.profile_mm.emplace_back(v.x(), v.y());
+    shape.offset_along_cut_mm = t.offset_along_cut_mm();
+    shape.width_mm = t.width_mm();
+    out.teeth.push_back(std::move(shape));
+  }
+  // Offsets: explicit ones by tooth id, the rest drawn in tooth order (normal, Box-Muller on
+  // mt19937_64's raw output, so every platform draws the same).
+  std::map<std::uint32_t, Vec2> given;
+  for (int i = 0; i < b.tooth_offsets_size(); ++i) {
+    const pb::ToothOffset& o = b.tooth_offsets(i);
+    const std::string op = at + ".tooth_offsets[" + std::to_string(i) + "]";
+    const bool known =
+        std::any_of(out.teeth.begin(), out.teeth.end(),
+                    [&](const BroachToothShape& t) { return t.tooth_id == o.tooth_id(); });
+    if (!known) {
+      return Error{op + ".tooth_id: " + std::to_string(o.tooth_id()) +
+                   " is no tooth of the broach"};
+    }
+    Vec2 v(o.offset_um().x(), o.offset_um().y());
+    if (!c.finite(op + ".offset_um.x", v.x) || !c.finite(op + ".offset_um.y", v.y)) {
+      return Error{c.error()};
+    }
+    if (std::abs(v.x) > 1000 || std::abs(v.y) > 1000) {
+      return Error{op + ".offset_um: (" + num(v.x) + ", " + num(v.y) + ") is above 1000 µm"};
+    }
+    if (!given.emplace(o.tooth_id(), v).second) {
+      return Error{op + ".tooth_id: " + std::to_string(o.tooth_id()) + " is given twice"};
+    }
+  }
+  std::mt19937_64 rng(b.jitter_seed());
+  const auto uniform = [&rng] { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; };
+  for (const BroachToothShape& t : out.teeth) {
+    const double r = std::sqrt(-2.0 * std::log(uniform())), phi = 2 * std::numbers::pi * uniform();
+    Vec2 drawn = b.tooth_jitter_um() * r * Vec2(std::cos(phi), std::sin(phi));
+    const auto it = given.find(t.tooth_id);
+    out.tooth_offsets.push_back({t.tooth_id, it != given.end() ? it->second : drawn});
+  }
+  auto vibration = checkVibration(at + ".vibration", b.vibration());
+  if (!vibration) return vibration.error();
+  out.vibration = std::move(vibration).value();
+  if (std::string p = checkPatch(at, b.patch(), out.patch_rows, out.patch_cols); !p.empty()) {
+    return Error{p};
+  }
   return out;
 }
 
@@ -410,8 +592,26 @@ Result<Scene> sceneFromProto(const pb::Scene& msg) {
       scene.processes.push_back(std::move(proc));
       continue;
     }
+    if (p.kind_case() == pb::Process::kGrinding) {
+      auto grinding = checkGrinding(c, at + ".grinding", p.grinding(), msg, ids);
+      if (!grinding) return grinding.error();
+      grinding->patch_name =
+          p.grinding().patch().name().empty() ? p.name() : p.grinding().patch().name();
+      proc.grinding = std::move(grinding).value();
+      scene.processes.push_back(std::move(proc));
+      continue;
+    }
+    if (p.kind_case() == pb::Process::kBroaching) {
+      auto broaching = checkBroaching(c, at + ".broaching", p.broaching(), msg, ids);
+      if (!broaching) return broaching.error();
+      broaching->patch_name =
+          p.broaching().patch().name().empty() ? p.name() : p.broaching().patch().name();
+      proc.broaching = std::move(broaching).value();
+      scene.processes.push_back(std::move(proc));
+      continue;
+    }
     if (p.kind_case() != pb::Process::kToolpath) {
-      return Error{at + ": has no kind (set toolpath or turning)"};
+      return Error{at + ": has no kind (set toolpath, turning, broaching or grinding)"};
     }
     const pb::Toolpath& tp = p.toolpath();
     if (!ids.contains(tp.tool_id())) {

@@ -4,11 +4,54 @@
 
 #include "dextwin/sim/revolved_cut.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 
 namespace dextwin::sim {
+namespace {
+
+// A broaching stroke as the paper drives it: each tooth a tool of its own (the broach's parts of
+// that tooth), moved along the stroke shifted by its offset, in the order the teeth pass.
+CutStats cutBroaching(TriDexel& model, const Cutter& cutter, const Scene& scene,
+                      const BroachingProcess& b, std::uint32_t process) {
+  const Tool& broach = scene.tools[*scene.toolIndex(b.tool_id)];
+  const Mat3 rotation = rotationFromZ(b.start.axis);
+  std::vector<std::size_t> order(b.teeth.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    return b.teeth[x].offset_along_cut_mm > b.teeth[y].offset_along_cut_mm;
+  });
+  CutStats stats;
+  for (const std::size_t i : order) {
+    const std::uint32_t id = b.teeth[i].tooth_id;
+    Tool tooth;
+    tooth.id = broach.id;
+    tooth.name = broach.name;
+    tooth.kind = broach.kind;
+    tooth.tooth_ids = {id};
+    for (std::size_t slot = 0; slot < broach.tooth_ids.size(); ++slot) {
+      if (broach.tooth_ids[slot] != id) continue;
+      for (ConvexPart part : broach.parts) {
+        if (part.tooth_slot != slot) continue;
+        part.tooth_slot = 0;
+        tooth.parts.push_back(std::move(part));
+      }
+    }
+    const Vec2 o = 1e-3 * b.tooth_offsets[i].offset_um;
+    const Vec3 shift = rotation * Vec3(o.x, o.y, 0.0);
+    PlacedMove move{&tooth, rotation, b.start.position_mm + shift,
+                    b.start.position_mm + b.stroke_mm * b.start.axis + shift,
+                    model.addCutRecord({broach.id, id, process, 0, 0})};
+    stats += cutter.cut(model, std::span<const PlacedMove>(&move, 1));
+  }
+  return stats;
+}
+
+}  // namespace
+
 Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options) {
   using Clock = std::chrono::steady_clock;
   TriDexelSettings settings;
@@ -60,8 +103,18 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
   // In scene order: each process's moves (planned moves keep their process's order), or its
   // revolved cut.
   std::size_t next = 0;
+  const auto revolve = [&](const RevolvedCut& rc, std::size_t pi,
+                           const char* kind) -> std::optional<Error> {
+    auto r = cutRevolved(*model, rc, options.threads);
+    if (!r)
+      return Error{"processes[" + std::to_string(pi) + "]." + kind + ": " + r.error().message};
+    revolved.ray_tests += r->ray_tests;
+    revolved.interval_updates += r->interval_updates;
+    return std::nullopt;
+  };
   for (std::size_t pi = 0; pi < scene.processes.size(); ++pi) {
     const Process& proc = scene.processes[pi];
+    const auto process = static_cast<std::uint32_t>(pi);
     if (proc.turning) {
       const TurningProcess& t = *proc.turning;
       RevolvedCut rc;
@@ -72,11 +125,29 @@ Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options
       rc.start_mm = t.start_mm;
       rc.end_mm = t.end_mm;
       // One cut record for the pass (it has no poses: first and last move 0).
-      rc.tag = model->addCutRecord({t.tool_id, 0, static_cast<std::uint32_t>(pi), 0, 0});
-      auto r = cutRevolved(*model, rc, options.threads);
-      if (!r) return Error{"processes[" + std::to_string(pi) + "].turning: " + r.error().message};
-      revolved.ray_tests += r->ray_tests;
-      revolved.interval_updates += r->interval_updates;
+      rc.tag = model->addCutRecord({t.tool_id, 0, process, 0, 0});
+      if (auto e = revolve(rc, pi, "turning")) return *e;
+      continue;
+    }
+    if (proc.grinding) {
+      // The wheel's rim is the turning nose's profile with a flat between its edge arcs: the
+      // same revolved cut, with the edge radius as the nose and the travel widened by the flat.
+      const GrindingProcess& g = *proc.grinding;
+      const double half_flat = 0.5 * g.wheel_width_mm - g.edge_radius_mm;
+      const double dir = g.end_mm > g.start_mm ? 1.0 : -1.0;
+      RevolvedCut rc;
+      rc.axis = g.axis;
+      rc.axis_point_mm = g.axis_point_mm;
+      rc.radius_mm = g.finished_radius_mm;
+      rc.nose_radius_mm = g.edge_radius_mm;
+      rc.start_mm = g.start_mm - dir * half_flat;
+      rc.end_mm = g.end_mm + dir * half_flat;
+      rc.tag = model->addCutRecord({g.tool_id, 0, process, 0, 0});
+      if (auto e = revolve(rc, pi, "grinding")) return *e;
+      continue;
+    }
+    if (proc.broaching) {
+      cut += cutBroaching(*model, cutter, scene, *proc.broaching, process);
       continue;
     }
     std::size_t end = next;

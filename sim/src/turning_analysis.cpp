@@ -26,8 +26,10 @@ double iso4288CutoffMm(double rsm_mm) {
   return 8.0;
 }
 
-Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
-  using Clock = std::chrono::steady_clock;
+namespace {
+
+// The cut of a turning pass: the insert's nose travels with the feed.
+TurningCut turningCut(const TurningProcess& t) {
   TurningCut cut;
   cut.spindle_rpm = t.spindle_rpm;
   cut.feed_mm_per_rev = t.feed_mm_per_rev;
@@ -40,44 +42,104 @@ Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
   // the tool sits on the first other axis (x for a z spindle, y for x, x for y).
   cut.axial_axis = t.axis;
   cut.radial_axis = t.axis == 0 ? 1 : 0;
-  auto topo = TurningTopography::create(cut, t.vibration);
-  if (!topo) return topo.error();
+  return cut;
+}
 
-  // Work bounds: every revolution is evaluated per row of the patch, and roughness profiles
-  // take 500 samples a feed mark.
+// The cut of a grinding traverse: the wheel's flat rim between its edge radii, centred on the
+// wheel's travel, moves by the traverse per revolution.
+TurningCut grindingCut(const GrindingProcess& g) {
+  TurningCut cut;
+  cut.spindle_rpm = g.spindle_rpm;
+  cut.feed_mm_per_rev = g.traverse_mm_per_rev;
+  cut.nose_radius_mm = g.edge_radius_mm;
+  cut.flat_width_mm = g.wheel_width_mm - 2 * g.edge_radius_mm;
+  cut.radius_mm = g.finished_radius_mm;
+  cut.z_start_mm = g.start_mm;
+  cut.z_end_mm = g.end_mm;
+  cut.start_s = g.start_s;
+  cut.axial_axis = g.axis;
+  cut.radial_axis = g.axis == 0 ? 1 : 0;
+  return cut;
+}
+
+// What to compute: the display patch, and the spacings of the roughness profiles and the areal
+// patch with the cut-off they are filtered by.
+struct PatchRequest {
+  std::string name;
+  int angles = 359, axial_points = 1000;
+  double cutoff_mm = 0.8;
+  double profile_spacing_mm = 0;
+  double areal_spacing_mm = 0;  // axial
+};
+
+// Turning: the feed marks set the cut-off (ISO 4288 from their spacing) and the sampling, 500
+// samples a mark on profiles and 50 on the areal patch.
+PatchRequest turningRequest(const TurningProcess& t) {
+  const double f = t.feed_mm_per_rev;
+  return {t.patch_name, t.patch_angles, t.patch_axial_points, iso4288CutoffMm(f), f / 500, f / 50};
+}
+
+// Grinding: a flat wheel leaves no periodic feed marks, so the cut-off is ISO 4288's for a
+// non-periodic profile by its expected Ra (the grit imprint's, about 0.8 rms for a Gaussian
+// field), and the sampling resolves the grit's axial correlation length (10 and 5 samples over
+// it) as well as the traverse marks.
+PatchRequest grindingRequest(const GrindingProcess& g) {
+  const double ra = 0.8 * g.grit.rms_um;
+  const double cutoff = ra <= 0.02 ? 0.08 : ra <= 0.1 ? 0.25 : ra <= 2 ? 0.8 : ra <= 10 ? 2.5 : 8;
+  const double f = g.traverse_mm_per_rev, l = g.grit.axial_correlation_mm;
+  return {g.patch_name,
+          g.patch_angles,
+          g.patch_axial_points,
+          cutoff,
+          std::min(f / 500, l / 10),
+          std::min(f / 50, l / 5)};
+}
+
+Result<TurningAnalysis> analyzeRevolvedPass(const TurningCut& cut, const TurningTopography& topo,
+                                            const PatchRequest& request) {
+  using Clock = std::chrono::steady_clock;
+  // Work bounds: every revolution is evaluated per row of the patch, and a roughness profile
+  // takes its samples over 6 cut-offs.
   constexpr double kMaxRevolutions = 2e5;
+  const double feed = cut.feed_mm_per_rev;
   if (cut.revolutions() > kMaxRevolutions) {
-    return Error{"feed_mm_per_rev: " + std::to_string(t.feed_mm_per_rev) + " makes " +
+    return Error{"feed_mm_per_rev: " + std::to_string(feed) + " makes " +
                  std::to_string(cut.revolutions()) +
                  " revolutions; the micro-topography takes at most 200000"};
   }
-  if (iso4288CutoffMm(t.feed_mm_per_rev) / (t.feed_mm_per_rev / 500) > 2e5) {
-    return Error{"feed_mm_per_rev: " + std::to_string(t.feed_mm_per_rev) +
-                 " is too fine for a roughness profile of 500 samples a feed mark over its "
-                 "cut-off (at most 200000 samples a cut-off)"};
+  if (request.cutoff_mm / request.profile_spacing_mm > 2e5) {
+    return Error{"feed_mm_per_rev: " + std::to_string(feed) +
+                 " is too fine for a roughness profile sampled every " +
+                 std::to_string(request.profile_spacing_mm) + " mm over its cut-off of " +
+                 std::to_string(request.cutoff_mm) + " mm (at most 200000 samples a cut-off)"};
   }
   TurningAnalysis a;
-  a.patch_name = t.patch_name;
+  a.patch_name = request.name;
   a.revolutions = cut.revolutions();
   a.cutting_time_s = cut.cuttingTimeS();
-  const double z0 = std::min(t.start_mm, t.end_mm), z1 = std::max(t.start_mm, t.end_mm);
+  // The span the profile's lowest point passes at every angle: the nose centre's travel, or for
+  // a wheel the travel widened by its flat less the feed the first and last revolutions take to
+  // come round.
+  const double widen = std::max(0.0, 0.5 * cut.flat_width_mm - feed);
+  const double z0 = std::min(cut.z_start_mm, cut.z_end_mm) - widen;
+  const double z1 = std::max(cut.z_start_mm, cut.z_end_mm) + widen;
   auto t0 = Clock::now();
-  a.patch = topo->patch(t.patch_name, t.patch_angles, t.patch_axial_points, z0, z1);
-  a.sampling = topo->sampling(a.patch);
+  a.patch = topo.patch(request.name, request.angles, request.axial_points, z0, z1);
+  a.sampling = topo.sampling(a.patch);
   a.patch_ms = msSince(t0);
   float lo = 0, hi = 0;
   for (float h : a.patch.offsets_um) lo = std::min(lo, h), hi = std::max(hi, h);
   a.form_error_bound_um = std::max(std::abs(lo), std::abs(hi));
 
   t0 = Clock::now();
-  a.cutoff_mm = iso4288CutoffMm(t.feed_mm_per_rev);
-  a.profile_spacing_mm = t.feed_mm_per_rev / 500;
+  a.cutoff_mm = request.cutoff_mm;
+  a.profile_spacing_mm = request.profile_spacing_mm;
   const int n = 6 * static_cast<int>(std::lround(a.cutoff_mm / a.profile_spacing_mm));
   const double length = n * a.profile_spacing_mm;
-  if (z1 - z0 < length + 2 * t.nose_radius_mm) {
-    return Error{"turning: the pass (" + std::to_string(z1 - z0) +
+  if (z1 - z0 < length + 2 * cut.nose_radius_mm) {
+    return Error{"the pass (" + std::to_string(z1 - z0) +
                  " mm) is shorter than a roughness profile of 6 cut-offs (" +
-                 std::to_string(length) + " mm) plus the nose at both ends"};
+                 std::to_string(length) + " mm) plus the tool profile at both ends"};
   }
   const double pz0 = 0.5 * (z0 + z1) - 0.5 * length;
   RoughnessSettings settings;
@@ -85,10 +147,12 @@ Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
   a.profiles = 8;
   for (int i = 0; i < a.profiles; ++i) {
     const double theta = 2 * std::numbers::pi * i / a.profiles;
-    const std::vector<double> heights = topo->axialProfileUm(theta, pz0, a.profile_spacing_mm, n);
+    const std::vector<double> heights = topo.axialProfileUm(theta, pz0, a.profile_spacing_mm, n);
     for (double h : heights) a.form_error_bound_um = std::max(a.form_error_bound_um, std::abs(h));
     auto r = profileRoughness(toMm(heights), a.profile_spacing_mm, settings);
     if (!r) return r.error();
+    a.profile_traces.push_back(
+        {"axial_" + std::to_string(i), theta, pz0, a.profile_spacing_mm, heights});
     a.roughness.Ra_um += r->Ra_um / a.profiles;
     a.roughness.Rq_um += r->Rq_um / a.profiles;
     a.roughness.Rz_um += r->Rz_um / a.profiles;
@@ -104,12 +168,12 @@ Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
   {
     const double arc_spacing = a.cutoff_mm / 25;
     const int rows = static_cast<int>(std::ceil(length / arc_spacing));
-    const double col_spacing = t.feed_mm_per_rev / 50;
+    const double col_spacing = request.areal_spacing_mm;
     const int cols = static_cast<int>(std::ceil(length / col_spacing));
     std::vector<double> field(static_cast<std::size_t>(rows) * cols);
     for (int r = 0; r < rows; ++r) {
-      const double theta = r * arc_spacing / t.finished_radius_mm;
-      const std::vector<double> row = topo->axialProfileUm(theta, pz0, col_spacing, cols);
+      const double theta = r * arc_spacing / cut.radius_mm;
+      const std::vector<double> row = topo.axialProfileUm(theta, pz0, col_spacing, cols);
       for (int c = 0; c < cols; ++c) {
         field[static_cast<std::size_t>(r) * cols + c] = 1e-3 * row[static_cast<std::size_t>(c)];
       }
@@ -122,18 +186,47 @@ Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
   {
     const int per_rev = 359;
     const double revs = std::min(64.0, 0.5 * a.revolutions);
-    const std::vector<double> bottoms = topo->grooveBottomsUm(0.25 * a.revolutions, revs, per_rev);
+    const std::vector<double> bottoms = topo.grooveBottomsUm(0.25 * a.revolutions, revs, per_rev);
     const double rate = per_rev * cut.revolutionsPerSecond();
     if (bottoms.size() > 64) {
       auto peak = dominantFrequency(bottoms, rate, 1.0, 0.45 * rate);
       if (peak && peak->amplitude > 1e-6) {
         a.chatter = *peak;
-        a.chatter_wavelength_mm = 2 * std::numbers::pi * t.finished_radius_mm *
-                                  cut.revolutionsPerSecond() / peak->frequency;
+        a.chatter_wavelength_mm =
+            2 * std::numbers::pi * cut.radius_mm * cut.revolutionsPerSecond() / peak->frequency;
       }
     }
   }
   a.roughness_ms = msSince(t0);
+  return a;
+}
+
+// The patch's cylinder: the spindle axis (a lattice axis through axis_point_mm).
+void placePatch(HeightPatch& patch, int axis, const Vec3& axis_point_mm) {
+  patch.axis_point_mm = axis_point_mm;
+  patch.axis = Vec3(0.0);
+  patch.axis[axis] = 1.0;
+}
+
+}  // namespace
+
+Result<TurningAnalysis> analyzeTurning(const TurningProcess& t) {
+  const TurningCut cut = turningCut(t);
+  auto topo = TurningTopography::create(cut, t.vibration);
+  if (!topo) return topo.error();
+  auto a = analyzeRevolvedPass(cut, *topo, turningRequest(t));
+  if (a) placePatch(a->patch, t.axis, t.axis_point_mm);
+  return a;
+}
+
+Result<TurningAnalysis> analyzeGrinding(const GrindingProcess& g) {
+  const TurningCut cut = grindingCut(g);
+  auto grit = GritField::create(g.grit, g.finished_radius_mm);
+  if (!grit) return grit.error();
+  auto topo = TurningTopography::create(cut, g.vibration, std::move(grit).value());
+  if (!topo) return topo.error();
+  auto a = analyzeRevolvedPass(cut, *topo, grindingRequest(g));
+  if (a) placePatch(a->patch, g.axis, g.axis_point_mm);
   return a;
 }
 

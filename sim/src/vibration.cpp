@@ -1,5 +1,7 @@
 #include "dextwin/sim/vibration.h"
 
+#include "dextwin/sim/cubic_convolution.h"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -174,23 +176,7 @@ Vec3 Vibration::displacementUm(double t_s) const {
         m.amplitude_um * std::sin(2 * std::numbers::pi * m.frequency_hz * t_s + m.phase_rad);
   }
   if (samples_.empty()) return d;
-  const double x = (t_s - start_s_) * rate_hz_;
-  const auto last = static_cast<double>(samples_.size() - 1);
-  if (!(x > 0)) return d + samples_.front();
-  if (x >= last) return d + samples_.back();
-  const auto i = static_cast<std::ptrdiff_t>(std::floor(x));
-  const double s = x - static_cast<double>(i);
-  const auto at = [&](std::ptrdiff_t j) {  // ends extended by holding the end sample
-    j = std::clamp<std::ptrdiff_t>(j, 0, static_cast<std::ptrdiff_t>(samples_.size()) - 1);
-    return samples_[static_cast<std::size_t>(j)];
-  };
-  // Catmull-Rom weights of the samples i - 1 ... i + 2.
-  const double s2 = s * s, s3 = s2 * s;
-  const double w0 = -0.5 * s3 + s2 - 0.5 * s;
-  const double w1 = 1.5 * s3 - 2.5 * s2 + 1.0;
-  const double w2 = -1.5 * s3 + 2.0 * s2 + 0.5 * s;
-  const double w3 = 0.5 * s3 - 0.5 * s2;
-  return d + w0 * at(i - 1) + w1 * at(i) + w2 * at(i + 1) + w3 * at(i + 2);
+  return d + cubicConvolution(std::span<const Vec3>(samples_), (t_s - start_s_) * rate_hz_);
 }
 
 }  // namespace dextwin::sim

@@ -1,12 +1,17 @@
 // The dextwin CLI run as a program: `dextwin simulate` on the standard scenes writes a JSON report
 // with the right numbers, is deterministic across thread counts, and refuses bad input with a
 // message and a non-zero exit status.
+#include "dextwin/sim/patch_export.h"
+
 #include <gtest/gtest.h>
+
 #include <boost/json.hpp>
+#include <map>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -433,6 +438,181 @@ TEST_F(CliSimulate, TurningReportsRoughnessChatterAndTheRevolvedCut) {
   EXPECT_TRUE(mesh.at("watertight").as_bool());
   const double exact = 3.14159265358979 * 2500 * 100;
   EXPECT_NEAR(number(mesh, "volume_mm3"), exact, 1e-4 * exact);
+}
+
+TEST_F(CliSimulate, GrindingReportsEachZoneWithItsWheel) {
+  // The standard grinding scene at h = 0.25: three roughness entries, coarse to fine by Ra; the
+  // medium zone's 23.7 Hz vibration found within 1 %; the cut area of each wheel near its zone's
+  // (2 pi 29.5 mm x about 40 mm for zones 1 and 3, more for zone 2 with its shoulders).
+  const fs::path report_path = path("grinding.json");
+  const CliRun run = dextwin("simulate " + quoted(scene("grinding.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 0.25");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  const boost::json::array& roughness = report.at("roughness").as_array();
+  ASSERT_EQ(roughness.size(), 3u);
+  std::vector<double> ra;
+  for (const auto& v : roughness) {
+    const boost::json::object& r = v.as_object();
+    EXPECT_EQ(r.at("process_kind").as_string(), "grinding");
+    ASSERT_TRUE(hasNumbers(r, {"Ra_um", "Rq_um", "Rz_um", "Rt_um", "Sa_um", "Sz_um"}));
+    ra.push_back(number(r, "Ra_um"));
+  }
+  EXPECT_GT(ra[0], ra[1]);
+  EXPECT_GT(ra[1], ra[2]);
+  const boost::json::object& medium = roughness[1].as_object();
+  ASSERT_TRUE(medium.contains("chatter_frequency_hz"));
+  EXPECT_NEAR(number(medium, "chatter_frequency_hz"), 23.7, 0.01 * 23.7);
+  EXPECT_FALSE(roughness[0].as_object().contains("chatter_frequency_hz"));
+  const boost::json::array& passes = report.at("grinding").as_array();
+  ASSERT_EQ(passes.size(), 3u);
+  EXPECT_EQ(passes[0].as_object().at("dexel_form").as_string(), "revolved wheel profile");
+  std::map<std::int64_t, double> area;
+  for (const auto& v : report.at("surface_area_mm2").as_array()) {
+    const boost::json::object& a = v.as_object();
+    if (a.contains("tool_id")) area[a.at("tool_id").as_int64()] = number(a, "area_mm2");
+  }
+  ASSERT_EQ(area.size(), 3u);
+  const double zone = 2 * 3.14159265358979 * 29.5 * 40;
+  EXPECT_NEAR(area[1], zone, 0.03 * zone);
+  EXPECT_NEAR(area[3], zone, 0.03 * zone);
+  EXPECT_GT(area[2], area[1]);
+}
+
+TEST_F(CliSimulate, BroachingReportsTheTeethAndTheVibration) {
+  // The standard broaching scene at h = 0.25: the slot's surfaces carry several finishing teeth
+  // (the jitter shares the flanks), the 180 Hz mode is found within 1 %, the patch's tooth shares
+  // add up to 1, and the part stays closed.
+  const fs::path report_path = path("broaching.json");
+  const CliRun run = dextwin("simulate " + quoted(scene("broaching.json")) + " --report " +
+                             quoted(report_path.string()) + " --resolution 0.25");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  boost::json::object report;
+  ASSERT_TRUE(parseObject(readText(report_path), report));
+  const boost::json::object& r = report.at("roughness").as_array()[0].as_object();
+  EXPECT_EQ(r.at("process_kind").as_string(), "broaching");
+  ASSERT_TRUE(hasNumbers(r, {"Ra_um", "Rz_um", "chatter_frequency_hz"}));
+  EXPECT_NEAR(number(r, "chatter_frequency_hz"), 180.0, 1.8);
+  const boost::json::object& pass = report.at("broaching").as_array()[0].as_object();
+  double share = 0;
+  for (const auto& v : pass.at("patch_tooth_shares").as_array()) {
+    share += number(v.as_object(), "share");
+  }
+  EXPECT_NEAR(share, 1.0, 1e-9);
+  int teeth = 0;
+  for (const auto& v : report.at("surface_area_mm2").as_array()) {
+    if (v.as_object().contains("tooth_id")) ++teeth;
+  }
+  EXPECT_GE(teeth, 4);
+  EXPECT_TRUE(meshOf(report).at("watertight").as_bool());
+}
+
+// --patches on the standard turning scene: the display patch as a 359 x 1000 float image with
+// its parametrisation, the eight roughness profiles as CSV, both named in the report; EXR and
+// TIFF hold the same values bit for bit.
+TEST_F(CliSimulate, TurningPatchesAreWrittenAsImagesAndProfiles) {
+  sim::HeightPatch patches[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string format = k == 0 ? "exr" : "tiff";
+    SCOPED_TRACE(format);
+    const fs::path report_path = path("turning_" + format + ".json");
+    const fs::path dir = path("patches " + format) / "nested";  // created, spaces and all
+    const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) + " --report " +
+                               quoted(report_path.string()) + " --resolution 0.5 --patches " +
+                               quoted(dir.string()) + " --patch-format " + format);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    boost::json::object report;
+    ASSERT_TRUE(parseObject(readText(report_path), report));
+    ASSERT_TRUE(report.contains("patch_files"));
+    const boost::json::array& files = report.at("patch_files").as_array();
+    ASSERT_EQ(files.size(), 1u);
+    const boost::json::object& f = files[0].as_object();
+    const fs::path image = dir / (k == 0 ? "turned surface.exr" : "turned surface.tif");
+    const fs::path csv = dir / "turned surface_profiles.csv";
+    EXPECT_EQ(f.at("patch").as_string(), "turned surface");
+    EXPECT_EQ(f.at("format").as_string(), format);
+    EXPECT_EQ(f.at("image").as_string(), image.string());
+    EXPECT_EQ(f.at("profiles").as_string(), csv.string());
+    EXPECT_GE(number(report.at("timings_ms").as_object(), "patch_export"), 0.0);
+
+    const boost::json::object& r = report.at("roughness").as_array()[0].as_object();
+    const double bound =
+        number(report.at("turning").as_array()[0].as_object(), "form_error_bound_um");
+    auto patch = sim::readPatchImage(image.string());
+    ASSERT_TRUE(patch.ok()) << patch.error().message;
+    EXPECT_EQ(patch->name, "turned surface");
+    EXPECT_EQ(patch->kind, sim::PatchParametrisation::kCylindrical);
+    ASSERT_EQ(patch->rows, 359);
+    ASSERT_EQ(patch->cols, 1000);
+    EXPECT_EQ(number(r, "patch_rows"), 359.0);
+    EXPECT_EQ(number(r, "patch_cols"), 1000.0);
+    EXPECT_EQ(patch->nominal_radius_mm, 50.0);
+    EXPECT_EQ(patch->u0_mm, 0.0);
+    EXPECT_EQ(patch->u1_mm, 100.0);
+    // Finite µm offsets: their largest magnitude is what the report's form bound measured on
+    // them (the display patch holds the nose's entry, beyond the profiles), and they span at
+    // least the profiles' Rt.
+    float lo = patch->offsets_um[0], hi = lo, largest = 0;
+    for (const float h : patch->offsets_um) {
+      ASSERT_TRUE(std::isfinite(h));
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+      largest = std::max(largest, std::abs(h));
+    }
+    EXPECT_GT(largest, 0.0f);
+    EXPECT_LE(largest, bound * (1 + 1e-12));
+    EXPECT_GE(hi - lo, number(r, "Rt_um"));
+    EXPECT_LE(hi - lo, 2 * bound);
+    patches[k] = std::move(patch).value();
+
+    // The profiles: 8 of 6 cut-offs at 500 samples a feed mark, one row a sample.
+    const double spacing = number(r, "profile_spacing_mm");
+    const auto per_profile =
+        static_cast<std::size_t>(6 * std::lround(number(r, "cutoff_mm") / spacing));
+    const std::size_t rows = static_cast<std::size_t>(number(r, "profiles")) * per_profile;
+    EXPECT_EQ(rows, 8u * 17142u);
+    EXPECT_EQ(number(f, "profile_rows"), static_cast<double>(rows));
+    const std::string text = readText(csv);
+    EXPECT_EQ(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), rows + 1);
+    auto traces = sim::readProfilesCsv(csv.string());
+    ASSERT_TRUE(traces.ok()) << traces.error().message;
+    ASSERT_EQ(traces->size(), 8u);
+    for (const sim::ProfileTrace& t : *traces) {
+      SCOPED_TRACE(t.label);
+      ASSERT_EQ(t.heights_um.size(), per_profile);
+      EXPECT_NEAR(t.spacing_mm, spacing, 1e-15);
+      const auto [pl, ph] = std::minmax_element(t.heights_um.begin(), t.heights_um.end());
+      EXPECT_TRUE(std::isfinite(*pl) && std::isfinite(*ph));
+      // Unfiltered: the scallop and the two 0.5 µm modes, within Rt0 + 2 x (0.5 + 0.5) µm.
+      EXPECT_GT(*ph - *pl, 3.068 * 0.99);
+      EXPECT_LE(*ph - *pl, 3.068 + 2.0);
+      EXPECT_LE(std::max(std::abs(*pl), std::abs(*ph)), bound);
+    }
+  }
+  EXPECT_EQ(patches[0].offsets_um, patches[1].offsets_um);  // EXR and TIFF: the same floats
+}
+
+TEST_F(CliSimulate, BadPatchFormatIsRefusedBeforeAnyWork) {
+  const fs::path report_path = path("unused.json"), dir = path("patches");
+  const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) + " --report " +
+                             quoted(report_path.string()) + " --patches " + quoted(dir.string()) +
+                             " --patch-format png");
+  EXPECT_NE(run.exit_code, 0);
+  EXPECT_NE(run.err.find("png"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(report_path));
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+TEST_F(CliSimulate, UnwritablePatchDirectoryExitsOneAndNamesIt) {
+  const fs::path blocker = path("a file");
+  std::ofstream(blocker) << "not a directory\n";
+  const fs::path dir = blocker / "patches";
+  const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) +
+                             " --report - --resolution 2 --patches " + quoted(dir.string()));
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(dir.string()), std::string::npos) << run.err;
+  EXPECT_EQ(run.out, "");
 }
 
 }  // namespace

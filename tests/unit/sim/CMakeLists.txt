@@ -38,8 +38,13 @@ dextwin_sim_test(sim_mesh_tests
   mesh_lod_test.cpp
   dual_contouring_test.cpp)
 
-# Micro-topography: vibration inputs, turning height fields, roughness parameters, filters, spectra.
+# Micro-topography: vibration inputs, turning height fields, roughness parameters, filters, spectra,
+# patch and profile export.
 dextwin_sim_test(sim_topography_tests
+  broaching_scene_test.cpp
+  broach_topography_test.cpp
+  grinding_test.cpp
+  patch_export_test.cpp
   revolved_cut_test.cpp
   roughness_test.cpp
   turning_topography_test.cpp

@@ -166,7 +166,7 @@ Scene oneToolScene(const Tool& tool, const Vec3& lo, const Vec3& hi) {
   s.name = "stress";
   s.stock = Stock(BoxShape{lo, hi});
   s.tools.push_back(tool);
-  s.processes.push_back({"cut", {tool.id, {}}, std::nullopt});
+  s.processes.push_back({"cut", {tool.id, {}}, std::nullopt, std::nullopt, std::nullopt});
   return s;
 }
 

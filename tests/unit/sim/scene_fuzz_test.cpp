@@ -108,6 +108,8 @@ std::vector<std::string> seedScenes() {
   return {readText(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"),
           readText(std::string(DEXTWIN_SCENES_DIR) + "/scallops.json"),
           readText(std::string(DEXTWIN_SCENES_DIR) + "/turning.json"),
+          readText(std::string(DEXTWIN_SCENES_DIR) + "/grinding.json"),
+          readText(std::string(DEXTWIN_SCENES_DIR) + "/broaching.json"),
           std::string(kMillsScene),
           std::string(kLatheScene),
           std::string(kGrindScene)};

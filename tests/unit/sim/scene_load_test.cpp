@@ -910,5 +910,87 @@ TEST(SceneLoad, BadTurningNamesTheField) {
                           {"processes[0].turning.vibration.sample_rate_hz: 0"}));
 }
 
+TEST(SceneLoad, BadGrindingNamesTheField) {
+  const std::string wheel = R"({"id": 3, "grinding_wheel": {"radius_mm": 100, "width_mm": 20,
+      "edge_radius_mm": 1, "grit": {"seed": 4, "rms_um": 0.5}}})";
+  const auto grinding = [&](const std::string& wheel_json, const std::string& fields) {
+    SceneParts p;
+    p.stock = R"({"cylinder": {"base_center_mm": {}, "axis": {"z": 1}, "radius_mm": 10,
+        "length_mm": 60}})";
+    p.tools =
+        "[" + wheel_json + R"(, {"id": 1, "flat_end_mill": {"radius_mm": 2, "length_mm": 10}}])";
+    p.processes = R"([{"name": "grind", "grinding": {)" + fields + "}}]";
+    return loadSceneJson(sceneJson(p));
+  };
+  const std::string good = R"("tool_id": 3, "spindle_axis": {"z": 1}, "spindle_rpm": 100,
+      "traverse_mm_per_rev": 5, "finished_radius_mm": 9.5, "start_mm": 10, "end_mm": 50)";
+  auto ok = grinding(wheel, good);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  const GrindingProcess& g = *ok->processes[0].grinding;
+  EXPECT_EQ(g.wheel_width_mm, 20);
+  EXPECT_EQ(g.edge_radius_mm, 1);
+  EXPECT_EQ(g.grit.rms_um, 0.5);
+  EXPECT_EQ(g.grit.seed, 4u);
+  EXPECT_EQ(g.grit.axial_correlation_mm, 0.05);  // the defaults
+  EXPECT_EQ(g.grit.circumferential_correlation_mm, 0.5);
+  EXPECT_EQ(g.patch_name, "grind");
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string f = good;
+    f.replace(f.find(from), from.size(), to);
+    return grinding(wheel, f);
+  };
+  EXPECT_TRUE(failsNaming(with(R"("tool_id": 3)", R"("tool_id": 1)"),
+                          {"processes[0].grinding.tool_id: 1", "not a grinding wheel"}));
+  EXPECT_TRUE(failsNaming(with(R"("traverse_mm_per_rev": 5)", R"("traverse_mm_per_rev": 0)"),
+                          {"processes[0].grinding.traverse_mm_per_rev: 0"}));
+  EXPECT_TRUE(failsNaming(with(R"({"z": 1})", R"({"x": 1, "y": 1})"),
+                          {"processes[0].grinding.spindle_axis", "not along x, y or z"}));
+  std::string bad_grit = wheel;
+  bad_grit.replace(bad_grit.find(R"("rms_um": 0.5)"), 13, R"("rms_um": -2)");
+  EXPECT_TRUE(failsNaming(grinding(bad_grit, good), {"tools[0].grinding_wheel.grit.rms_um: -2"}));
+}
+
+TEST(SceneLoad, BadBroachingNamesTheFieldAndOffsetsAreDrawnOnce) {
+  const std::string broach = R"({"id": 5, "broach": {"teeth": [
+      {"tooth_id": 1, "profile_mm": [{"x": -2, "y": -1}, {"x": 2, "y": -1}, {"x": 2, "y": 1},
+                                     {"x": -2, "y": 1}], "offset_along_cut_mm": 10, "width_mm": 2},
+      {"tooth_id": 2, "profile_mm": [{"x": -2, "y": -1}, {"x": 2, "y": -1}, {"x": 2, "y": 1.5},
+                                     {"x": -2, "y": 1.5}], "offset_along_cut_mm": 0, "width_mm": 2}]}})";
+  const auto broaching = [&](const std::string& fields) {
+    SceneParts p;
+    p.stock = R"({"box": {"min_mm": {}, "max_mm": {"x": 20, "y": 20, "z": 20}}})";
+    p.tools = "[" + broach + "]";
+    p.processes = R"([{"name": "broach", "broaching": {)" + fields + "}}]";
+    return loadSceneJson(sceneJson(p));
+  };
+  const std::string good = R"("tool_id": 5, "start": {"position_mm": {"x": 10, "y": -20, "z": 20},
+      "axis": {"y": 1}}, "stroke_mm": 60, "speed_mm_per_s": 50, "tooth_jitter_um": 2,
+      "jitter_seed": 3, "tooth_offsets": [{"tooth_id": 2, "offset_um": {"x": 1.5, "y": -0.5}}])";
+  auto ok = broaching(good);
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  const BroachingProcess& b = *ok->processes[0].broaching;
+  ASSERT_EQ(b.teeth.size(), 2u);
+  ASSERT_EQ(b.tooth_offsets.size(), 2u);
+  EXPECT_EQ(b.tooth_offsets[1].offset_um, Vec2(1.5, -0.5));   // given
+  EXPECT_GT(glm::length(b.tooth_offsets[0].offset_um), 0.0);  // drawn
+  EXPECT_LT(glm::length(b.tooth_offsets[0].offset_um), 20.0);
+  auto again = broaching(good);  // the same seed draws the same offsets
+  EXPECT_EQ(again->processes[0].broaching->tooth_offsets[0].offset_um,
+            b.tooth_offsets[0].offset_um);
+  const auto with = [&](const std::string& from, const std::string& to) {
+    std::string f = good;
+    f.replace(f.find(from), from.size(), to);
+    return broaching(f);
+  };
+  EXPECT_TRUE(failsNaming(with(R"("speed_mm_per_s": 50)", R"("speed_mm_per_s": 0)"),
+                          {"processes[0].broaching.speed_mm_per_s: 0"}));
+  EXPECT_TRUE(failsNaming(with(R"("tooth_id": 2, "offset_um")", R"("tooth_id": 7, "offset_um")"),
+                          {"processes[0].broaching.tooth_offsets[0].tooth_id: 7", "no tooth"}));
+  EXPECT_TRUE(failsNaming(with(R"("tooth_jitter_um": 2)", R"("tooth_jitter_um": -1)"),
+                          {"processes[0].broaching.tooth_jitter_um: -1"}));
+  EXPECT_TRUE(failsNaming(with(R"("tool_id": 5)", R"("tool_id": 6)"),
+                          {"processes[0].broaching.tool_id: 6", "names no tool"}));
+}
+
 }  // namespace
 }  // namespace dextwin::sim

@@ -158,5 +158,59 @@ TEST(TurningTopography, BadCutNamesTheField) {
   EXPECT_NE(d.error().message.find("spindle_rpm"), std::string::npos);
 }
 
+TEST(TurningTopography, MeasuredSamplesGiveTheSurfaceOfTheProcess) {
+  // The standard cut with the paper's two 0.5 µm modes, reported as 2 kHz samples of the nose's
+  // machine position and the spindle angle: the mean motion is the process's, heights match the
+  // process description's within 0.03 µm (cubic convolution of 17 to 22 samples a vibration
+  // period), and Rt and Ra within 1 %.
+  const TurningCut cut = standardTurningCut();
+  auto modes = Vibration::fromModes({{0, 91.93, 0.5, 0.0}, {0, 117.83, 0.5, 0.0}});
+  ASSERT_TRUE(modes.ok());
+  auto process = TurningTopography::create(cut, *modes);
+  ASSERT_TRUE(process.ok());
+  auto sampled = TurningTopography::createFromSamples(cut, turningSamples(cut, *modes, 2000.0),
+                                                      Vec3(0.0), Vibration());
+  ASSERT_TRUE(sampled.ok()) << sampled.error().message;
+  EXPECT_NEAR(sampled->cut().spindle_rpm, 1400, 1e-6);
+  EXPECT_NEAR(sampled->cut().feed_mm_per_rev, 0.14, 1e-9);
+  EXPECT_NEAR(sampled->cut().revolutions(), cut.revolutions(), 1e-6);
+  double worst = 0;
+  for (double theta : {0.0, 1.3, 4.0}) {
+    const auto a = process->axialProfileUm(theta, 40.0, 0.001, 2000);
+    const auto b = sampled->axialProfileUm(theta, 40.0, 0.001, 2000);
+    for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a[i] - b[i]));
+    const ProfileRoughness ra = roughnessAt(*process, theta), rb = roughnessAt(*sampled, theta);
+    EXPECT_NEAR(rb.Rt_um, ra.Rt_um, 0.01 * ra.Rt_um) << theta;
+    EXPECT_NEAR(rb.Ra_um, ra.Ra_um, 0.01 * ra.Ra_um) << theta;
+  }
+  std::printf("largest height difference, samples against process: %.4f um\n", worst);
+  EXPECT_LT(worst, 0.03);
+}
+
+TEST(TurningTopography, SamplesThatStopOrRunBackAreRefused) {
+  const TurningCut cut = standardTurningCut();
+  auto samples = turningSamples(cut, Vibration(), 1000.0);
+  samples.resize(200);
+  auto few = TurningTopography::createFromSamples(cut, {samples.begin(), samples.begin() + 3},
+                                                  Vec3(0.0), Vibration());
+  ASSERT_FALSE(few.ok());
+  EXPECT_NE(few.error().message.find("3 given"), std::string::npos) << few.error().message;
+  auto back = samples;
+  back[50].t_s = back[49].t_s;
+  auto r = TurningTopography::createFromSamples(cut, back, Vec3(0.0), Vibration());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("samples[50].t_s"), std::string::npos) << r.error().message;
+  back = samples;
+  back[80].spindle_angle_rad = back[79].spindle_angle_rad - 0.1;
+  r = TurningTopography::createFromSamples(cut, back, Vec3(0.0), Vibration());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("samples[80].spindle_angle_rad"), std::string::npos)
+      << r.error().message;
+  samples.resize(20);  // under a revolution
+  r = TurningTopography::createFromSamples(cut, samples, Vec3(0.0), Vibration());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("at least one is needed"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace dextwin::sim

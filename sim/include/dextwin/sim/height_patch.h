@@ -15,7 +15,11 @@ namespace dextwin::sim {
 
 enum class PatchParametrisation {
   kCylindrical,  // rows: angles row * 2 pi / rows about the axis (periodic); columns: axial u
-  kPlanar,       // rows: v; columns: u
+  // Planar parameters over a face swept along a straight line (broached, milled): columns are
+  // arc length u along `contour_mm`, a polyline in the plane through origin_mm spanned by
+  // profile_x and profile_y; rows are positions v along sweep_dir. A flat face has a two-point
+  // contour.
+  kPlanar,
 };
 
 struct HeightPatch {
@@ -28,6 +32,9 @@ struct HeightPatch {
   // Cylindrical: the axis (a point and a unit direction) and the nominal radius.
   Vec3 axis_point_mm{0.0}, axis{0.0, 0.0, 1.0};
   double nominal_radius_mm = 0;
+  // Planar: the contour (profile-plane coordinates, mm) and the frame, workpiece frame.
+  std::vector<Vec2> contour_mm;
+  Vec3 origin_mm{0.0}, profile_x{1.0, 0.0, 0.0}, profile_y{0.0, 1.0, 0.0}, sweep_dir{0.0, 0.0, 1.0};
   std::vector<float> offsets_um;  // rows x cols, row-major
 
   float at(int row, int col) const {
@@ -35,6 +42,7 @@ struct HeightPatch {
                       static_cast<std::size_t>(col)];
   }
   double colSpacingMm() const { return cols > 1 ? (u1_mm - u0_mm) / (cols - 1) : 0.0; }
+  double rowSpacingMm() const { return rows > 1 ? (v1_mm - v0_mm) / (rows - 1) : 0.0; }
 };
 
 }  // namespace dextwin::sim

@@ -42,11 +42,69 @@ struct TurningProcess {
   int patch_axial_points = 1000;
 };
 
-// A toolpath, or (when `turning` is set, toolpath empty) a turning pass.
+// A tooth's constant path offset in the broach's profile plane (tool x, y), µm.
+struct ToothOffset {
+  std::uint32_t tooth_id = 0;
+  Vec2 offset_um{0.0};
+};
+
+// A broaching stroke (the schema's dextwin.v1.Broaching, validated). The broach's reference
+// point moves from start.position_mm by stroke_mm along start.axis (its tool +z, the cut
+// direction), so the teeth pass a point in order of decreasing offset_along_cut_mm. Each tooth
+// cuts as a tool of its own, on the stroke shifted by its offset; the vibration shapes only the
+// micro-topography (it is far below h).
+struct BroachingProcess {
+  std::uint32_t tool_id = 0;            // a broach
+  std::vector<BroachToothShape> teeth;  // the broach's, as given
+  Pose start;
+  double stroke_mm = 0;
+  double speed_mm_per_s = 0;
+  double start_s = 0;
+  std::vector<ToothOffset> tooth_offsets;  // one per tooth, in the broach's tooth order
+  Vibration vibration;
+  std::string patch_name;
+  int patch_rows = 200;   // along the stroke
+  int patch_cols = 1000;  // along the finished contour
+};
+
+// The random topography a grinding wheel's grits leave (a wheel's own statistics): a Gaussian
+// field of rms_um with Gaussian autocorrelation lengths along the axis and around it.
+struct GritTopography {
+  std::uint64_t seed = 1;
+  double rms_um = 0;
+  double axial_correlation_mm = 0.05;
+  double circumferential_correlation_mm = 0.5;
+};
+
+// A traverse of cylindrical grinding (the schema's dextwin.v1.Grinding, validated): the
+// workpiece turns about the spindle axis while the wheel's centre travels from start_mm to
+// end_mm along it by traverse_mm_per_rev per revolution, its rim on finished_radius_mm.
+struct GrindingProcess {
+  std::uint32_t tool_id = 0;  // a grinding wheel
+  double wheel_width_mm = 0;
+  double edge_radius_mm = 0;
+  GritTopography grit;
+  int axis = 2;  // the spindle axis' lattice axis
+  Vec3 axis_point_mm{0.0};
+  double spindle_rpm = 0;
+  double traverse_mm_per_rev = 0;
+  double finished_radius_mm = 0;
+  double start_mm = 0, end_mm = 0;
+  double start_s = 0;
+  Vibration vibration;
+  std::string patch_name;
+  int patch_angles = 359;
+  int patch_axial_points = 1000;
+};
+
+// A toolpath, or (when one of the others is set, toolpath empty) a turning pass, a broaching
+// stroke or a grinding traverse.
 struct Process {
   std::string name;
   Toolpath toolpath;
   std::optional<TurningProcess> turning;
+  std::optional<BroachingProcess> broaching;
+  std::optional<GrindingProcess> grinding;
 };
 
 struct SceneSettings {

@@ -1,17 +1,19 @@
-// TurningAnalysis: what one turning process leaves, as figures — its display height field, the
-// roughness of fine axial profiles (the cut-off chosen from the feed as ISO 4288 does), areal
-// roughness on a fine patch, the dominant chatter along the tool's path, and the bound on how far
-// the true surface lies from the dexels' revolved cut.
+// TurningAnalysis: what one turning (or cylindrical grinding) process leaves, as figures — its
+// display height field, the roughness of fine axial profiles (the cut-off chosen from the feed as
+// ISO 4288 does), areal roughness on a fine patch, the dominant chatter along the tool's path, and
+// the bound on how far the true surface lies from the dexels' revolved cut.
 #pragma once
 
 #include "dextwin/sim/error.h"
 #include "dextwin/sim/height_patch.h"
+#include "dextwin/sim/profile_trace.h"
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/scene.h"
 #include "dextwin/sim/turning_topography.h"
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace dextwin::sim {
 
@@ -27,6 +29,8 @@ struct TurningAnalysis {
   double profile_spacing_mm = 0;  // 1/500 of the feed
   ProfileRoughness roughness;     // Ra, Rq, Rz: mean over the profiles; Rt: the largest
   ArealRoughness areal;           // a patch of 6 cut-offs square at mid pass
+  // The profiles themselves (µm from the nominal radius), labelled axial_0, axial_1, ...
+  std::vector<ProfileTrace> profile_traces;
   // Along the tool's path (the groove bottoms): the strongest component between 1 Hz and the
   // Nyquist frequency of 359 samples a revolution; the wavelength it leaves along the surface.
   std::optional<SpectralPeak> chatter;
@@ -41,5 +45,7 @@ struct TurningAnalysis {
 };
 
 Result<TurningAnalysis> analyzeTurning(const TurningProcess& turning);
+// The same figures for a cylindrical grinding traverse: the wheel's profile, plus its grit.
+Result<TurningAnalysis> analyzeGrinding(const GrindingProcess& grinding);
 
 }  // namespace dextwin::sim
