@@ -31,6 +31,19 @@ std::size_t subtractInto(const DexelInterval* a, std::size_t n, std::uint32_t q0
   return m;
 }
 
+int encodeSpans(const GridFrame& f, int axis, const StockSpan* spans, int n,
+                DexelGrid::Scratch& out) {
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t q0 = f.quantize(axis, spans[i].t0);
+    const std::uint32_t q1 = f.quantize(axis, spans[i].t1);
+    if (q0 >= q1) continue;
+    out[m++] = {{q0, encodeNormal(spans[i].n0), spans[i].tag0},
+                {q1, encodeNormal(spans[i].n1), spans[i].tag1}};
+  }
+  return m;
+}
+
 }  // namespace
 
 std::uint32_t DexelGrid::allocate(Pool& pool, int cls) {
@@ -84,6 +97,51 @@ DexelGrid::DexelGrid(int axis, const GridFrame& frame, const Stock& local_stock)
     } else {
       box_u1_ = box_u0_ - 1;  // no ray inside
     }
+  } else if (const int j = stock_.latticeAxis(); j >= 0) {
+    cyl_j_ = j;
+    const int u = axisU(axis), v = axisV(axis);
+    if (j != axis) {
+      const int m = 3 - j - axis;
+      cyl_m_is_u_ = m == u;
+      const int nm = frame_.cells[m], nj = frame_.cells[j];
+      cyl_slab_.resize(static_cast<std::size_t>(nj));
+      int inside = -1;
+      for (int i = 0; i < nj; ++i) {
+        Vec3 p(0.0);
+        p[j] = frame_.node(i);
+        // In the slab iff some offset gives spans there: test with the ray through the axis.
+        const auto& cyl = std::get<CylinderShape>(stock_.shape());
+        p[m] = cyl.base_center_mm[m];
+        StockSpan spans[2];
+        cyl_slab_[static_cast<std::size_t>(i)] = stock_.raySpans(axis, p, spans) > 0 ? 1 : 0;
+        if (cyl_slab_[static_cast<std::size_t>(i)] && inside < 0) inside = i;
+      }
+      cyl_count_.assign(static_cast<std::size_t>(nm), 0);
+      cyl_intervals_.resize(static_cast<std::size_t>(nm));
+      if (inside >= 0) {
+        for (int i = 0; i < nm; ++i) {
+          Vec3 p(0.0);
+          p[j] = frame_.node(inside);
+          p[m] = frame_.node(i);
+          StockSpan spans[2];
+          const int n = stock_.raySpans(axis, p, spans);
+          cyl_count_[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(
+              encodeSpans(frame_, axis, spans, n, cyl_intervals_[static_cast<std::size_t>(i)]));
+        }
+      }
+    } else {
+      // Every ray inside holds the interval of a ray in the wall (the middle of a tube's).
+      const auto& cyl = std::get<CylinderShape>(stock_.shape());
+      Vec3 p(0.0);
+      p[u] = cyl.base_center_mm[u] + 0.5 * (cyl.radius_mm + cyl.inner_radius_mm);
+      p[v] = cyl.base_center_mm[v];
+      StockSpan spans[2];
+      Scratch s;
+      if (stock_.raySpans(axis, p, spans) == 1 && encodeSpans(frame_, axis, spans, 1, s) == 1) {
+        cyl_axial_ = s[0];
+        cyl_axial_set_ = true;
+      }
+    }
   }
 }
 
@@ -100,17 +158,21 @@ int DexelGrid::stockIntervals(int iu, int iv, Scratch& out) const {
     out[0] = box_interval_;
     return 1;
   }
+  if (cyl_j_ >= 0 && cyl_j_ != axis_) {
+    const int mi = cyl_m_is_u_ ? iu : iv, ji = cyl_m_is_u_ ? iv : iu;
+    if (!cyl_slab_[static_cast<std::size_t>(ji)]) return 0;
+    const int n = cyl_count_[static_cast<std::size_t>(mi)];
+    for (int i = 0; i < n; ++i) out[i] = cyl_intervals_[static_cast<std::size_t>(mi)][i];
+    return n;
+  }
   StockSpan spans[2];
   const int n = stock_.raySpans(axis_, rayPoint(iu, iv), spans);
-  int m = 0;
-  for (int i = 0; i < n; ++i) {
-    const std::uint32_t q0 = frame_.quantize(axis_, spans[i].t0);
-    const std::uint32_t q1 = frame_.quantize(axis_, spans[i].t1);
-    if (q0 >= q1) continue;
-    out[m++] = {{q0, encodeNormal(spans[i].n0), spans[i].tag0},
-                {q1, encodeNormal(spans[i].n1), spans[i].tag1}};
+  if (cyl_j_ == axis_ && n == 1 && cyl_axial_set_) {
+    if (frame_.quantize(axis_, spans[0].t0) >= frame_.quantize(axis_, spans[0].t1)) return 0;
+    out[0] = cyl_axial_;
+    return 1;
   }
-  return m;
+  return encodeSpans(frame_, axis_, spans, n, out);
 }
 
 std::span<const DexelInterval> DexelGrid::ray(int iu, int iv, Scratch& scratch) const {

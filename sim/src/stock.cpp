@@ -43,6 +43,122 @@ Vec3 radialNormal(const Vec3& p, const Vec3& c, const Vec3& a) {
   return l > 0.0 ? q / l : Vec3(0.0);
 }
 
+// The fast paths below, for a cylinder whose axis is exactly a lattice axis j (the other two
+// components zero), do the general path's arithmetic with the terms that are exactly zero left
+// out: every double they return equals the general path's (up to the sign of a zero, which no
+// consumer can tell: quantize, encodeNormal and comparisons treat -0 as 0); stock_test.cpp holds
+// the previous implementation and compares them. A turned part's stock is such a cylinder.
+
+// The ray along j: the slab gives the span when the ray lies within the radius (bore: outside
+// the inner radius).
+int alongAxisSpans(const CylinderShape& cyl, int k, const Vec3& point, StockSpan out[2]) {
+  const Vec3& c = cyl.base_center_mm;
+  const int u = axisU(k), v = axisV(k);
+  const double sigma = cyl.axis[k];  // +-1
+  const double wu = point[u] - c[u], wv = point[v] - c[v];
+  const double r2 = wu * wu + wv * wv;  // the general path's |w_perp|^2
+  if (!(r2 - cyl.radius_mm * cyl.radius_mm <= 0.0)) return 0;
+  if (cyl.inner_radius_mm > 0.0 && r2 - cyl.inner_radius_mm * cyl.inner_radius_mm <= 0.0) return 0;
+  const double w_a = sigma * (point[k] - c[k]) - sigma * point[k];
+  StockSpan span{(0.0 - w_a) / sigma, (cyl.length_mm - w_a) / sigma,
+                 -cyl.axis,           cyl.axis,
+                 kCylinderBase,       kCylinderTop};
+  if (span.t0 > span.t1) {
+    std::swap(span.t0, span.t1);
+    std::swap(span.tag0, span.tag1);
+    std::swap(span.n0, span.n1);
+  }
+  out[0] = span;
+  return 1;
+}
+
+// Roots c0 <= c1 of t^2 + 2 b t + qc = 0 for a ray across the axis, as lineInCylinder finds them
+// with qa = 1 and qb = b; false when the line misses.
+bool acrossRoots(double b, double qc, double& c0, double& c1) {
+  const double disc = b * b - qc;
+  if (disc < 0.0) return false;
+  const double q = -(b + std::copysign(std::sqrt(disc), b));
+  if (q == 0.0) {
+    c0 = c1 = 0.0;
+  } else {
+    c0 = q;
+    c1 = qc / q;
+    if (c0 > c1) std::swap(c0, c1);
+  }
+  return true;
+}
+
+// A ray along k across the axis j: the slab is a condition on the ray's j coordinate; the circle
+// lies in the plane of k and m, the third axis. `wk` = -c_k is the circle centre's offset along
+// the ray (with the general path's sign of zero: it decides copysign), `wm` the ray's across it.
+int acrossAxisSpans(const CylinderShape& cyl, int j, int k, const Vec3& point, StockSpan out[2]) {
+  const Vec3& c = cyl.base_center_mm;
+  const int m = 3 - j - k;
+  const double w_a = cyl.axis[j] * (point[j] - c[j]);
+  if (w_a < 0.0 || w_a > cyl.length_mm) return 0;
+  const double wk = 0.0 - c[k], wm = point[m] - c[m];
+  const double wm2 = wm * wm;
+  const double sum = wk * wk + wm2;
+  double c0, c1;
+  if (!acrossRoots(wk, sum - cyl.radius_mm * cyl.radius_mm, c0, c1)) return 0;
+  if (!(c0 < c1)) return 0;
+  // radialNormal at t: (t - c_k, wm) / its length, in the k and m components (the axis' own
+  // component 0).
+  const auto radial = [&](double t) {
+    const double dk = t - c[k];
+    const double l = std::sqrt(dk * dk + wm2);
+    Vec3 n(0.0);
+    if (l > 0.0) {
+      n[k] = dk / l;
+      n[m] = wm / l;
+    }
+    return n;
+  };
+  StockSpan span;
+  span.t0 = c0;
+  span.t1 = c1;
+  span.tag0 = span.tag1 = kCylinderSide;
+  const double d0 = c0 - c[k], d1 = c1 - c[k];
+  const double l0 = std::sqrt(d0 * d0 + wm2), l1 = std::sqrt(d1 * d1 + wm2);
+  if (l0 > 0.0) {
+    span.n0[k] = d0 / l0;
+    span.n0[m] = wm / l0;
+  }
+  if (l1 > 0.0) {
+    span.n1[k] = d1 / l1;
+    span.n1[m] = wm / l1;
+  }
+  if (cyl.inner_radius_mm <= 0.0) {
+    out[0] = span;
+    return 1;
+  }
+  double b0, b1;
+  if (!acrossRoots(wk, sum - cyl.inner_radius_mm * cyl.inner_radius_mm, b0, b1) || !(b0 < b1)) {
+    out[0] = span;  // the line misses the bore or only touches it
+    return 1;
+  }
+  int n = 0;
+  if (b0 > span.t0) {  // material before the bore
+    StockSpan left = span;
+    if (b0 < span.t1) {
+      left.t1 = b0;
+      left.n1 = -radial(b0);
+      left.tag1 = kTubeBore;
+    }
+    out[n++] = left;
+  }
+  if (b1 < span.t1) {  // material after the bore
+    StockSpan right = span;
+    if (b1 > span.t0) {
+      right.t0 = b1;
+      right.n0 = -radial(b1);
+      right.tag0 = kTubeBore;
+    }
+    if (n == 0 || right.t0 > out[0].t1) out[n++] = right;
+  }
+  return n;
+}
+
 int cylinderSpans(const CylinderShape& cyl, int k, const Vec3& point, StockSpan out[2]) {
   const Vec3& a = cyl.axis;
   const Vec3& c = cyl.base_center_mm;
@@ -159,6 +275,17 @@ const char* stockFaceName(std::uint32_t tag) {
   }
 }
 
+Stock::Stock(Shape shape) : shape_(shape) {
+  if (const auto* cyl = std::get_if<CylinderShape>(&shape_)) {
+    const Vec3& a = cyl->axis;
+    for (int j = 0; j < 3; ++j) {
+      if ((a[j] == 1.0 || a[j] == -1.0) && a[axisU(j)] == 0.0 && a[axisV(j)] == 0.0) {
+        lattice_axis_ = j;
+      }
+    }
+  }
+}
+
 Aabb Stock::bounds() const {
   if (const auto* box = std::get_if<BoxShape>(&shape_)) return {box->min_mm, box->max_mm};
   const auto& cyl = std::get<CylinderShape>(shape_);
@@ -203,7 +330,10 @@ int Stock::raySpans(int k, const Vec3& point, StockSpan out[2]) const {
     out[0] = {box->min_mm[k], box->max_mm[k], -axisVector(k), axisVector(k), face, face + 1};
     return 1;
   }
-  return cylinderSpans(std::get<CylinderShape>(shape_), k, point, out);
+  const auto& cyl = std::get<CylinderShape>(shape_);
+  if (lattice_axis_ == k) return alongAxisSpans(cyl, k, point, out);
+  if (lattice_axis_ >= 0) return acrossAxisSpans(cyl, lattice_axis_, k, point, out);
+  return cylinderSpans(cyl, k, point, out);
 }
 
 }  // namespace dextwin::sim

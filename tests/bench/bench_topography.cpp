@@ -4,6 +4,8 @@
 //   Patch      the display height field (angles x axial points over 100 mm) with the paper's two
 //              0.5 µm modes, against resolution; the paper's case is 359 x 1000.
 //   TurningScene  the standard scene end to end at h = 0.1 mm: machining time over simulation time.
+//   TurningDexels its dexel part alone (stock lattice, stock volume, revolved cut) on 1 and 2
+//              threads: wall time of each phase and the volume error.
 //   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
@@ -91,7 +93,41 @@ void BM_TurningScene(benchmark::State& state) {
   state.counters["Ra_err"] = (ra - kTurningRaUm) / kTurningRaUm;
 }
 
+// The dexel part of the `turning` scene on its own, per thread count: the stock as a lattice and
+// its volume measured (every stock ray's spans built and encoded), then the revolved cut.
+void BM_TurningDexels(benchmark::State& state) {
+  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/turning.json");
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  SimulationOptions o;
+  o.resolution_mm = 0.1;
+  o.threads = static_cast<int>(state.range(0));
+  double sim_ms = 0, measure_ms = 0, cut_ms = 0, volume_err = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    auto sim = simulate(*scene, o);
+    sim_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    state.SetIterationTime(sim_ms * 1e-3);  // the volume check below is not the simulation's
+    measure_ms = sim->timings.measure_ms;
+    cut_ms = sim->timings.cut_ms;
+    const double exact = std::numbers::pi * 2500.0 * 100.0;
+    volume_err = (measureVolume(sim->model).mean_mm3 - exact) / exact;
+  }
+  state.counters["sim_ms"] = sim_ms;
+  state.counters["stock_measure_ms"] = measure_ms;
+  state.counters["cut_ms"] = cut_ms;
+  state.counters["vol_err"] = volume_err;
+}
+
 BENCHMARK(BM_TurningScene)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_TurningDexels)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(5);
 BENCHMARK(BM_Patch)
     ->Args({90, 250})
     ->Args({180, 500})

@@ -1,11 +1,13 @@
 // Stock: ray spans of boxes (half-open across the ray), cylinders along and oblique to the grid
 // axes and tubes, against an independent solver in the cylinder's own frame and against point
-// membership sampled along the rays; normals, tags, bounds, volume and translation.
+// membership sampled along the rays; normals, tags, bounds, volume and translation; cylinders
+// along a lattice axis against the previous (general) implementation, double for double.
 #include "dextwin/sim/stock.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <random>
@@ -572,6 +574,215 @@ TEST(StockTube, ObliqueAxisAgainstReference) {
   }
   EXPECT_GT(bore_ends, 50);
   EXPECT_NEAR(Stock{c}.volumeMm3(), kPi * (16.0 - 6.25) * 9.0, 1e-9);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cylinders along a lattice axis: the short path against the previous implementation
+
+// Stock::raySpans as it was before cylinders along a lattice axis took their own path (kept
+// verbatim: the general path for every axis).
+namespace previous {
+
+// Parameter range of the line o + t e_k inside an infinite cylinder (axis through c along unit a,
+// radius r): returns false when the line misses; `all` when the line runs inside, parallel to a.
+bool lineInCylinder(const Vec3& o, int k, const Vec3& c, const Vec3& a, double r, double& t0,
+                    double& t1, bool& all) {
+  const Vec3 w = o - c;
+  const Vec3 w_perp = w - glm::dot(w, a) * a;
+  const Vec3 d_perp = axisVector(k) - a[k] * a;
+  const double qa = glm::dot(d_perp, d_perp);
+  const double qb = glm::dot(w_perp, d_perp);
+  const double qc = glm::dot(w_perp, w_perp) - r * r;
+  all = false;
+  if (qa < 1e-24) {
+    all = qc <= 0.0;
+    return all;
+  }
+  const double disc = qb * qb - qa * qc;
+  if (disc < 0.0) return false;
+  const double s = std::sqrt(disc);
+  // Numerically stable roots.
+  const double q = -(qb + std::copysign(s, qb));
+  if (q == 0.0) {
+    t0 = t1 = 0.0;
+  } else {
+    t0 = q / qa;
+    t1 = qc / q;
+    if (t0 > t1) std::swap(t0, t1);
+  }
+  return true;
+}
+
+Vec3 radialNormal(const Vec3& p, const Vec3& c, const Vec3& a) {
+  const Vec3 w = p - c;
+  const Vec3 q = w - glm::dot(w, a) * a;
+  const double l = glm::length(q);
+  return l > 0.0 ? q / l : Vec3(0.0);
+}
+
+int cylinderSpans(const CylinderShape& cyl, int k, const Vec3& point, StockSpan out[2]) {
+  const Vec3& a = cyl.axis;
+  const Vec3& c = cyl.base_center_mm;
+  // Slab 0 <= (p - c).a <= L along the line.
+  const double w_a = glm::dot(point - c, a) - a[k] * point[k];  // (p - c).a = w_a + t a_k
+  double s0, s1;
+  std::uint32_t tag_s0, tag_s1;
+  Vec3 n_s0(0.0), n_s1(0.0);
+  if (std::abs(a[k]) < 1e-15) {
+    if (w_a < 0.0 || w_a > cyl.length_mm) return 0;
+    s0 = -std::numeric_limits<double>::infinity();
+    s1 = std::numeric_limits<double>::infinity();
+    tag_s0 = tag_s1 = kNoTag;
+  } else {
+    s0 = (0.0 - w_a) / a[k];
+    s1 = (cyl.length_mm - w_a) / a[k];
+    tag_s0 = kCylinderBase;
+    tag_s1 = kCylinderTop;
+    n_s0 = -a;
+    n_s1 = a;
+    if (s0 > s1) {
+      std::swap(s0, s1);
+      std::swap(tag_s0, tag_s1);
+      std::swap(n_s0, n_s1);
+    }
+  }
+  Vec3 o = point;
+  o[k] = 0.0;
+  double c0, c1;
+  bool all;
+  if (!lineInCylinder(o, k, c, a, cyl.radius_mm, c0, c1, all)) return 0;
+  StockSpan span;
+  if (all) {
+    span = {s0, s1, n_s0, n_s1, tag_s0, tag_s1};
+  } else {
+    span.t0 = std::max(c0, s0);
+    span.t1 = std::min(c1, s1);
+    if (!(span.t0 < span.t1)) return 0;
+    const Vec3 e = axisVector(k);
+    if (c0 >= s0) {
+      span.n0 = radialNormal(o + c0 * e, c, a);
+      span.tag0 = kCylinderSide;
+    } else {
+      span.n0 = n_s0;
+      span.tag0 = tag_s0;
+    }
+    if (c1 <= s1) {
+      span.n1 = radialNormal(o + c1 * e, c, a);
+      span.tag1 = kCylinderSide;
+    } else {
+      span.n1 = n_s1;
+      span.tag1 = tag_s1;
+    }
+  }
+  if (cyl.inner_radius_mm <= 0.0) {
+    out[0] = span;
+    return 1;
+  }
+  double b0, b1;
+  if (!lineInCylinder(o, k, c, a, cyl.inner_radius_mm, b0, b1, all) || (!all && !(b0 < b1))) {
+    out[0] = span;  // the line misses the bore or only touches it
+    return 1;
+  }
+  if (all) return 0;  // the line runs inside the bore
+  int n = 0;
+  const Vec3 e = axisVector(k);
+  if (b0 > span.t0) {  // material before the bore
+    StockSpan left = span;
+    if (b0 < span.t1) {
+      left.t1 = b0;
+      left.n1 = -radialNormal(o + b0 * e, c, a);
+      left.tag1 = kTubeBore;
+    }
+    out[n++] = left;
+  }
+  if (b1 < span.t1) {  // material after the bore
+    StockSpan right = span;
+    if (b1 > span.t0) {
+      right.t0 = b1;
+      right.n0 = -radialNormal(o + b1 * e, c, a);
+      right.tag0 = kTubeBore;
+    }
+    if (n == 0 || right.t0 > out[0].t1) out[n++] = right;
+  }
+  return n;
+}
+
+}  // namespace previous
+
+// Equal as doubles (a zero's sign aside, which quantize and encodeNormal do not see).
+void expectSameSpans(const CylinderShape& c, int k, const Vec3& p, int& compared) {
+  StockSpan want[2], got[2];
+  const int n_want = previous::cylinderSpans(c, k, p, want);
+  const int n_got = Stock{c}.raySpans(k, p, got);
+  const std::string what = describe(k, p);
+  ASSERT_EQ(n_got, n_want) << what;
+  for (int i = 0; i < n_want; ++i) {
+    EXPECT_EQ(got[i].t0, want[i].t0) << what;
+    EXPECT_EQ(got[i].t1, want[i].t1) << what;
+    EXPECT_EQ(got[i].n0, want[i].n0) << what;
+    EXPECT_EQ(got[i].n1, want[i].n1) << what;
+    EXPECT_EQ(got[i].tag0, want[i].tag0) << what;
+    EXPECT_EQ(got[i].tag1, want[i].tag1) << what;
+  }
+  ++compared;
+}
+
+TEST(StockCylinder, AlongALatticeAxisEqualsThePreviousImplementation) {
+  std::mt19937 rng(31);
+  const auto uniform = [&](double a, double b) {
+    return std::uniform_real_distribution<double>(a, b)(rng);
+  };
+  int compared = 0, with_spans = 0;
+  for (int j = 0; j < 3; ++j) {
+    for (const double sign : {1.0, -1.0}) {
+      for (const double inner : {0.0, 2.5}) {
+        Vec3 axis(0.0);
+        axis[j] = sign;
+        // Centres with zero coordinates (the sign of a zero decides a root's side) and without.
+        for (const Vec3& centre : {Vec3(0.0), Vec3(1.25, -3.5, 0.75), Vec3(0.0, 2.0, -1.0)}) {
+          const CylinderShape c{centre, axis, 5.0, 12.0, inner};
+          // The rays of a lattice over the bounds (h = 0.1, shifted), as a TriDexel has them.
+          const Aabb b = Stock{c}.bounds();
+          for (int k = 0; k < 3; ++k) {
+            const int u = axisU(k), v = axisV(k);
+            for (double pu = b.lo[u] - 0.33; pu < b.hi[u] + 0.4; pu += 0.1) {
+              for (double pv = b.lo[v] - 0.27; pv < b.hi[v] + 0.4; pv += 0.3) {
+                Vec3 p(0.0);
+                p[u] = pu;
+                p[v] = pv;
+                expectSameSpans(c, k, p, compared);
+              }
+            }
+            // Random points (the ray's own coordinate too), rays through the axis, tangent to
+            // the outer circle and the bore, and on the caps' planes.
+            for (int r = 0; r < 300; ++r) {
+              Vec3 p(uniform(-9, 9), uniform(-9, 9), uniform(-9, 14));
+              const int m = 3 - j - k;
+              if (k != j) {
+                if (r % 5 == 0) p[m] = centre[m];
+                if (r % 5 == 1) p[m] = centre[m] + (r % 2 ? 5.0 : -5.0);
+                if (r % 5 == 2) p[m] = centre[m] + inner;
+                if (r % 7 == 0) p[j] = centre[j];
+                if (r % 7 == 1) p[j] = centre[j] + sign * 12.0;
+              } else {
+                if (r % 5 == 0) p[u] = centre[u];
+                if (r % 5 == 1) p[v] = centre[v];
+                if (r % 5 == 2) {
+                  p[u] = centre[u] + 5.0;
+                  p[v] = centre[v];
+                }
+              }
+              expectSameSpans(c, k, p, compared);
+              StockSpan s[2];
+              with_spans += Stock{c}.raySpans(k, p, s) > 0 ? 1 : 0;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 100000);
+  EXPECT_GT(with_spans, 5000);
 }
 
 }  // namespace

@@ -103,6 +103,16 @@ class DexelGrid {
   bool box_ = false;
   int box_u0_ = 0, box_u1_ = -1, box_v0_ = 0, box_v1_ = -1;
   DexelInterval box_interval_;
+  // A cylinder along lattice axis j: across it (j != axis) a ray's stock intervals depend only on
+  // its offset index along the third axis m, given that its j coordinate lies in the slab; along
+  // it (j == axis) a ray inside the circle holds the same interval as every other.
+  int cyl_j_ = -1;
+  bool cyl_m_is_u_ = false;
+  std::vector<std::uint8_t> cyl_slab_;   // per j index: in the slab
+  std::vector<std::uint8_t> cyl_count_;  // per m index
+  std::vector<Scratch> cyl_intervals_;   // per m index
+  DexelInterval cyl_axial_{};
+  bool cyl_axial_set_ = false;
 };
 
 }  // namespace dextwin::sim

@@ -52,9 +52,13 @@ class Stock {
   using Shape = std::variant<BoxShape, CylinderShape>;
 
   Stock() = default;
-  explicit Stock(Shape shape) : shape_(shape) {}
+  explicit Stock(Shape shape);
 
   const Shape& shape() const { return shape_; }
+  // For a cylinder whose axis is exactly +-x, +-y or +-z: that lattice axis (0, 1, 2); else -1.
+  // Its rays' spans then depend on fewer coordinates: across the axis only on the offset from it
+  // (and whether the ray crosses the slab), along it only on the distance from it.
+  int latticeAxis() const { return lattice_axis_; }
   Aabb bounds() const;
   double volumeMm3() const;
   // The same stock moved by `offset_mm`.
@@ -62,11 +66,13 @@ class Stock {
 
   // Spans of the line through `point` along axis k, in the line's coordinate t = x[k], sorted;
   // writes at most two spans to `out` and returns how many. Boxes are half-open [min, max) across
-  // the ray so that rays on a shared face are counted once.
+  // the ray so that rays on a shared face are counted once. A cylinder whose axis is exactly a
+  // lattice axis takes a shorter path with the same results.
   int raySpans(int k, const Vec3& point, StockSpan out[2]) const;
 
  private:
   Shape shape_{BoxShape{}};
+  int lattice_axis_ = -1;  // a cylinder's axis when it is exactly +-x, +-y or +-z, else -1
 };
 
 }  // namespace dextwin::sim
