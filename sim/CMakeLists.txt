@@ -17,6 +17,7 @@ add_library(dextwin_sim STATIC
   src/mesh_simplify.cpp
   src/mesh_topology.cpp
   src/interval_arena.cpp
+  src/live_turning.cpp
   src/motion_plan.cpp
   src/normal_codec.cpp
   src/page_buffer.cpp

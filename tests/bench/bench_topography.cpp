@@ -6,10 +6,14 @@
 //   TurningScene  the standard scene end to end at h = 0.1 mm: machining time over simulation time.
 //   TurningDexels its dexel part alone (stock lattice, stock volume, revolved cut) on 1 and 2
 //              threads: wall time of each phase and the volume error.
+//   LiveTurning  the same pass streamed as 1 kHz samples in batches of 33 (30 frames a second):
+//              time per batch, machining time over simulation time, and the largest difference
+//              of the rays between z = 1 and 99 mm from the process description's dexels.
 //   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
 //   build/release/tests/bench/bench_topography
+#include "dextwin/sim/live_turning.h"
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/scene_load.h"
 #include "dextwin/sim/simulation.h"
@@ -20,6 +24,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -121,7 +126,87 @@ void BM_TurningDexels(benchmark::State& state) {
   state.counters["vol_err"] = volume_err;
 }
 
+void BM_LiveTurning(benchmark::State& state) {
+  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/turning.json");
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  const double h = 0.1;
+  const int threads = static_cast<int>(state.range(0));
+  SimulationOptions o;
+  o.resolution_mm = h;
+  const auto reference = simulate(*scene, o);
+  const TurningProcess& t = *scene->processes[0].turning;
+  TurningCut cut = standardTurningCut();
+  cut.z_start_mm = t.start_mm;
+  cut.z_end_mm = t.end_mm;
+  const std::vector<TurningSample> samples = turningSamples(cut, Vibration(), 1000.0);
+  double total_ms = 0, worst_batch_ms = 0, deviation_mm = 0;
+  std::size_t batches = 0;
+  for (auto _ : state) {
+    TriDexelSettings settings;
+    settings.resolution_mm = h;
+    auto model = TriDexel::create(scene->stock, settings);
+    LiveTurningSetup setup;
+    setup.tool_id = t.tool_id;
+    setup.nose_radius_mm = t.nose_radius_mm;
+    auto live = LiveTurning::create(setup);
+    total_ms = worst_batch_ms = 0;
+    batches = 0;
+    for (std::size_t i = 0; i < samples.size(); i += 33) {
+      const std::size_t n = std::min<std::size_t>(33, samples.size() - i);
+      const auto t0 = Clock::now();
+      auto r = live->append(*model, std::span<const TurningSample>(samples.data() + i, n), threads);
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      if (!r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+      }
+      total_ms += ms;
+      worst_batch_ms = std::max(worst_batch_ms, ms);
+      ++batches;
+    }
+    state.SetIterationTime(total_ms / 1e3);
+    // Against the process description: the rays across the axis away from the pass's ends.
+    deviation_mm = 0;
+    const GridFrame& f = model->frame();
+    DexelGrid::Scratch sa, sb;
+    for (int k = 0; k < 2; ++k) {
+      for (int iv = 0; iv < model->grid(k).countV(); ++iv) {
+        for (int iu = 0; iu < model->grid(k).countU(); ++iu) {
+          // z is v for the x rays, u for the y rays.
+          const double z = f.origin_mm.z + f.node(k == 0 ? iv : iu);
+          if (z < 1 || z > 99) continue;
+          const auto a = model->grid(k).ray(iu, iv, sa);
+          const auto b = reference->model.grid(k).ray(iu, iv, sb);
+          if (a.size() != b.size()) {
+            deviation_mm = std::max(deviation_mm, 1e9);  // a topology difference
+            continue;
+          }
+          for (std::size_t j = 0; j < a.size(); ++j) {
+            deviation_mm = std::max(
+                {deviation_mm, std::abs(f.position(k, a[j].lo.pos) - f.position(k, b[j].lo.pos)),
+                 std::abs(f.position(k, a[j].hi.pos) - f.position(k, b[j].hi.pos))});
+          }
+        }
+      }
+    }
+  }
+  state.counters["batches"] = static_cast<double>(batches);
+  state.counters["ms_per_batch"] = total_ms / static_cast<double>(batches);
+  state.counters["worst_batch_ms"] = worst_batch_ms;
+  state.counters["machining_over_sim"] = cut.cuttingTimeS() * 1e3 / total_ms;
+  state.counters["max_dev_mm"] = deviation_mm;
+}
+
 BENCHMARK(BM_TurningScene)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_LiveTurning)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseManualTime()
+    ->Iterations(1);
 BENCHMARK(BM_TurningDexels)
     ->Arg(1)
     ->Arg(2)

@@ -42,6 +42,7 @@ dextwin_sim_test(sim_mesh_tests
 # patch and profile export.
 dextwin_sim_test(sim_topography_tests
   broaching_scene_test.cpp
+  live_turning_test.cpp
   broach_topography_test.cpp
   grinding_test.cpp
   patch_export_test.cpp
