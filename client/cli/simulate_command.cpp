@@ -111,8 +111,9 @@ int runSimulate(const SimulateArgs& args) {
     for (const TurningRun& tr : turning) {
       sources.push_back({tr.process, &tr.analysis.patch, &tr.analysis.profile_traces});
     }
-    for (const BroachingRun& br : broaching)
-      sources.push_back({br.process, &br.analysis.patch, nullptr});
+    for (const BroachingRun& br : broaching) {
+      sources.push_back({br.process, &br.analysis.patch, &br.analysis.profile_traces});
+    }
     const sim::PatchImageFormat format =
         args.patch_format == "tiff" ? sim::PatchImageFormat::kTiff : sim::PatchImageFormat::kExr;
     auto files = writePatchFiles(sources, args.patches_dir, format);

@@ -78,6 +78,23 @@ boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
   return m;
 }
 
+// Each profile's figures, by the label its trace has in --patches' CSV.
+boost::json::array perProfile(const std::vector<sim::ProfileTrace>& traces,
+                              const std::vector<sim::ProfileRoughness>& figures) {
+  boost::json::array out;
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const sim::ProfileRoughness& r = figures[i];
+    boost::json::object e{
+        {"Ra_um", r.Ra_um}, {"Rq_um", r.Rq_um}, {"Rz_um", r.Rz_um}, {"Rt_um", r.Rt_um}};
+    if (i < traces.size()) {
+      e["label"] = traces[i].label;
+      e["angle_rad"] = traces[i].angle_rad;
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 }  // namespace
 
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
@@ -176,6 +193,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
                             {"patch_cols", a.patch.cols},
                             {"patch_samples_per_feed", a.sampling.samples_per_feed},
                             {"patch_aliases_feed_marks", a.sampling.aliased}};
+      e["per_profile"] = perProfile(a.profile_traces, a.profile_roughness);
       if (a.chatter) {
         e["chatter_frequency_hz"] = a.chatter->frequency;
         e["chatter_amplitude_um"] = a.chatter->amplitude;
@@ -209,6 +227,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
         e["Rz_um"] = a.roughness->Rz_um;
         e["Rt_um"] = a.roughness->Rt_um;
         e["evaluation_length_mm"] = a.roughness->evaluation_length_mm;
+        e["per_profile"] = perProfile(a.profile_traces, a.profile_roughness);
       } else {
         e["roughness_note"] = a.roughness_note;
       }

@@ -137,10 +137,9 @@ Result<BroachingAnalysis> analyzeBroaching(const BroachingProcess& process,
     RoughnessSettings settings;
     settings.cutoff_mm = a.cutoff_mm;
     const double start = v0 + 0.5 * (extent - (n - 1) * spacing);
-    ProfileRoughness sum;
     for (int k = 0; k < kProfiles; ++k) {
-      const std::vector<double> h =
-          heightsUm(topo->strokeProfile(length * (k + 0.5) / kProfiles, start, spacing, n));
+      const double u = length * (k + 0.5) / kProfiles;
+      std::vector<double> h = heightsUm(topo->strokeProfile(u, start, spacing, n));
       std::vector<double> mm(h.size());
       for (std::size_t i = 0; i < h.size(); ++i) {
         a.form_error_bound_um = std::max(a.form_error_bound_um, std::abs(h[i]));
@@ -151,16 +150,11 @@ Result<BroachingAnalysis> analyzeBroaching(const BroachingProcess& process,
         a.roughness_note = r.error().message;
         break;
       }
-      sum.Ra_um += r->Ra_um / kProfiles;
-      sum.Rq_um += r->Rq_um / kProfiles;
-      sum.Rz_um += r->Rz_um / kProfiles;
-      sum.Rp_um += r->Rp_um / kProfiles;
-      sum.Rv_um += r->Rv_um / kProfiles;
-      sum.Rt_um = std::max(sum.Rt_um, r->Rt_um);
-      sum.cutoff_mm = r->cutoff_mm;
-      sum.evaluation_length_mm = r->evaluation_length_mm;
-      sum.sampling_lengths = r->sampling_lengths;
-      if (k == kProfiles - 1) a.roughness = sum;
+      a.profile_roughness.push_back(*r);
+      // Along the stroke at contour position u (the trace's u0 is the stroke position).
+      a.profile_traces.push_back(
+          {"stroke_at_" + num(u) + "_mm", 0.0, start, spacing, std::move(h)});
+      if (k == kProfiles - 1) a.roughness = meanOverProfiles(a.profile_roughness);
     }
   }
 

@@ -523,4 +523,22 @@ Result<SpectralPeak> dominantFrequency(std::span<const double> samples, double s
   return SpectralPeak{(static_cast<double>(best) + offset) * bin, 2.0 * magnitude / window_sum};
 }
 
+ProfileRoughness meanOverProfiles(std::span<const ProfileRoughness> profiles) {
+  ProfileRoughness m;
+  if (profiles.empty()) return m;
+  const auto n = static_cast<double>(profiles.size());
+  for (const ProfileRoughness& r : profiles) {
+    m.Ra_um += r.Ra_um / n;
+    m.Rq_um += r.Rq_um / n;
+    m.Rz_um += r.Rz_um / n;
+    m.Rp_um += r.Rp_um / n;
+    m.Rv_um += r.Rv_um / n;
+    m.Rt_um = std::max(m.Rt_um, r.Rt_um);
+  }
+  m.cutoff_mm = profiles.back().cutoff_mm;
+  m.evaluation_length_mm = profiles.back().evaluation_length_mm;
+  m.sampling_lengths = profiles.back().sampling_lengths;
+  return m;
+}
+
 }  // namespace dextwin::sim

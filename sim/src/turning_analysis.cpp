@@ -153,16 +153,9 @@ Result<TurningAnalysis> analyzeRevolvedPass(const TurningCut& cut, const Turning
     if (!r) return r.error();
     a.profile_traces.push_back(
         {"axial_" + std::to_string(i), theta, pz0, a.profile_spacing_mm, heights});
-    a.roughness.Ra_um += r->Ra_um / a.profiles;
-    a.roughness.Rq_um += r->Rq_um / a.profiles;
-    a.roughness.Rz_um += r->Rz_um / a.profiles;
-    a.roughness.Rp_um += r->Rp_um / a.profiles;
-    a.roughness.Rv_um += r->Rv_um / a.profiles;
-    a.roughness.Rt_um = std::max(a.roughness.Rt_um, r->Rt_um);
-    a.roughness.cutoff_mm = r->cutoff_mm;
-    a.roughness.evaluation_length_mm = r->evaluation_length_mm;
-    a.roughness.sampling_lengths = r->sampling_lengths;
+    a.profile_roughness.push_back(*r);
   }
+  a.roughness = meanOverProfiles(a.profile_roughness);
   // Areal: a patch as long as the profiles, as wide along the circumference, 1/50 of the feed
   // axially (peaks within 0.3 % of the scallop) and a fifth of a cut-off around.
   {

@@ -425,6 +425,9 @@ TEST_F(CliSimulate, TurningReportsRoughnessChatterAndTheRevolvedCut) {
   ASSERT_TRUE(hasNumbers(r, {"Ra_um", "Rq_um", "Rz_um", "Rt_um", "Sa_um", "Sz_um", "cutoff_mm",
                              "chatter_frequency_hz", "chatter_wavelength_mm"}));
   EXPECT_NEAR(number(r, "Ra_um"), 0.787, 0.01 * 0.787);
+  const boost::json::array& profiles = r.at("per_profile").as_array();
+  ASSERT_EQ(profiles.size(), 8u);  // one per traced angle, each with the scallop's Ra
+  for (const auto& p : profiles) EXPECT_NEAR(number(p.as_object(), "Ra_um"), 0.787, 0.02 * 0.787);
   EXPECT_GE(number(r, "Rt_um"), 3.068 * 0.99);
   EXPECT_LE(number(r, "Rt_um"), 3.068 + 2.0);
   EXPECT_EQ(number(r, "cutoff_mm"), 0.8);  // ISO 4288 for a 0.14 mm spacing

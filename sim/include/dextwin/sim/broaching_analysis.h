@@ -29,6 +29,7 @@
 #include "dextwin/sim/broach_topography.h"
 #include "dextwin/sim/error.h"
 #include "dextwin/sim/height_patch.h"
+#include "dextwin/sim/profile_trace.h"
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/scene.h"
 #include "dextwin/sim/stock.h"
@@ -67,8 +68,10 @@ struct BroachingAnalysis {
   double profile_spacing_mm = 0;
   double cutoff_mm = 0;
   std::optional<ProfileRoughness> roughness;  // Ra..Rv: mean over the profiles; Rt: the largest
-  std::string roughness_note;                 // why there is none
-  double patch_samples_per_mark = 0;          // row spacing vs the shortest wavelength (0: none)
+  std::vector<ProfileRoughness> profile_roughness;  // each profile's figures
+  std::vector<ProfileTrace> profile_traces;         // the profiles along the stroke
+  std::string roughness_note;                       // why there is none
+  double patch_samples_per_mark = 0;  // row spacing vs the shortest wavelength (0: none)
   std::optional<ArealRoughness> areal;
   std::string areal_note;
   // The strongest component along the stroke: frequency in cycles per mm, amplitude µm.

@@ -38,6 +38,10 @@ struct ProfileRoughness {
   int sampling_lengths = 0;
 };
 
+// A surface's figures from several of its profiles (same cut-off and length): Ra, Rq, Rz, Rp
+// and Rv averaged, Rt the largest (ISO 4287's Rt is the extreme over what was measured).
+ProfileRoughness meanOverProfiles(std::span<const ProfileRoughness> profiles);
+
 // The Gaussian mean line of a profile sampled every spacing_mm (ISO 16610-21): the convolution
 // with the weighting function s(x) = exp(-pi (x / (alpha cutoff))^2) / (alpha cutoff),
 // alpha = sqrt(ln 2 / pi), whose transmission of a sine of wavelength lambda is

@@ -31,6 +31,7 @@ struct TurningAnalysis {
   ArealRoughness areal;           // a patch of 6 cut-offs square at mid pass
   // The profiles themselves (µm from the nominal radius), labelled axial_0, axial_1, ...
   std::vector<ProfileTrace> profile_traces;
+  std::vector<ProfileRoughness> profile_roughness;  // each trace's figures
   // Along the tool's path (the groove bottoms): the strongest component between 1 Hz and the
   // Nyquist frequency of 359 samples a revolution; the wavelength it leaves along the surface.
   std::optional<SpectralPeak> chatter;
