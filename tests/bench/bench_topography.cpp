@@ -9,6 +9,7 @@
 //   LiveTurning  the same pass streamed as 1 kHz samples in batches of 33 (30 frames a second):
 //              time per batch, machining time over simulation time, and the largest difference
 //              of the rays between z = 1 and 99 mm from the process description's dexels.
+//   SectorCut  one such batch's sector cut alone, per span of the turn: time against rays changed.
 //   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
@@ -200,7 +201,43 @@ void BM_LiveTurning(benchmark::State& state) {
   state.counters["max_dev_mm"] = deviation_mm;
 }
 
+// One batch's sector cut on its own, as the live stream cuts it: the standard scene's pass, a
+// span of per mille of a revolution at a time from one revolution back, down from z = 100: time
+// per cut against rays changed per cut (what it touches).
+void BM_SectorCut(benchmark::State& state) {
+  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/turning.json");
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  const double turns = static_cast<double>(state.range(0)) / 1000.0, feed = 0.14;
+  TriDexelSettings settings;
+  settings.resolution_mm = 0.1;
+  auto model = TriDexel::create(scene->stock, settings);
+  double z = 100, angle = 0, updates = 0, cuts = 0;
+  for (auto _ : state) {
+    RevolvedCut c;
+    c.radius_mm = 50;
+    c.nose_radius_mm = 0.8;
+    c.start_mm = z - feed * turns;
+    c.end_mm = z + feed;
+    c.angle0_rad = angle - turns * kFullTurnRad;
+    c.angle1_rad = angle;
+    updates += static_cast<double>(
+        cutRevolved(*model, c, static_cast<int>(state.range(1)))->interval_updates);
+    ++cuts;
+    z -= feed * turns;
+    angle -= turns * kFullTurnRad;
+  }
+  state.counters["rays_changed_per_cut"] = updates / cuts;
+}
+
 BENCHMARK(BM_TurningScene)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_SectorCut)
+    ->Args({770, 1})
+    ->Args({770, 2})
+    ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LiveTurning)
     ->Arg(1)
     ->Arg(2)

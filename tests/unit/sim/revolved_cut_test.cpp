@@ -2,7 +2,8 @@
 // of revolution, the surface on the finished radius with radial normals, and a closed mesh; the
 // full turn against the previous implementation bit for bit; sharp corners (exact ends, flat end
 // faces); partial turns (exact ends and face normals, the angle convention, wrap-around, sectors
-// covering the turn, threads).
+// covering the turn, threads); random cuts of every kind and a live stream's sectors against a
+// reference ray by ray, bit for bit.
 #include "dextwin/sim/revolved_cut.h"
 #include "dextwin/sim/mesh_topology.h"
 #include "dextwin/sim/normal_codec.h"
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -777,6 +779,417 @@ TEST(RevolvedCut, SectorCutIsTheSameBitForBitOnTwoThreads) {
     EXPECT_GT(r->interval_updates, 1000u);
   }
   expectSameModels(one, two, "threads");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Any cut against a reference ray by ray
+
+// The revolved cut computed for every ray of every grid on its own, with no row bounds, skips or
+// tables (the cut's definition as the sector implementation first wrote it, full turns and sharp
+// corners included): the implementation must give the same dexels, chunk flags and counts bit
+// for bit.
+namespace by_ray {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Local {
+  int axis;
+  Vec3 point;
+  double radius, nose, a0, a1;
+  double centre() const { return radius + nose; }
+  bool inPass(double a) const { return nose > 0 ? a >= a0 && a <= a1 : a > a0 && a < a1; }
+  double limit(double a) const {
+    if (inPass(a)) return radius;
+    if (!(nose > 0)) return kInf;
+    const double d = a < a0 ? a0 - a : a - a1;
+    if (d >= nose) return kInf;
+    return centre() - std::sqrt(nose * nose - d * d);
+  }
+  Vec3 normal(double a, double rho, const Vec3& rho_hat) const {
+    Vec3 e(0.0);
+    e[axis] = 1.0;
+    if (inPass(a)) return rho_hat;
+    const double end = a < a0 ? a0 : a1;
+    const Vec3 n = (centre() - rho) * rho_hat + (end - a) * e;
+    const double len = glm::length(n);
+    return len > 0 ? n / len : rho_hat;
+  }
+};
+
+// The closed set of angles [angle0, angle1] in the spindle's (U, V) plane.
+struct Wedge {
+  Vec2 b0{0.0}, b1{0.0};
+  bool convex = true;
+  double side0(const Vec2& x) const { return b0.x * x.y - b0.y * x.x; }
+  double side1(const Vec2& x) const { return x.x * b1.y - x.y * b1.x; }
+  bool contains(const Vec2& x) const {
+    const bool in0 = side0(x) >= 0.0, in1 = side1(x) >= 0.0;
+    return convex ? in0 && in1 : in0 || in1;
+  }
+};
+
+enum class Bound { kNone, kRadial, kFace0, kFace1 };
+struct Range {
+  double lo, hi;
+  Bound blo, bhi;
+};
+
+bool halfLine(double alpha, double beta, double tc, Bound face, Range& r) {
+  r = {-kInf, kInf, Bound::kNone, Bound::kNone};
+  if (beta > 0) {
+    r.lo = tc - alpha / beta;
+    r.blo = face;
+  } else if (beta < 0) {
+    r.hi = tc - alpha / beta;
+    r.bhi = face;
+  } else {
+    return alpha >= 0.0;
+  }
+  return true;
+}
+
+// The line's ranges in the wedge (at most two, sorted).
+int inWedge(const Wedge& wedge, const Vec2& p0, const Vec2& dir, double tc, Range out[2]) {
+  Range h0, h1;
+  const bool in0 = halfLine(wedge.side0(p0), wedge.side0(dir), tc, Bound::kFace0, h0);
+  const bool in1 = halfLine(wedge.side1(p0), wedge.side1(dir), tc, Bound::kFace1, h1);
+  int n = 0;
+  if (wedge.convex) {
+    if (in0 && in1) {
+      Range x = h0;
+      if (h1.lo > x.lo) {
+        x.lo = h1.lo;
+        x.blo = h1.blo;
+      }
+      if (h1.hi < x.hi) {
+        x.hi = h1.hi;
+        x.bhi = h1.bhi;
+      }
+      if (x.lo < x.hi) out[n++] = x;
+    }
+    return n;
+  }
+  if (in0 && in1) {
+    const bool all0 = h0.lo == -kInf && h0.hi == kInf, all1 = h1.lo == -kInf && h1.hi == kInf;
+    if (all0 || all1) {
+      out[n++] = {-kInf, kInf, Bound::kNone, Bound::kNone};
+    } else if (h0.hi == kInf && h1.hi == kInf) {
+      out[n++] = h0.lo < h1.lo ? h0 : h1;
+    } else if (h0.lo == -kInf && h1.lo == -kInf) {
+      out[n++] = h0.hi > h1.hi ? h0 : h1;
+    } else {
+      const Range& down = h0.lo == -kInf ? h0 : h1;
+      const Range& up = h0.lo == -kInf ? h1 : h0;
+      if (up.lo <= down.hi) {
+        out[n++] = {-kInf, kInf, Bound::kNone, Bound::kNone};
+      } else {
+        out[n++] = down;
+        out[n++] = up;
+      }
+    }
+  } else if (in0 || in1) {
+    out[n++] = in0 ? h0 : h1;
+  }
+  return n;
+}
+
+struct Piece {
+  std::uint32_t q0, q1, n0, n1;
+};
+
+RevolvedCutStats cutRevolved(TriDexel& model, const RevolvedCut& cut) {
+  const GridFrame& f = model.frame();
+  Local c{cut.axis, model.toLocal(cut.axis_point_mm), cut.radius_mm, cut.nose_radius_mm, 0, 0};
+  c.a0 = std::min(cut.start_mm, cut.end_mm) - f.origin_mm[cut.axis];
+  c.a1 = std::max(cut.start_mm, cut.end_mm) - f.origin_mm[cut.axis];
+  RevolvedCutStats stats;
+  for (int k = 0; k < 3; ++k) stats.ray_tests += f.rays(k);
+  if (cut.angle1_rad == cut.angle0_rad) return stats;
+  const bool full = cut.fullTurn();
+  Wedge wedge;
+  wedge.b0 = Vec2(std::cos(cut.angle0_rad), std::sin(cut.angle0_rad));
+  wedge.b1 = Vec2(std::cos(cut.angle1_rad), std::sin(cut.angle1_rad));
+  wedge.convex = cut.angle1_rad - cut.angle0_rad <= kPi;
+  const int cu = (c.axis + 1) % 3, cv = (c.axis + 2) % 3;  // the wedge's U and V
+  const std::uint32_t enc_zero = encodeNormal(Vec3(0.0));
+  for (int k = 0; k < 3; ++k) {
+    DexelGrid& grid = model.grid(k);
+    const double length = f.rayLength(k);
+    const std::uint32_t q_end = f.quantize(k, length);
+    const int u = (k + 1) % 3, v = (k + 2) % 3;
+    for (int iv = 0; iv < grid.countV(); ++iv) {
+      int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
+      double t_lo = kInf, t_hi = -kInf;
+      for (int iu = 0; iu < grid.countU(); ++iu) {
+        Piece pieces[3];
+        int count = 0;
+        double lo = 0, hi = 0;  // the span the pieces cover
+        if (k == c.axis) {
+          Vec3 d(0.0);
+          d[u] = f.node(iu) - c.point[u];
+          d[v] = f.node(iv) - c.point[v];
+          const double rho = glm::length(d);
+          if (!(rho > c.radius)) continue;
+          if (!full && !wedge.contains(Vec2(d[u], d[v]))) continue;
+          const double off =
+              rho >= c.centre()
+                  ? c.nose
+                  : std::sqrt(c.nose * c.nose - (c.centre() - rho) * (c.centre() - rho));
+          lo = std::max(c.a0 - off, 0.0);
+          hi = std::min(c.a1 + off, length);
+          if (!(lo < hi)) continue;
+          Vec3 e(0.0);
+          e[k] = 1.0;
+          const Vec3 rho_hat = d / rho;
+          pieces[count++] = {f.quantize(k, lo), f.quantize(k, hi),
+                             rho >= c.centre() ? encodeNormal(e)
+                                               : encodeNormal(c.normal(c.a0 - off, rho, rho_hat)),
+                             rho >= c.centre() ? encodeNormal(-e)
+                                               : encodeNormal(c.normal(c.a1 + off, rho, rho_hat))};
+        } else {
+          const int w_axis = 3 - k - c.axis;
+          const double a = f.node(u == c.axis ? iu : iv);
+          const double w = f.node(u == w_axis ? iu : iv) - c.point[w_axis];
+          const double g = c.limit(a);
+          if (!std::isfinite(g)) continue;
+          const double tc = c.point[k];
+          const double s2 = g * g - w * w;
+          const double s = s2 > 0 ? std::sqrt(s2) : 0.0;
+          const auto radial = [&](double t) {
+            Vec3 d(0.0);
+            d[k] = t - tc;
+            d[w_axis] = w;
+            const double rho = glm::length(d);
+            return encodeNormal(c.normal(a, rho, rho > 0 ? d / rho : Vec3(0.0)));
+          };
+          if (full) {
+            const double below = std::min(tc - s, length), above = std::max(tc + s, 0.0);
+            if (s2 <= 0) {
+              pieces[count++] = {0, q_end, enc_zero, enc_zero};
+              lo = 0;
+              hi = length;
+            } else {
+              if (below > 0) pieces[count++] = {0, f.quantize(k, below), enc_zero, radial(below)};
+              if (above < length) {
+                pieces[count++] = {f.quantize(k, above), q_end, radial(above), enc_zero};
+              }
+              lo = below > 0 ? 0 : above;
+              hi = above < length ? length : below;
+            }
+          } else {
+            // The line in (U, V) and its part in the wedge, met with its part beyond the limit.
+            Vec2 p0(0.0), dir(0.0);
+            if (k == cu) {
+              p0 = Vec2(0.0, w);
+              dir = Vec2(1.0, 0.0);
+            } else {
+              p0 = Vec2(w, 0.0);
+              dir = Vec2(0.0, 1.0);
+            }
+            Range in[2];
+            const int wn = inWedge(wedge, p0, dir, tc, in);
+            Range beyond[2];
+            int bn = 0;
+            if (s2 <= 0) {
+              beyond[bn++] = {-kInf, kInf, Bound::kNone, Bound::kNone};
+            } else {
+              beyond[bn++] = {-kInf, tc - s, Bound::kNone, Bound::kRadial};
+              beyond[bn++] = {tc + s, kInf, Bound::kRadial, Bound::kNone};
+            }
+            const auto encodeAt = [&](Bound b, double t) {
+              if (b == Bound::kRadial) return radial(t);
+              if (b == Bound::kNone) return enc_zero;
+              Vec3 n(0.0);
+              n[cu] = b == Bound::kFace0 ? -wedge.b0.y : wedge.b1.y;
+              n[cv] = b == Bound::kFace0 ? wedge.b0.x : -wedge.b1.x;
+              return encodeNormal(n);
+            };
+            for (int i = 0; i < wn; ++i) {
+              for (int j = 0; j < bn; ++j) {
+                Range x = in[i];
+                if (beyond[j].lo > x.lo) {
+                  x.lo = beyond[j].lo;
+                  x.blo = beyond[j].blo;
+                }
+                if (beyond[j].hi < x.hi) {
+                  x.hi = beyond[j].hi;
+                  x.bhi = beyond[j].bhi;
+                }
+                if (!(x.lo < x.hi) || x.hi <= 0 || x.lo >= length) continue;
+                Piece p;
+                if (x.lo <= 0) {
+                  x.lo = 0;
+                  p.q0 = 0;
+                  p.n0 = enc_zero;
+                } else {
+                  p.q0 = f.quantize(k, x.lo);
+                  p.n0 = encodeAt(x.blo, x.lo);
+                }
+                if (x.hi >= length) {
+                  x.hi = length;
+                  p.q1 = q_end;
+                  p.n1 = enc_zero;
+                } else {
+                  p.q1 = f.quantize(k, x.hi);
+                  p.n1 = encodeAt(x.bhi, x.hi);
+                }
+                if (count == 0) lo = x.lo;
+                hi = x.hi;
+                pieces[count++] = p;
+              }
+            }
+          }
+        }
+        bool changed = false;
+        for (int i = 0; i < count; ++i) {
+          const Piece& p = pieces[i];
+          if (p.q0 < p.q1) changed |= grid.subtract(iu, iv, p.q0, p.q1, p.n0, p.n1, cut.tag);
+        }
+        if (changed) {
+          ++stats.interval_updates;
+          changed_lo = std::min(changed_lo, iu);
+          changed_hi = std::max(changed_hi, iu);
+          t_lo = std::min(t_lo, std::max(lo, 0.0));
+          t_hi = std::max(t_hi, std::min(hi, length));
+        }
+      }
+      if (changed_hi >= 0) {
+        model.chunks().markSpan(k, changed_lo, changed_hi, iv, t_lo, t_hi, f.h_mm);
+      }
+    }
+  }
+  return stats;
+}
+
+}  // namespace by_ray
+
+// Random cuts (sectors of every kind, full turns, sharp corners, passes beyond the stock or
+// without travel, on rays already cut, repeated a hair deeper) one after another on stocks of every
+// shape, each spindle axis, shifted lattices, one and two threads: the same as the reference ray by
+// ray.
+TEST(RevolvedCut, RandomCutsEqualTheReferenceRayByRayBitForBit) {
+  std::mt19937 rng(20240611);
+  const auto uniform = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  int cuts = 0;
+  std::uint64_t updates = 0;
+  for (int model_index = 0; model_index < 12; ++model_index) {
+    const int axis = model_index % 3;
+    Vec3 dir(0.0), base(0.0), spindle(0.0);
+    dir[axis] = model_index % 2 == 0 ? 1.0 : -1.0;
+    base[axis] = dir[axis] > 0 ? 0.0 : 40.0;
+    Stock stock;
+    switch (model_index / 3) {
+      case 0:  // the standard cylinder
+        stock = Stock(CylinderShape{base, dir, 10.0, 40.0, 0.0});
+        break;
+      case 1:  // a tube, the spindle off its axis
+        stock = Stock(CylinderShape{base, dir, 10.0, 40.0, 5.0});
+        spindle[(axis + 1) % 3] = 0.3;
+        spindle[(axis + 2) % 3] = -0.2;
+        break;
+      case 2: {  // a box
+        Vec3 lo(-8.0), hi(9.0);
+        lo[axis] = 0.0;
+        hi[axis] = 40.0;
+        stock = Stock(BoxShape{lo, hi});
+        break;
+      }
+      default: {  // a cylinder tilted off the lattice
+        Vec3 tilted = dir;
+        tilted[(axis + 1) % 3] = 0.05;
+        stock = Stock(CylinderShape{base, glm::normalize(tilted), 10.0, 40.0, 0.0});
+        break;
+      }
+    }
+    TriDexelSettings s;
+    s.resolution_mm = 0.25;
+    s.grid_offset_cells = Vec3(uniform(0, 1), uniform(0, 1), uniform(0, 1));
+    auto want = TriDexel::create(stock, s);
+    auto got = TriDexel::create(stock, s);
+    ASSERT_TRUE(want.ok() && got.ok());
+    RevolvedCut cut;
+    for (int i = 0; i < 14; ++i, ++cuts) {
+      if (i % 3 == 2) {
+        // The cut before again a hair deeper (down to a fixed-point step): pieces that barely
+        // meet the material, or (the same cut) none.
+        const double deeper[] = {0.0, 1e-8, 1e-7, 1e-6, 1e-5};
+        cut.radius_mm -= deeper[std::uniform_int_distribution<int>(0, 4)(rng)];
+        const std::string what =
+            "model " + std::to_string(model_index) + " recut " + std::to_string(i);
+        const RevolvedCutStats w = by_ray::cutRevolved(*want, cut);
+        const auto g = cutRevolved(*got, cut, 1 + i % 2);
+        ASSERT_TRUE(g.ok()) << what;
+        EXPECT_EQ(g->interval_updates, w.interval_updates) << what;
+        continue;
+      }
+      cut = RevolvedCut();
+      cut.axis = axis;
+      cut.axis_point_mm = spindle;
+      cut.radius_mm = uniform(5.5, 11.0);  // sometimes beyond the stock
+      cut.nose_radius_mm = i % 4 == 0 ? 0.0 : uniform(0.2, 3.0);
+      cut.start_mm = uniform(-5.0, 45.0);
+      cut.end_mm = i % 5 == 0 ? cut.start_mm : cut.start_mm + uniform(-15.0, 15.0);
+      cut.angle0_rad = uniform(-10.0, 10.0);
+      const double spans[] = {0.0,
+                              1e-3,
+                              uniform(0.0, kPi),
+                              kPi,
+                              uniform(kPi, 2 * kPi),
+                              2 * kPi,
+                              uniform(0.0, 0.5 * kPi)};
+      cut.angle1_rad = cut.angle0_rad + spans[std::uniform_int_distribution<int>(0, 6)(rng)];
+      if (i % 7 == 3) {  // on the lattice's axes: faces through rays
+        cut.angle0_rad = 0.0;
+        cut.angle1_rad = 0.5 * kPi * (1 + i % 3);
+      }
+      cut.tag = want->addCutRecord({3, 0, 0, 0, 0});
+      got->addCutRecord({3, 0, 0, 0, 0});
+      const std::string what = "model " + std::to_string(model_index) + " cut " + std::to_string(i);
+      const RevolvedCutStats w = by_ray::cutRevolved(*want, cut);
+      const auto g = cutRevolved(*got, cut, 1 + i % 2);
+      ASSERT_TRUE(g.ok()) << what;
+      EXPECT_EQ(g->ray_tests, w.ray_tests) << what;
+      EXPECT_EQ(g->interval_updates, w.interval_updates) << what;
+      updates += w.interval_updates;
+    }
+    expectSameModels(*want, *got, ("model " + std::to_string(model_index)).c_str());
+  }
+  EXPECT_EQ(cuts, 168);
+  EXPECT_GT(updates, 100000u);
+}
+
+// A live stream's sectors: batches of 0.77 of a revolution, each from one revolution back to
+// the tool's position, down a cylinder (as LiveTurning cuts them): the same as the reference ray
+// by ray after every batch's chunk flags and at the end.
+TEST(RevolvedCut, LiveBatchSectorsEqualTheReferenceRayByRayBitForBit) {
+  for (int axis : {2, 0}) {
+    TriDexel want = stockModel(0.2, axis), got = stockModel(0.2, axis);
+    const std::uint32_t tag = want.addCutRecord({1, 0, 0, 0, 0});
+    got.addCutRecord({1, 0, 0, 0, 0});
+    const double feed = 0.6, batch = 0.77 * 2 * kPi;  // per revolution, per batch
+    double angle = 0.4;
+    for (int b = 0; b < 60; ++b, angle -= batch) {  // the tool's angle decreases
+      const double z1 = 38.0 - feed * (b + 1) * 0.77, back = z1 + feed * (1 + 0.77);
+      RevolvedCut cut;
+      cut.axis = axis;
+      cut.radius_mm = 9.5;
+      cut.nose_radius_mm = 0.8;
+      cut.start_mm = z1;
+      cut.end_mm = back;
+      cut.angle0_rad = angle - batch;
+      cut.angle1_rad = angle;
+      cut.tag = tag;
+      const RevolvedCutStats w = by_ray::cutRevolved(want, cut);
+      const auto g = cutRevolved(got, cut, 1 + b % 2);
+      ASSERT_TRUE(g.ok());
+      ASSERT_EQ(g->interval_updates, w.interval_updates) << "axis " << axis << " batch " << b;
+      ASSERT_GT(w.interval_updates, 100u);
+      ASSERT_EQ(got.chunks().dirtyChunks(), want.chunks().dirtyChunks()) << b;
+    }
+    expectSameModels(want, got, axis == 2 ? "live, z" : "live, x");
+  }
 }
 
 TEST(RevolvedCut, BadCutNamesTheField) {
