@@ -10,10 +10,14 @@
 //              time per batch, machining time over simulation time, and the largest difference
 //              of the rays between z = 1 and 99 mm from the process description's dexels.
 //   SectorCut  one such batch's sector cut alone, per span of the turn: time against rays changed.
+//   BroachPatch  the standard broaching scene's patch (rows along the stroke x columns along the
+//              contour) against resolution: time, samples per 180 Hz vibration mark (below 2
+//              the patch aliases them), and cells no tooth reached (0 expected).
 //   Roughness  a roughness profile (5 cut-offs of 0.8 mm plus run-out) of the vibration-free cut
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
 //   build/release/tests/bench/bench_topography
+#include "dextwin/sim/broach_topography.h"
 #include "dextwin/sim/live_turning.h"
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/scene_load.h"
@@ -232,11 +236,49 @@ void BM_SectorCut(benchmark::State& state) {
   state.counters["rays_changed_per_cut"] = updates / cuts;
 }
 
+void BM_BroachPatch(benchmark::State& state) {
+  auto scene = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/broaching.json");
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  const BroachingProcess& b = *scene->processes[0].broaching;
+  auto topo = BroachTopography::create(b.teeth, b, broachStockSection(scene->stock, b.start));
+  if (!topo) {
+    state.SkipWithError(topo.error().message.c_str());
+    return;
+  }
+  const int rows = static_cast<int>(state.range(0)), cols = static_cast<int>(state.range(1));
+  std::int64_t uncut = 0;
+  double spacing = 0;
+  for (auto _ : state) {
+    auto p = topo->patch("slot", rows, cols);
+    if (!p) {
+      state.SkipWithError(p.error().message.c_str());
+      return;
+    }
+    uncut = p->uncut_cells;
+    spacing = p->patch.rowSpacingMm();
+    benchmark::DoNotOptimize(p->patch.offsets_um.data());
+  }
+  // The 180 Hz mode at the cutting speed leaves marks speed / 180 apart along the stroke.
+  state.counters["samples_per_mark"] = b.speed_mm_per_s / 180.0 / spacing;
+  state.counters["uncut_cells"] = static_cast<double>(uncut);
+  state.counters["Mcells_per_s"] = benchmark::Counter(
+      static_cast<double>(rows) * cols * static_cast<double>(state.iterations()) / 1e6,
+      benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_TurningScene)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_SectorCut)
     ->Args({770, 1})
     ->Args({770, 2})
     ->Args({100, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BroachPatch)
+    ->Args({200, 1000})
+    ->Args({1000, 1000})
+    ->Args({4000, 2000})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LiveTurning)
     ->Arg(1)

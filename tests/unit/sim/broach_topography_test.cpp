@@ -4,12 +4,10 @@
 // the stroke, patch metadata, and errors that name the field.
 #include "dextwin/sim/broach_topography.h"
 #include "dextwin/sim/broaching_analysis.h"
-#include "dextwin/sim/stopwatch.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -399,9 +397,11 @@ TEST(BroachTopography, ErrorsNameTheFieldAndValue) {
             std::string::npos);
 }
 
-TEST(BroachTopography, DefaultPatchOfAThirtyToothBroachTakesAFewMilliseconds) {
+TEST(BroachTopography, ThirtyToothSplineBroachLeavesOnlyItsLastTooth) {
   // 30 teeth of a 28-vertex profile (six splines 1.2 mm wide, 1 mm deep, along a 12 mm flat),
-  // rising 10 µm a tooth, offsets of up to 1.3 µm, three modes: the default 200 x 1000 patch.
+  // rising 10 µm a tooth, offsets of up to 1.3 µm, three modes: on the default 200 x 1000 patch
+  // every cell is the last tooth's (the rise beats offsets and vibration), none uncut. (Its time
+  // is bench_topography's BroachPatch.)
   std::vector<BroachToothShape> teeth;
   std::vector<ToothOffset> offsets;
   for (int k = 0; k < 30; ++k) {
@@ -425,23 +425,15 @@ TEST(BroachTopography, DefaultPatchOfAThirtyToothBroachTakesAFewMilliseconds) {
   p.vibration = *Vibration::fromModes({{0, 180, 0.6, 0.1}, {1, 410, 0.3, 1.2}, {2, 90, 1, 0}});
   const BroachTopography b = make(teeth, p, keywayStock());
   EXPECT_EQ(b.contours().size(), 1u);
-  // The best of five (the hosts are shared; the first touches fresh pages).
-  double ms = 1e9;
-  Result<BroachPatch> patch = Error{"not run"};
-  for (int rep = 0; rep < 5; ++rep) {
-    const auto t0 = std::chrono::steady_clock::now();
-    patch = b.patch("splines", 200, 1000);
-    ms = std::min(ms, msSince(t0));
-  }
+  const Result<BroachPatch> patch = b.patch("splines", 200, 1000);
   ASSERT_TRUE(patch.ok());
-  std::printf("200 x 1000 patch of 30 teeth x 28 vertices, 3 modes: %.2f ms\n", ms);
-  EXPECT_LT(ms, 2000.0);
   EXPECT_EQ(patch->uncut_cells, 0);
   for (std::uint32_t id : patch->tooth_ids) ASSERT_EQ(id, 29u);
   auto a = analyzeBroaching(p, teeth, keywayStock());
   ASSERT_TRUE(a.ok()) << a.error().message;
-  std::printf("analysis: setup %.2f ms, patch %.2f ms, roughness %.2f ms\n", a->setup_ms,
-              a->patch_ms, a->roughness_ms);
+  for (const ToothShare& share : a->tooth_shares) {
+    EXPECT_EQ(share.share, share.tooth_id == 29u ? 1.0 : 0.0) << share.tooth_id;
+  }
 }
 
 }  // namespace
