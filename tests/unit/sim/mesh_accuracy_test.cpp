@@ -6,6 +6,7 @@
 #include "dextwin/sim/mesh_topology.h"
 #include "dextwin/sim/scene_load.h"
 #include "dextwin/sim/simulation.h"
+#include "dextwin/sim/stopwatch.h"
 #include "dextwin/sim/surface_mesher.h"
 #include "dextwin/sim/tool.h"
 #include "dextwin/sim/tri_dexel.h"
@@ -32,10 +33,6 @@
 
 namespace dextwin::sim {
 namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // A stock face region of the pocket kind: the plane z = z_mm over [lo, hi] in xy, away from walls.
 struct FloorRegion {
