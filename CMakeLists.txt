@@ -42,9 +42,12 @@ find_package(meshoptimizer REQUIRED)
 # /usr/include/opencv4 (../shared/BUILD-NOTES.md).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Headless rendering: glvnd's libOpenGL + libEGL (OpenGL::OpenGL, OpenGL::EGL), no GLX.
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 
 add_subdirectory(proto)
 add_subdirectory(sim)
+add_subdirectory(render)
 add_subdirectory(client)
 
 if(DEXTWIN_BUILD_TESTS)

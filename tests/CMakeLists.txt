@@ -1,5 +1,6 @@
-# Tests mirror the modules: tests/unit/<module>/ for CPU-only unit tests, tests/integration/ for
-# whole programs; tests/bench/ holds Google Benchmark binaries (run by hand, never timed in ctest).
+# Tests mirror the modules: tests/unit/<module>/ for unit tests (CPU-only, except render's, which
+# need EGL + OpenGL and carry the label "render"), tests/integration/ for whole programs;
+# tests/bench/ holds Google Benchmark binaries (run by hand, never timed in ctest).
 include(GoogleTest)
 add_subdirectory(unit)
 add_subdirectory(integration)

@@ -1,0 +1,246 @@
+#include "dextwin/render/offscreen_target.h"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cstdio>
+#include <vector>
+
+namespace dextwin::render {
+namespace {
+
+GLenum internalFormat(ColorFormat format) {
+  switch (format) {
+    case ColorFormat::Rgba8:
+      return GL_RGBA8;
+    case ColorFormat::Rgba16F:
+      return GL_RGBA16F;
+    case ColorFormat::Rgba32F:
+      return GL_RGBA32F;
+  }
+  return GL_RGBA8;
+}
+
+constexpr GLenum kDepthFormat = GL_DEPTH_COMPONENT32F;
+
+std::string hex(GLenum value) {
+  std::array<char, 16> buf{};
+  std::snprintf(buf.data(), buf.size(), "0x%04x", value);
+  return buf.data();
+}
+
+std::string glErrorName(GLenum error) {
+  switch (error) {
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "GL error " + hex(error);
+  }
+}
+
+GLint glInteger(GLenum name) {
+  GLint value = 0;
+  glGetIntegerv(name, &value);
+  return value;
+}
+
+// The most samples GL supports for `format` in a renderbuffer.
+GLint maxSamples(GLenum format) {
+  GLint count = 0;
+  glGetInternalformativ(GL_RENDERBUFFER, format, GL_NUM_SAMPLE_COUNTS, 1, &count);
+  if (count <= 0) return 1;
+  std::vector<GLint> samples(static_cast<std::size_t>(count));
+  glGetInternalformativ(GL_RENDERBUFFER, format, GL_SAMPLES, count, samples.data());
+  return std::max(1, *std::max_element(samples.begin(), samples.end()));
+}
+
+}  // namespace
+
+const char* colorFormatName(ColorFormat format) {
+  switch (format) {
+    case ColorFormat::Rgba8:
+      return "RGBA8";
+    case ColorFormat::Rgba16F:
+      return "RGBA16F";
+    case ColorFormat::Rgba32F:
+      return "RGBA32F";
+  }
+  return "?";
+}
+
+std::string framebufferStatusName(GLenum status) {
+  switch (status) {
+    case GL_FRAMEBUFFER_COMPLETE:
+      return "GL_FRAMEBUFFER_COMPLETE";
+    case GL_FRAMEBUFFER_UNDEFINED:
+      return "GL_FRAMEBUFFER_UNDEFINED";
+    case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT:
+      return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
+    case GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT:
+      return "GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT";
+    case GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER:
+      return "GL_FRAMEBUFFER_INCOMPLETE_DRAW_BUFFER";
+    case GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER:
+      return "GL_FRAMEBUFFER_INCOMPLETE_READ_BUFFER";
+    case GL_FRAMEBUFFER_UNSUPPORTED:
+      return "GL_FRAMEBUFFER_UNSUPPORTED";
+    case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE:
+      return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
+    case GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS:
+      return "GL_FRAMEBUFFER_INCOMPLETE_LAYER_TARGETS";
+    case 0:
+      return "0 (glCheckFramebufferStatus failed)";
+    default:
+      return "framebuffer status " + hex(status);
+  }
+}
+
+Result<OffscreenTarget> OffscreenTarget::create(const TargetSettings& settings) {
+  const std::string who = "offscreen target " + std::to_string(settings.width_px) + "x" +
+                          std::to_string(settings.height_px) + " " +
+                          colorFormatName(settings.color) + " with " +
+                          std::to_string(settings.samples) + " samples";
+  if (settings.width_px <= 0 || settings.height_px <= 0) {
+    return Error{who + ": width_px and height_px must be positive"};
+  }
+  if (settings.samples < 1) return Error{who + ": samples must be at least 1"};
+  const GLint max_size =
+      std::min({glInteger(GL_MAX_TEXTURE_SIZE), glInteger(GL_MAX_RENDERBUFFER_SIZE),
+                glInteger(GL_MAX_FRAMEBUFFER_WIDTH), glInteger(GL_MAX_FRAMEBUFFER_HEIGHT)});
+  if (settings.width_px > max_size || settings.height_px > max_size) {
+    return Error{who + ": larger than this context allows (" + std::to_string(max_size) +
+                 " pixels a side)"};
+  }
+  const GLenum color_format = internalFormat(settings.color);
+  if (settings.samples > 1) {
+    const GLint max = std::min(maxSamples(color_format), maxSamples(kDepthFormat));
+    if (settings.samples > max) {
+      return Error{who + ": samples above this context's limit of " + std::to_string(max) +
+                   " for " + colorFormatName(settings.color) + " with 32-bit float depth"};
+    }
+  }
+
+  OffscreenTarget target;
+  target.settings_ = settings;
+  const GLsizei w = settings.width_px;
+  const GLsizei h = settings.height_px;
+
+  target.resolved_color_ = Texture::create(GL_TEXTURE_2D);
+  glTextureStorage2D(target.resolved_color_.get(), 1, color_format, w, h);
+  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  target.resolved_fbo_ = Framebuffer::create();
+  glNamedFramebufferTexture(target.resolved_fbo_.get(), GL_COLOR_ATTACHMENT0,
+                            target.resolved_color_.get(), 0);
+
+  target.depth_ = Renderbuffer::create();
+  if (settings.samples > 1) {
+    target.msaa_color_ = Renderbuffer::create();
+    glNamedRenderbufferStorageMultisample(target.msaa_color_.get(), settings.samples, color_format,
+                                          w, h);
+    glNamedRenderbufferStorageMultisample(target.depth_.get(), settings.samples, kDepthFormat, w,
+                                          h);
+    GLint granted = 0;
+    glGetNamedRenderbufferParameteriv(target.msaa_color_.get(), GL_RENDERBUFFER_SAMPLES, &granted);
+    target.settings_.samples = granted > 0 ? granted : settings.samples;
+    target.msaa_fbo_ = Framebuffer::create();
+    glNamedFramebufferRenderbuffer(target.msaa_fbo_.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                   target.msaa_color_.get());
+    glNamedFramebufferRenderbuffer(target.msaa_fbo_.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                   target.depth_.get());
+  } else {
+    glNamedRenderbufferStorage(target.depth_.get(), kDepthFormat, w, h);
+    glNamedFramebufferRenderbuffer(target.resolved_fbo_.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                   target.depth_.get());
+  }
+
+  if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+    return Error{who + ": " + glErrorName(error) + " while making its textures and framebuffers"};
+  }
+  const auto check = [&](const Framebuffer& fbo, const char* which) -> Status {
+    if (!fbo) return {};
+    const GLenum status = glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER);
+    if (status == GL_FRAMEBUFFER_COMPLETE) return {};
+    return Error{who + ": the " + which +
+                 " framebuffer is incomplete: " + framebufferStatusName(status)};
+  };
+  if (Status s = check(target.msaa_fbo_, "multisampled"); !s) return s.error();
+  if (Status s = check(target.resolved_fbo_, "resolved"); !s) return s.error();
+  return target;
+}
+
+GLuint OffscreenTarget::drawFramebuffer() const {
+  return msaa_fbo_ ? msaa_fbo_.get() : resolved_fbo_.get();
+}
+
+void OffscreenTarget::bindForDrawing() const {
+  glBindFramebuffer(GL_FRAMEBUFFER, drawFramebuffer());
+  glViewport(0, 0, settings_.width_px, settings_.height_px);
+}
+
+void OffscreenTarget::resolve() const {
+  if (!msaa_fbo_) return;
+  // The scissor test clips blits too; a resolve is always of the whole frame.
+  const bool scissor = glIsEnabled(GL_SCISSOR_TEST) == GL_TRUE;
+  if (scissor) glDisable(GL_SCISSOR_TEST);
+  const GLint w = settings_.width_px;
+  const GLint h = settings_.height_px;
+  glBlitNamedFramebuffer(msaa_fbo_.get(), resolved_fbo_.get(), 0, 0, w, h, 0, 0, w, h,
+                         GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  if (scissor) glEnable(GL_SCISSOR_TEST);
+}
+
+void OffscreenTarget::read(GLenum type, void* pixels, std::size_t pixel_bytes) const {
+  resolve();
+  const GLint saved_read = glInteger(GL_READ_FRAMEBUFFER_BINDING);
+  const GLint saved_pack = glInteger(GL_PIXEL_PACK_BUFFER_BINDING);
+  const GLint saved_alignment = glInteger(GL_PACK_ALIGNMENT);
+  const GLint saved_row_length = glInteger(GL_PACK_ROW_LENGTH);
+  const GLint saved_skip_rows = glInteger(GL_PACK_SKIP_ROWS);
+  const GLint saved_skip_pixels = glInteger(GL_PACK_SKIP_PIXELS);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolved_fbo_.get());
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+  glPixelStorei(GL_PACK_SKIP_ROWS, 0);
+  glPixelStorei(GL_PACK_SKIP_PIXELS, 0);
+  const std::size_t w = static_cast<std::size_t>(settings_.width_px);
+  const std::size_t h = static_cast<std::size_t>(settings_.height_px);
+  glReadPixels(0, 0, settings_.width_px, settings_.height_px, GL_RGBA, type, pixels);
+  glPixelStorei(GL_PACK_SKIP_PIXELS, saved_skip_pixels);
+  glPixelStorei(GL_PACK_SKIP_ROWS, saved_skip_rows);
+  glPixelStorei(GL_PACK_ROW_LENGTH, saved_row_length);
+  glPixelStorei(GL_PACK_ALIGNMENT, saved_alignment);
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, static_cast<GLuint>(saved_pack));
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(saved_read));
+
+  // GL's rows run bottom-up; images run top-down.
+  const std::size_t row_bytes = w * pixel_bytes;
+  auto* bytes = static_cast<std::uint8_t*>(pixels);
+  for (std::size_t top = 0, bottom = h - 1; top < bottom; ++top, --bottom) {
+    std::swap_ranges(bytes + top * row_bytes, bytes + (top + 1) * row_bytes,
+                     bytes + bottom * row_bytes);
+  }
+}
+
+void OffscreenTarget::readRgba8(std::vector<std::uint8_t>& out) const {
+  out.resize(static_cast<std::size_t>(settings_.width_px) * settings_.height_px * 4);
+  read(GL_UNSIGNED_BYTE, out.data(), 4);
+}
+
+void OffscreenTarget::readRgbaFloat(std::vector<float>& out) const {
+  out.resize(static_cast<std::size_t>(settings_.width_px) * settings_.height_px * 4);
+  read(GL_FLOAT, out.data(), 4 * sizeof(float));
+}
+
+}  // namespace dextwin::render

@@ -1,0 +1,69 @@
+// gl_test.h: what the render tests share: a logger whose output a test can read, and a fixture
+// that gives each test its own EGL context (current on the test's thread).
+#pragma once
+
+#include "dextwin/render/egl_context.h"
+
+#include <gtest/gtest.h>
+#include <spdlog/logger.h>
+#include <spdlog/sinks/ostream_sink.h>
+
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+namespace dextwin::render::test {
+
+// A logger that writes into a string (every level), so tests can check what was logged.
+class CapturedLog {
+ public:
+  CapturedLog()
+      : stream_(std::make_shared<std::ostringstream>()),
+        logger_(std::make_shared<spdlog::logger>(
+            "render-test", std::make_shared<spdlog::sinks::ostream_sink_mt>(*stream_))) {
+    logger_->set_level(spdlog::level::trace);
+    logger_->set_pattern("[%l] %v");
+  }
+  const std::shared_ptr<spdlog::logger>& logger() const { return logger_; }
+  std::string text() const {
+    logger_->flush();
+    return stream_->str();
+  }
+  bool contains(const std::string& s) const { return text().find(s) != std::string::npos; }
+
+ private:
+  std::shared_ptr<std::ostringstream> stream_;
+  std::shared_ptr<spdlog::logger> logger_;
+};
+
+// Keeps the GL driver modules the EGL vendor loaded (Mesa's *_dri.so, libgallium) loaded for the
+// rest of the process. Why: eglTerminate of the last display dlcloses the driver, whose globals
+// still point at caches it never frees; LeakSanitizer then reports those blocks as leaks and, the
+// module being gone, cannot name it (the stack ends in an unmapped address), so no suppression
+// can target them. With the driver resident its globals are scanned like any other and nothing
+// is hidden from the leak check. Harmless without a sanitizer.
+void pinLoadedGlDrivers();
+
+// EglContext::create, then pinLoadedGlDrivers(): how every render test makes a context.
+Result<EglContext> createContext(const ContextOptions& options, const CapturedLog& log);
+
+// Each test gets a fresh context on the automatically chosen device.
+class GlTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Result<EglContext> made = createContext({}, log_);
+    ASSERT_TRUE(made.ok()) << made.error().message << "\nlog:\n" << log_.text();
+    context_.emplace(std::move(made).value());
+  }
+  void TearDown() override { context_.reset(); }
+
+  const EglContext& context() const { return *context_; }
+  const CapturedLog& log() const { return log_; }
+
+ private:
+  CapturedLog log_;
+  std::optional<EglContext> context_;
+};
+
+}  // namespace dextwin::render::test
