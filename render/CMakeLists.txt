@@ -8,5 +8,5 @@ target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.
 target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL_NO_X11)
 target_link_libraries(dextwin_render
-  PUBLIC OpenGL::OpenGL spdlog::spdlog
+  PUBLIC dextwin_sim OpenGL::OpenGL spdlog::spdlog
   PRIVATE OpenGL::EGL dextwin_warnings)

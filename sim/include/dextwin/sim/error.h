@@ -1,14 +1,16 @@
-// Error and Result: how the kernel reports bad input (a message a person can act on).
+// Error, Result and Status: how dextwin reports what failed — bad input, or a runtime failure such
+// as a driver call — as a message a person can act on (the renderer uses them too).
 #pragma once
 
 #include <cassert>
+#include <optional>
 #include <string>
 #include <utility>
 #include <variant>
 
 namespace dextwin::sim {
 
-// A runtime error caused by input: names the field and the value at fault.
+// A runtime error: names the field and the value at fault, or the call that failed and why.
 struct Error {
   std::string message;
 };
@@ -47,6 +49,24 @@ class Result {
 
  private:
   std::variant<T, Error> data_;
+};
+
+// The outcome of an operation that gives nothing back: success, or the Error.
+class [[nodiscard]] Status {
+ public:
+  Status() = default;                                // success
+  Status(Error error) : error_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
+
+  bool ok() const { return !error_.has_value(); }
+  explicit operator bool() const { return ok(); }
+
+  const Error& error() const {
+    assert(!ok());
+    return *error_;
+  }
+
+ private:
+  std::optional<Error> error_;
 };
 
 }  // namespace dextwin::sim
