@@ -1,12 +1,35 @@
-# dextwin_render: headless EGL contexts, GL object ownership, offscreen targets, shader compiling.
-# Knows no sockets or protobuf. GL entry points come straight from glvnd's libOpenGL (no loader).
+# dextwin_render: headless EGL contexts, GL object ownership, offscreen targets, shader programs
+# (files, built-in copies, variants, hot reload), materials, cameras, chunk meshes on the GPU,
+# frame readback and encoding. Knows no sockets or protobuf. GL entry points come straight from
+# glvnd's libOpenGL (no loader).
+
+# shaders/ compiled in as the fallback copy (builtin_shaders.h), regenerated when a file changes.
+file(GLOB_RECURSE dextwin_shader_files CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/shaders/*.glsl ${PROJECT_SOURCE_DIR}/shaders/*.vert
+     ${PROJECT_SOURCE_DIR}/shaders/*.frag ${PROJECT_SOURCE_DIR}/shaders/*.geom
+     ${PROJECT_SOURCE_DIR}/shaders/*.comp)
+set(dextwin_builtin_shaders_cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_shaders.cpp)
+add_custom_command(
+  OUTPUT ${dextwin_builtin_shaders_cpp}
+  COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${PROJECT_SOURCE_DIR}/shaders
+          "-DSOURCES=${dextwin_shader_files}" -DOUTPUT=${dextwin_builtin_shaders_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${dextwin_shader_files} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders/ into dextwin_render"
+  VERBATIM)
+
 add_library(dextwin_render STATIC
   src/egl_context.cpp
   src/offscreen_target.cpp
-  src/shader_compile.cpp)
+  src/shader_compile.cpp
+  src/shader_library.cpp
+  ${dextwin_builtin_shaders_cpp})
 target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.
-target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL_NO_X11)
+# DEXTWIN_SHADER_DIR: the source tree's shaders/ (ShaderLibrary::sourceTreeDirectory()), which
+# the CLI and tests use when no directory is configured and it exists.
+target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL_NO_X11
+                           DEXTWIN_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(dextwin_render
   PUBLIC dextwin_sim OpenGL::OpenGL spdlog::spdlog
   PRIVATE OpenGL::EGL dextwin_warnings)

@@ -1,16 +1,32 @@
 # Unit tests of dextwin_render. Unlike the CPU-only suites they need an OpenGL 4.3+ core context
 # through EGL — Mesa's llvmpipe is enough, no GPU — and carry the label "render", so GL failures
 # point at GL (`ctest -L render` runs only them, `ctest -LE render` skips them).
-add_executable(render_tests
-  gl_test.cpp
+#
+# One executable per area, so that each links only what it tests.
+
+# What every render test shares: the captured logger and the per-test context (gl_test.h).
+add_library(render_test_support STATIC gl_test.cpp)
+target_include_directories(render_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(render_test_support PUBLIC dextwin_render GTest::gtest ${CMAKE_DL_LIBS}
+                      PRIVATE dextwin_warnings)
+
+function(dextwin_render_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE render_test_support GTest::gtest_main dextwin_warnings)
+  target_compile_definitions(${name} PRIVATE
+    DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes"
+    DEXTWIN_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
+  # No LeakSanitizer suppressions are needed: what LSan reported inside Mesa came from its driver
+  # being unloaded at eglTerminate, which gl_test.h's pinLoadedGlDrivers() prevents (see there).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "render")
+endfunction()
+
+# Context, GL objects, targets, compiling; cameras, materials, chunk meshes, the frame renderer.
+dextwin_render_test(render_tests
   egl_context_test.cpp
   gl_object_test.cpp
   offscreen_target_test.cpp
   shader_compile_test.cpp)
-target_link_libraries(render_tests PRIVATE dextwin_render GTest::gtest_main ${CMAKE_DL_LIBS} dextwin_warnings)
-
-# No LeakSanitizer suppressions are needed: what LSan reported inside Mesa came from its driver
-# being unloaded at eglTerminate, which gl_test.h's pinLoadedGlDrivers() prevents (see there).
-# Should a real leak inside a driver need one, the driver is then resident and nameable:
-# add tests/unit/render/lsan.supp and set ENVIRONMENT "LSAN_OPTIONS=suppressions=..." below.
-gtest_discover_tests(render_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "render")
+# Shader files, built-in copies, variants, hot reload, parameter introspection.
+dextwin_render_test(render_shader_tests shader_library_test.cpp)
