@@ -23,6 +23,8 @@ add_library(dextwin_render STATIC
   src/offscreen_target.cpp
   src/shader_compile.cpp
   src/shader_library.cpp
+  src/frame_encode.cpp
+  src/readback_pool.cpp
   ${dextwin_builtin_shaders_cpp})
 target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.
@@ -32,4 +34,4 @@ target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL
                            DEXTWIN_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(dextwin_render
   PUBLIC dextwin_sim OpenGL::OpenGL spdlog::spdlog
-  PRIVATE OpenGL::EGL dextwin_warnings)
+  PRIVATE OpenGL::EGL PkgConfig::OpenImageIO dextwin_warnings)

@@ -14,3 +14,7 @@ add_executable(bench_topography bench_topography.cpp)
 target_link_libraries(bench_topography PRIVATE dextwin_sim benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_topography PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_topography PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+
+add_executable(bench_render_io bench_render_io.cpp)
+target_link_libraries(bench_render_io PRIVATE dextwin_render benchmark::benchmark dextwin_warnings)
+target_include_directories(bench_render_io PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
