@@ -23,6 +23,7 @@ add_library(dextwin_render STATIC
   src/offscreen_target.cpp
   src/shader_compile.cpp
   src/shader_library.cpp
+  src/height_texture.cpp
   src/frame_encode.cpp
   src/readback_pool.cpp
   ${dextwin_builtin_shaders_cpp})

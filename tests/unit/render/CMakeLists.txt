@@ -30,5 +30,7 @@ dextwin_render_test(render_tests
   shader_compile_test.cpp)
 # Shader files, built-in copies, variants, hot reload, parameter introspection.
 dextwin_render_test(render_shader_tests shader_library_test.cpp)
+# Noise and height-field normals, their filtering.
+dextwin_render_test(render_detail_tests surface_detail_test.cpp)
 # Pixel-buffer readback and image encoding.
 dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp)
