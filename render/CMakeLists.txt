@@ -26,6 +26,7 @@ add_library(dextwin_render STATIC
   src/height_texture.cpp
   src/frame_encode.cpp
   src/readback_pool.cpp
+  src/environment.cpp
   ${dextwin_builtin_shaders_cpp})
 target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.

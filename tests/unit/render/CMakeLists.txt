@@ -32,5 +32,7 @@ dextwin_render_test(render_tests
 dextwin_render_test(render_shader_tests shader_library_test.cpp)
 # Noise and height-field normals, their filtering.
 dextwin_render_test(render_detail_tests surface_detail_test.cpp)
+# Environment maps, prefiltering and the DFG table.
+dextwin_render_test(render_environment_tests environment_test.cpp)
 # Pixel-buffer readback and image encoding.
 dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp)
