@@ -27,6 +27,12 @@ add_library(dextwin_render STATIC
   src/frame_encode.cpp
   src/readback_pool.cpp
   src/environment.cpp
+  src/camera.cpp
+  src/material.cpp
+  src/lod_select.cpp
+  src/chunk_buffers.cpp
+  src/frame_renderer.cpp
+  src/scene_resources.cpp
   ${dextwin_builtin_shaders_cpp})
 target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.

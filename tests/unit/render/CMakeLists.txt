@@ -27,7 +27,8 @@ dextwin_render_test(render_tests
   egl_context_test.cpp
   gl_object_test.cpp
   offscreen_target_test.cpp
-  shader_compile_test.cpp)
+  shader_compile_test.cpp
+  frame_renderer_test.cpp)
 # Shader files, built-in copies, variants, hot reload, parameter introspection.
 dextwin_render_test(render_shader_tests shader_library_test.cpp)
 # Noise and height-field normals, their filtering.

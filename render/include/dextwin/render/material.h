@@ -1,0 +1,83 @@
+// Material: how one kind of surface looks — base colour, the Phong terms of the paper's look,
+// Cook-Torrance terms, the environment reflection blend and the noise that shapes it — and
+// MaterialTable, the material of every surface tag (stock face, or the tool and tooth of a cut).
+#pragma once
+
+#include "dextwin/sim/scene.h"
+#include "dextwin/sim/tri_dexel.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace dextwin::render {
+
+// Metals with measured normal-incidence reflectance (linear RGB F0).
+enum class Metal { Steel, Aluminium, Titanium };
+const char* metalName(Metal metal);
+glm::vec3 metalF0(Metal metal);
+
+struct Material {
+  std::string name;
+  glm::vec3 base_color{0.6f};  // linear RGB: Phong diffuse colour, and the tool view's colour
+  glm::vec3 tag_color{0.6f};   // the by-tool/tooth view's colour (linear RGB)
+  // Blinn-Phong (the metal view): ambient, diffuse and specular factors, exponent.
+  float ambient = 0.08f;
+  float diffuse = 0.3f;
+  float specular = 1.0f;
+  float shininess = 60.0f;
+  float reflection = 0.55f;  // blend of the environment reflection into the Phong colour, 0 ... 1
+  // Cook-Torrance (the PBR view): normal-incidence reflectance and GGX roughness (alpha = r^2).
+  glm::vec3 f0{0.56f, 0.57f, 0.58f};
+  float roughness = 0.3f;
+  // Noise normal perturbation: wavelength of the first octave along each world axis (mm; a large
+  // value stretches the marks along that axis), slope amplitude (0: no noise), octaves.
+  glm::vec3 noise_wavelength_mm{0.5f};
+  float noise_amplitude = 0.0f;
+  int noise_octaves = 2;
+  // Height patch drawn on this material's triangles (index into the renderer's patches), or -1.
+  int patch = -1;
+  // Ra of the surface this material covers (µm, from the roughness analysis; 0: not measured),
+  // for the roughness view.
+  float ra_um = 0.0f;
+
+  bool noisy() const { return noise_amplitude > 0.0f && noise_octaves > 0; }
+};
+
+class MaterialTable {
+ public:
+  // Material 0, the fallback for tags without one.
+  explicit MaterialTable(Material fallback);
+
+  std::uint32_t add(Material material);
+  void assign(std::uint32_t tag, std::uint32_t material) { by_tag_[tag] = material; }
+  std::uint32_t materialOf(std::uint32_t tag) const;
+  const Material& material(std::uint32_t index) const { return materials_[index]; }
+  Material& material(std::uint32_t index) { return materials_[index]; }
+  const std::vector<Material>& materials() const { return materials_; }
+  bool anyNoisy() const;
+  bool anyPatch() const;
+
+ private:
+  std::vector<Material> materials_;
+  std::unordered_map<std::uint32_t, std::uint32_t> by_tag_;
+};
+
+// Where each process's height patch sits in the renderer's patch list (-1: none), by process index.
+using PatchOfProcess = std::vector<int>;
+
+// The default look of a scene: raw stock faces slightly rougher and darker, each cut in steel
+// shaped by its process (fine turned, noisy ground grit, broached streaks along the stroke,
+// milled), each (tool, tooth) with its own distinct colour for the tool view (golden-ratio hues),
+// and each cut record's process patch on its material.
+MaterialTable defaultMaterials(const sim::Scene& scene, const sim::TriDexel& model,
+                               const PatchOfProcess& patches, Metal metal = Metal::Steel);
+
+// A distinct, saturated colour for the index (golden-ratio steps around the hue circle), linear
+// RGB.
+glm::vec3 distinctColor(std::uint32_t index);
+
+}  // namespace dextwin::render

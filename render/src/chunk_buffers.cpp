@@ -1,0 +1,164 @@
+#include "dextwin/render/chunk_buffers.h"
+
+#include "dextwin/sim/stopwatch.h"
+
+#include <algorithm>
+#include <cstring>
+#include <unordered_set>
+
+namespace dextwin::render {
+
+std::uint64_t ChunkBuffers::key(const glm::ivec3& c) {
+  const auto u = [](int v) {
+    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) & 0x1FFFFFu;
+  };
+  return u(c.x) | (u(c.y) << 21) | (u(c.z) << 42);
+}
+
+GpuChunk ChunkBuffers::upload(const sim::ChunkMesh& mesh,
+                              const PatchCoordinatesFn& patch_coordinates,
+                              std::size_t& bytes) const {
+  GpuChunk g;
+  g.chunk = mesh.chunk;
+  g.version = mesh.version;
+  g.origin_mm = mesh.origin_mm;
+  for (const glm::vec3& p : mesh.positions) g.bounds_mm.extend(mesh.origin_mm + sim::Vec3(p));
+
+  // Planar patch coordinates, per vertex, from the first tag group that uses it.
+  const std::size_t n = mesh.positions.size();
+  std::vector<glm::vec2> uv;
+  std::vector<std::uint32_t> tangents;
+  if (patch_coordinates) {
+    std::vector<std::uint32_t> vertex_tag(n, 0);
+    std::vector<bool> seen(n, false);
+    for (const sim::TagRange& r : mesh.groups) {
+      for (std::uint32_t k = r.first_index; k < r.first_index + r.index_count; ++k) {
+        const std::uint32_t v = mesh.indices[k];
+        if (!seen[v]) seen[v] = true, vertex_tag[v] = r.tag;
+      }
+    }
+    for (std::size_t v = 0; v < n && !g.has_patch_coordinates; ++v)
+      if (seen[v] &&
+          patch_coordinates(vertex_tag[v], mesh.worldPosition(static_cast<std::uint32_t>(v))))
+        g.has_patch_coordinates = true;
+    if (g.has_patch_coordinates) {
+      uv.resize(n);
+      tangents.resize(n, sim::packNormal({1.0f, 0.0f, 0.0f}));
+      for (std::size_t v = 0; v < n; ++v) {
+        if (!seen[v]) continue;
+        const auto pc =
+            patch_coordinates(vertex_tag[v], mesh.worldPosition(static_cast<std::uint32_t>(v)));
+        if (!pc) continue;
+        uv[v] = pc->uv_mm;
+        tangents[v] = sim::packNormal(pc->tangent_u);
+      }
+    }
+  }
+
+  const std::size_t pos_bytes = n * sizeof(glm::vec3), normal_bytes = n * sizeof(std::uint32_t);
+  const std::size_t uv_bytes = uv.size() * sizeof(glm::vec2);
+  const std::size_t tangent_bytes = tangents.size() * sizeof(std::uint32_t);
+  std::vector<std::byte> vdata(pos_bytes + normal_bytes + uv_bytes + tangent_bytes);
+  std::memcpy(vdata.data(), mesh.positions.data(), pos_bytes);
+  std::memcpy(vdata.data() + pos_bytes, mesh.normals.data(), normal_bytes);
+  if (uv_bytes) {
+    std::memcpy(vdata.data() + pos_bytes + normal_bytes, uv.data(), uv_bytes);
+    std::memcpy(vdata.data() + pos_bytes + normal_bytes + uv_bytes, tangents.data(), tangent_bytes);
+  }
+
+  // Full-resolution indices, then each level's; group offsets rebased onto the element buffer.
+  std::vector<std::uint32_t> idata(mesh.indices);
+  g.levels.push_back({mesh.groups});
+  g.lod_levels.push_back({0.0, mesh.triangleCount()});
+  for (const sim::MeshLod& lod : mesh.lods) {
+    if (lod.attempts > sim::kLodAttempts) continue;  // full resolution kept: nothing to gain
+    const auto base = static_cast<std::uint32_t>(idata.size());
+    idata.insert(idata.end(), lod.indices.begin(), lod.indices.end());
+    GpuChunk::Level level{lod.groups};
+    for (sim::TagRange& r : level.groups) r.first_index += base;
+    g.levels.push_back(std::move(level));
+    g.lod_levels.push_back({lod.target_error_mm, lod.triangleCount()});
+  }
+
+  g.vertices = Buffer::create();
+  glNamedBufferStorage(g.vertices.get(),
+                       static_cast<GLsizeiptr>(std::max<std::size_t>(vdata.size(), 4)),
+                       vdata.data(), 0);
+  g.indices = Buffer::create();
+  glNamedBufferStorage(g.indices.get(),
+                       static_cast<GLsizeiptr>(std::max<std::size_t>(idata.size() * 4, 4)),
+                       idata.data(), 0);
+  bytes = vdata.size() + idata.size() * 4;
+
+  g.vertex_array = VertexArray::create();
+  const GLuint vao = g.vertex_array.get();
+  glVertexArrayElementBuffer(vao, g.indices.get());
+  glVertexArrayVertexBuffer(vao, 0, g.vertices.get(), 0, sizeof(glm::vec3));
+  glVertexArrayAttribFormat(vao, 0, 3, GL_FLOAT, GL_FALSE, 0);
+  glVertexArrayAttribBinding(vao, 0, 0);
+  glEnableVertexArrayAttrib(vao, 0);
+  glVertexArrayVertexBuffer(vao, 1, g.vertices.get(), static_cast<GLintptr>(pos_bytes), 4);
+  glVertexArrayAttribFormat(vao, 1, 4, GL_INT_2_10_10_10_REV, GL_TRUE, 0);
+  glVertexArrayAttribBinding(vao, 1, 1);
+  glEnableVertexArrayAttrib(vao, 1);
+  if (g.has_patch_coordinates) {
+    glVertexArrayVertexBuffer(vao, 2, g.vertices.get(),
+                              static_cast<GLintptr>(pos_bytes + normal_bytes), sizeof(glm::vec2));
+    glVertexArrayAttribFormat(vao, 2, 2, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(vao, 2, 2);
+    glEnableVertexArrayAttrib(vao, 2);
+    glVertexArrayVertexBuffer(vao, 3, g.vertices.get(),
+                              static_cast<GLintptr>(pos_bytes + normal_bytes + uv_bytes), 4);
+    glVertexArrayAttribFormat(vao, 3, 4, GL_INT_2_10_10_10_REV, GL_TRUE, 0);
+    glVertexArrayAttribBinding(vao, 3, 3);
+    glEnableVertexArrayAttrib(vao, 3);
+  }
+  return g;
+}
+
+ChunkSyncStats ChunkBuffers::sync(const sim::MeshSnapshot& snapshot,
+                                  const PatchCoordinatesFn& patch_coordinates) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ChunkSyncStats stats;
+  std::unordered_set<std::uint64_t> present;
+  for (const auto& mesh : snapshot.chunks) {
+    if (!mesh || mesh->empty()) continue;
+    const std::uint64_t k = key(mesh->chunk);
+    present.insert(k);
+    auto it = resident_.find(k);
+    if (it != resident_.end() && it->second.version == mesh->version) {
+      ++stats.kept;
+      continue;
+    }
+    std::size_t bytes = 0;
+    GpuChunk g = upload(*mesh, patch_coordinates, bytes);
+    resident_bytes_ += bytes;
+    if (it != resident_.end()) {
+      resident_bytes_ -= bytes_[k];
+      it->second = std::move(g);
+    } else {
+      resident_.emplace(k, std::move(g));
+    }
+    bytes_[k] = bytes;
+    stats.bytes_uploaded += bytes;
+    ++stats.uploaded;
+  }
+  for (auto it = resident_.begin(); it != resident_.end();) {
+    if (present.count(it->first)) {
+      ++it;
+      continue;
+    }
+    resident_bytes_ -= bytes_[it->first];
+    bytes_.erase(it->first);
+    it = resident_.erase(it);
+    ++stats.dropped;
+  }
+  order_.clear();
+  for (const auto& mesh : snapshot.chunks)
+    if (mesh && !mesh->empty()) order_.push_back(&resident_.at(key(mesh->chunk)));
+  snapshot_version_ = snapshot.version;
+  stats.ms = sim::msSince(t0);
+  return stats;
+}
+
+}  // namespace dextwin::render

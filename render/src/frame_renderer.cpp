@@ -1,0 +1,273 @@
+#include "dextwin/render/frame_renderer.h"
+
+#include "dextwin/render/environment.h"
+#include "dextwin/render/height_texture.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+
+namespace dextwin::render {
+
+namespace {
+
+struct ModeInfo {
+  ViewMode mode;
+  std::string_view name;
+  const char* define;
+};
+constexpr ModeInfo kModes[] = {
+    {ViewMode::Metal, "metal", "VIEW_METAL"},
+    {ViewMode::Tool, "tool", "VIEW_TOOL"},
+    {ViewMode::Pbr, "pbr", "VIEW_PBR"},
+    {ViewMode::Height, "height", "VIEW_HEIGHT"},
+    {ViewMode::Normals, "normals", "VIEW_NORMALS"},
+    {ViewMode::Roughness, "roughness", "VIEW_ROUGHNESS"},
+};
+const ModeInfo& modeInfo(ViewMode m) {
+  for (const ModeInfo& i : kModes)
+    if (i.mode == m) return i;
+  return kModes[0];
+}
+
+glm::mat4 toFloat(const glm::dmat4& m) {
+  return glm::mat4(m);
+}
+
+}  // namespace
+
+std::string_view viewModeName(ViewMode mode) {
+  return modeInfo(mode).name;
+}
+
+Result<ViewMode> parseViewMode(std::string_view name) {
+  std::string choices;
+  for (const ModeInfo& i : kModes) {
+    if (i.name == name) return i.mode;
+    choices += (choices.empty() ? "" : ", ") + std::string(i.name);
+  }
+  return Error{"mode \"" + std::string(name) + "\" is not one of " + choices};
+}
+
+std::vector<Light> studioLights() {
+  const auto dir = [](float x, float y, float z) { return glm::normalize(glm::vec3(x, y, z)); };
+  return {
+      {dir(0.45f, -0.7f, 0.55f), glm::vec3(2.4f, 2.35f, 2.25f)},  // key, front right, above
+      {dir(-0.8f, -0.4f, 0.25f), glm::vec3(0.55f, 0.6f, 0.7f)},   // fill, front left, low, cool
+      {dir(-0.2f, 0.9f, 0.5f), glm::vec3(1.1f, 1.05f, 1.0f)},     // rim, behind
+  };
+}
+
+const ProgramSpec& FrameRenderer::surfaceProgram() {
+  static const ProgramSpec spec{"surface", "surface.vert", "surface.frag", ""};
+  return spec;
+}
+
+const ProgramSpec& FrameRenderer::normalsProgram() {
+  static const ProgramSpec spec{"normals", "normals_debug.vert", "normals_debug.frag",
+                                "normals_debug.geom"};
+  return spec;
+}
+
+FeatureSet FrameRenderer::featuresFor(ViewMode mode, const Material& material,
+                                      bool has_environment) {
+  FeatureSet f{modeInfo(mode).define};
+  const bool shaded = mode == ViewMode::Metal || mode == ViewMode::Pbr;
+  if (shaded && has_environment) f.insert("ENVIRONMENT");
+  if ((shaded || mode == ViewMode::Normals) && material.noisy()) f.insert("NOISE");
+  if ((shaded || mode == ViewMode::Normals || mode == ViewMode::Height) && material.patch >= 0)
+    f.insert("HEIGHT_FIELD");
+  return f;
+}
+
+GLint FrameRenderer::uniform(GLuint program, const char* name) {
+  auto& cache = uniform_cache_[program];
+  auto it = cache.find(name);
+  if (it == cache.end()) it = cache.emplace(name, glGetUniformLocation(program, name)).first;
+  return it->second;
+}
+
+ReloadReport FrameRenderer::reloadShaders() {
+  ReloadReport report = shaders_->reloadChanged();
+  if (report.programs_rebuilt > 0) uniform_cache_.clear();
+  return report;
+}
+
+Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, const SceneLook& look,
+                                         const Camera& camera, const FrameSettings& settings,
+                                         OffscreenTarget& target,
+                                         const PatchCoordinatesFn& patch_coordinates) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FrameStats stats;
+  stats.upload = chunks_.sync(snapshot, patch_coordinates);
+  const std::vector<const GpuChunk*>& chunks = chunks_.chunks();
+  stats.chunks = chunks.size();
+
+  // Cull, then choose levels.
+  const Frustum frustum = camera.frustum();
+  std::vector<const GpuChunk*> visible;
+  std::vector<LodCandidate> candidates;
+  for (const GpuChunk* c : chunks) {
+    if (!frustum.intersects(c->bounds_mm)) {
+      ++stats.chunks_culled;
+      continue;
+    }
+    visible.push_back(c);
+    const sim::Vec3 nearest = glm::clamp(camera.eye_mm, c->bounds_mm.lo, c->bounds_mm.hi);
+    candidates.push_back({c->lod_levels, camera.pixelsPerMm(nearest)});
+  }
+  const LodChoice lods = chooseLods(candidates, settings.max_error_px, settings.triangle_budget);
+  stats.chunks_drawn = visible.size();
+  stats.max_lod_error_px = lods.max_error_px;
+  stats.budget_limited = lods.budget_limited;
+
+  // Materials by feature set, only those with triangles in view: each variant is bound once and
+  // draws its materials' groups, and no variant is built that the frame does not draw.
+  if (!look.materials) return Error{"SceneLook.materials is null"};
+  const MaterialTable& materials = *look.materials;
+  const bool has_env = look.environment != nullptr;
+  std::vector<bool> used(materials.materials().size(), false);
+  for (std::size_t i = 0; i < visible.size(); ++i)
+    for (const sim::TagRange& g :
+         visible[i]->levels[static_cast<std::size_t>(lods.level[i])].groups)
+      used[materials.materialOf(g.tag)] = true;
+  std::map<FeatureSet, std::vector<std::uint32_t>> by_variant;
+  for (std::uint32_t m = 0; m < materials.materials().size(); ++m) {
+    if (!used[m]) continue;
+    Material effective = materials.material(m);
+    const bool patch_ok =
+        effective.patch < 0 || (static_cast<std::size_t>(effective.patch) < look.patches.size() &&
+                                look.patches[static_cast<std::size_t>(effective.patch)] != nullptr);
+    if (!patch_ok) effective.patch = -1;
+    by_variant[featuresFor(settings.mode, effective, has_env)].push_back(m);
+  }
+
+  target.bindForDrawing();
+  glClearColor(settings.background_srgb.r, settings.background_srgb.g, settings.background_srgb.b,
+               1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+
+  const glm::dmat4 clip_from_target = camera.projection() * camera.viewFromTarget();
+  const glm::vec3 eye_rel(camera.eye_mm - camera.target_mm);
+  const int light_count = static_cast<int>(std::min<std::size_t>(look.lights.size(), 4));
+  std::vector<glm::vec3> light_dirs, light_colors;
+  for (int i = 0; i < light_count; ++i) {
+    light_dirs.push_back(glm::normalize(look.lights[static_cast<std::size_t>(i)].direction));
+    light_colors.push_back(look.lights[static_cast<std::size_t>(i)].color);
+  }
+
+  for (const auto& [features, members] : by_variant) {
+    auto program = shaders_->program(surfaceProgram(), features);
+    if (!program) return program.error();
+    const GLuint p = *program;
+    stats.variants.push_back(features);
+    glUseProgram(p);
+    glProgramUniform3fv(p, uniform(p, "u_target_mm"), 1,
+                        glm::value_ptr(glm::vec3(camera.target_mm)));
+    glProgramUniform3fv(p, uniform(p, "u_eye_rel_mm"), 1, glm::value_ptr(eye_rel));
+    glProgramUniform1f(p, uniform(p, "u_exposure"), settings.exposure);
+    glProgramUniform1i(p, uniform(p, "u_light_count"), light_count);
+    if (light_count > 0) {
+      glProgramUniform3fv(p, uniform(p, "u_light_dir"), light_count, glm::value_ptr(light_dirs[0]));
+      glProgramUniform3fv(p, uniform(p, "u_light_color"), light_count,
+                          glm::value_ptr(light_colors[0]));
+    }
+    glProgramUniform2fv(p, uniform(p, "u_height_range_um"), 1,
+                        glm::value_ptr(settings.height_range_um));
+    glProgramUniform2fv(p, uniform(p, "u_ra_range_um"), 1, glm::value_ptr(settings.ra_range_um));
+    if (has_env && features.count("ENVIRONMENT")) look.environment->bind(p);
+
+    std::vector<bool> in_variant(materials.materials().size(), false);
+    for (std::uint32_t m : members) in_variant[m] = true;
+    std::uint32_t bound_material = ~0u;
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+      const GpuChunk& c = *visible[i];
+      const GpuChunk::Level& level = c.levels[static_cast<std::size_t>(lods.level[i])];
+      bool chunk_set = false;
+      for (const sim::TagRange& g : level.groups) {
+        const std::uint32_t m = materials.materialOf(g.tag);
+        if (!in_variant[m] || g.index_count == 0) continue;
+        if (!chunk_set) {
+          const glm::dvec3 offset = c.origin_mm - camera.target_mm;
+          const glm::mat4 clip =
+              toFloat(clip_from_target * glm::translate(glm::dmat4(1.0), offset));
+          glProgramUniformMatrix4fv(p, uniform(p, "u_clip_from_chunk"), 1, GL_FALSE,
+                                    glm::value_ptr(clip));
+          glProgramUniform3fv(p, uniform(p, "u_chunk_offset_mm"), 1,
+                              glm::value_ptr(glm::vec3(offset)));
+          glBindVertexArray(c.vertex_array.get());
+          chunk_set = true;
+        }
+        if (m != bound_material) {
+          const Material& mat = materials.material(m);
+          glProgramUniform3fv(p, uniform(p, "u_base_color"), 1, glm::value_ptr(mat.base_color));
+          glProgramUniform3fv(p, uniform(p, "u_tag_color"), 1, glm::value_ptr(mat.tag_color));
+          glProgramUniform1f(p, uniform(p, "u_ambient"), mat.ambient);
+          glProgramUniform1f(p, uniform(p, "u_diffuse"), mat.diffuse);
+          glProgramUniform1f(p, uniform(p, "u_specular"), mat.specular);
+          glProgramUniform1f(p, uniform(p, "u_shininess"), mat.shininess);
+          glProgramUniform1f(p, uniform(p, "u_reflection"), mat.reflection);
+          glProgramUniform3fv(p, uniform(p, "u_f0"), 1, glm::value_ptr(mat.f0));
+          glProgramUniform1f(p, uniform(p, "u_roughness"), mat.roughness);
+          glProgramUniform3fv(p, uniform(p, "u_noise_wavelength_mm"), 1,
+                              glm::value_ptr(mat.noise_wavelength_mm));
+          glProgramUniform1f(p, uniform(p, "u_noise_amplitude"), mat.noise_amplitude);
+          glProgramUniform1i(p, uniform(p, "u_noise_octaves"), mat.noise_octaves);
+          glProgramUniform1i(p, uniform(p, "u_noise_seed"), static_cast<GLint>(m));
+          glProgramUniform1f(p, uniform(p, "u_ra_um"), mat.ra_um);
+          if (features.count("HEIGHT_FIELD"))
+            look.patches[static_cast<std::size_t>(mat.patch)]->bind(p);
+          bound_material = m;
+        }
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
+                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
+                                                     sizeof(std::uint32_t)));
+        stats.triangles_drawn += g.index_count / 3;
+        ++stats.draw_calls;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < visible.size(); ++i)
+    stats.triangles_full += visible[i]->lod_levels.front().triangles;
+
+  if (settings.show_normals) {
+    auto program = shaders_->program(normalsProgram(), {});
+    if (!program) return program.error();
+    const GLuint p = *program;
+    glUseProgram(p);
+    glProgramUniform1f(p, uniform(p, "u_normal_length_mm"), settings.normal_length_mm);
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+      const GpuChunk& c = *visible[i];
+      const glm::dvec3 offset = c.origin_mm - camera.target_mm;
+      const glm::mat4 clip = toFloat(clip_from_target * glm::translate(glm::dmat4(1.0), offset));
+      glProgramUniformMatrix4fv(p, uniform(p, "u_clip_from_chunk"), 1, GL_FALSE,
+                                glm::value_ptr(clip));
+      glBindVertexArray(c.vertex_array.get());
+      const GpuChunk::Level& level = c.levels[static_cast<std::size_t>(lods.level[i])];
+      for (const sim::TagRange& g : level.groups) {
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
+                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
+                                                     sizeof(std::uint32_t)));
+        ++stats.draw_calls;
+      }
+    }
+  }
+  glBindVertexArray(0);
+  glUseProgram(0);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+  stats.submit_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return stats;
+}
+
+}  // namespace dextwin::render

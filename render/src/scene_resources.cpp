@@ -1,0 +1,112 @@
+#include "dextwin/render/scene_resources.h"
+
+#include "dextwin/sim/stopwatch.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace dextwin::render {
+
+StudioSettings SceneResourcesOptions::productStudio() {
+  StudioSettings s;
+  s.width_px = 256;
+  s.filter.max_width_px = 256;
+  s.zenith = glm::vec3(0.75f);
+  s.horizon = glm::vec3(0.22f);
+  s.floor = glm::vec3(0.45f, 0.45f, 0.46f);
+  s.softboxes = {
+      {35.0f, 40.0f, 50.0f, 30.0f, glm::vec3(9.0f)},    // key, above front left
+      {-60.0f, 65.0f, 18.0f, 70.0f, glm::vec3(5.0f)},   // strip overhead
+      {-140.0f, 15.0f, 70.0f, 22.0f, glm::vec3(3.0f)},  // fill, behind right
+      {-90.0f, -25.0f, 60.0f, 25.0f, glm::vec3(4.0f)},  // below the front (walls seen from above)
+      {20.0f, -35.0f, 40.0f, 20.0f, glm::vec3(2.5f)},   // below, right
+  };
+  return s;
+}
+
+Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim::TriDexel& model,
+                                              std::span<const PatchSource> patches,
+                                              const SceneResourcesOptions& options) {
+  PatchOfProcess patch_of_process(scene.processes.size(), -1);
+  std::vector<float> ra_of_process(scene.processes.size(), 0.0f);
+  std::vector<HeightTexture> textures;
+  std::vector<const sim::HeightPatch*> sources;
+  float lo = 0.0f, hi = 0.0f, ra_max = 0.0f;
+  bool any = false;
+  for (const PatchSource& p : patches) {
+    if (!p.patch || p.process >= scene.processes.size())
+      return Error{"patch source for processes[" + std::to_string(p.process) +
+                   "]: no such process or no patch"};
+    auto texture = HeightTexture::create(*p.patch);
+    if (!texture)
+      return Error{"processes[" + std::to_string(p.process) + "] patch \"" + p.patch->name +
+                   "\": " + texture.error().message};
+    texture->setExaggeration(options.height_exaggeration);
+    patch_of_process[p.process] = static_cast<int>(textures.size());
+    ra_of_process[p.process] = p.ra_um;
+    ra_max = std::max(ra_max, p.ra_um);
+    textures.push_back(std::move(texture).value());
+    sources.push_back(p.patch);
+    for (float h : p.patch->offsets_um) {
+      lo = any ? std::min(lo, h) : h;
+      hi = any ? std::max(hi, h) : h;
+      any = true;
+    }
+  }
+  SceneResources r(defaultMaterials(scene, model, patch_of_process, options.metal));
+  for (std::size_t i = 0; i < model.cutRecords().size(); ++i) {
+    const std::uint32_t process = model.cutRecords()[i].process;
+    const std::uint32_t m =
+        r.materials_.materialOf(sim::kFirstCutTag + static_cast<std::uint32_t>(i));
+    if (process < ra_of_process.size()) r.materials_.material(m).ra_um = ra_of_process[process];
+  }
+  r.textures_ = std::move(textures);
+  r.sources_ = std::move(sources);
+  for (const HeightTexture& t : r.textures_) r.texture_ptrs_.push_back(&t);
+  if (any) {
+    const float pad = 0.02f * std::max(hi - lo, 1e-3f);
+    r.height_range_um_ = {lo - pad, hi + pad};
+  }
+  if (ra_max > 0.0f) r.ra_range_um_ = {0.0f, 1.25f * ra_max};
+  if (options.environment) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto env = Environment::studio(options.studio);
+    if (!env) return Error{"environment: " + env.error().message};
+    r.environment_.emplace(std::move(env).value());
+    r.environment_ms_ = sim::msSince(t0);
+  }
+  r.lights_ = studioLights();
+  return r;
+}
+
+SceneLook SceneResources::look() const {
+  SceneLook look;
+  look.materials = &materials_;
+  look.patches = texture_ptrs_;
+  look.environment = environment();
+  look.lights = lights_;
+  return look;
+}
+
+PatchCoordinatesFn SceneResources::patchCoordinates() const {
+  bool any_planar = false;
+  for (const sim::HeightPatch* p : sources_)
+    any_planar = any_planar || p->kind == sim::PatchParametrisation::kPlanar;
+  if (!any_planar) return {};
+  return [this](std::uint32_t tag, const sim::Vec3& world) -> std::optional<PatchCoordinates> {
+    const int p = materials_.material(materials_.materialOf(tag)).patch;
+    if (p < 0) return std::nullopt;
+    const sim::HeightPatch& patch = *sources_[static_cast<std::size_t>(p)];
+    if (patch.kind != sim::PatchParametrisation::kPlanar) return std::nullopt;
+    const PlanarCoordinates pc = planarCoordinates(patch, world);
+    return PatchCoordinates{glm::vec2(pc.u_mm, pc.v_mm), glm::vec3(pc.tangent)};
+  };
+}
+
+void SceneResources::applyLegends(FrameSettings& settings) const {
+  settings.height_range_um = height_range_um_;
+  settings.ra_range_um = ra_range_um_;
+}
+
+}  // namespace dextwin::render

@@ -1,0 +1,420 @@
+// FrameRenderer and what it draws with: camera framing and frustum, level-of-detail choice,
+// incremental chunk upload, culling, and the metal view's Blinn-Phong against its closed form.
+#include "dextwin/render/frame_renderer.h"
+
+#include "dextwin/render/builtin_shaders.h"
+#include "gl_test.h"
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <vector>
+
+namespace dextwin::render {
+namespace {
+
+// A square of side `size_mm` in the plane z = z_mm, facing +z, as one chunk of `tag`.
+std::shared_ptr<sim::ChunkMesh> square(glm::ivec3 chunk, sim::Vec3 center_mm, double size_mm,
+                                       std::uint32_t tag, std::uint64_t version = 1) {
+  auto m = std::make_shared<sim::ChunkMesh>();
+  m->chunk = chunk;
+  m->version = version;
+  m->origin_mm = center_mm;
+  const float h = static_cast<float>(size_mm / 2);
+  m->positions = {{-h, -h, 0}, {h, -h, 0}, {h, h, 0}, {-h, h, 0}};
+  m->normals.assign(4, sim::packNormal({0, 0, 1}));
+  m->vertex_cells = {0, 1, 2, 3};
+  m->cell_stride = 1;
+  m->indices = {0, 1, 2, 0, 2, 3};
+  m->groups = {{tag, 0, 6}};
+  return m;
+}
+
+TEST(Camera, FrameBoxKeepsTheWholeBoxInView) {
+  sim::Aabb box{{-50, -50, 0}, {50, 50, 100}};
+  for (ViewPreset p : {ViewPreset::Iso, ViewPreset::Front, ViewPreset::Top, ViewPreset::Left}) {
+    const Camera c = frameBox(box, p, 1280, 720);
+    const glm::dmat4 vp = c.viewProjection();
+    double extent = 0;  // largest |ndc| over the corners
+    for (int i = 0; i < 8; ++i) {
+      const sim::Vec3 corner{i & 1 ? box.hi.x : box.lo.x, i & 2 ? box.hi.y : box.lo.y,
+                             i & 4 ? box.hi.z : box.lo.z};
+      const glm::dvec4 clip = vp * glm::dvec4(corner, 1.0);
+      ASSERT_GT(clip.w, 0.0);
+      const glm::dvec3 ndc = glm::dvec3(clip) / clip.w;
+      extent = std::max({extent, std::abs(ndc.x), std::abs(ndc.y)});
+      EXPECT_GT(ndc.z, -1.0);
+      EXPECT_LT(ndc.z, 1.0);
+    }
+    EXPECT_LT(extent, 1.0) << viewPresetName(p);
+    EXPECT_GT(extent, 0.5) << viewPresetName(p) << ": the box should fill the view";
+    EXPECT_TRUE(c.frustum().intersects(box));
+  }
+}
+
+TEST(Camera, PixelsPerMmMatchesTheProjectionOfAMillimetre) {
+  sim::Aabb box{{-10, -10, -10}, {10, 10, 10}};
+  const Camera c = frameBox(box, ViewPreset::Front, 800, 600);
+  // A 1 mm segment across the view at the target projects to pixelsPerMm pixels.
+  const glm::dmat4 vp = c.viewProjection();
+  const auto px = [&](sim::Vec3 p) {
+    const glm::dvec4 clip = vp * glm::dvec4(p, 1.0);
+    return glm::dvec2(clip) / clip.w * glm::dvec2(c.width_px / 2.0, c.height_px / 2.0);
+  };
+  const double measured =
+      glm::length(px(c.target_mm + sim::Vec3(0.5, 0, 0)) - px(c.target_mm - sim::Vec3(0.5, 0, 0)));
+  EXPECT_NEAR(c.pixelsPerMm(c.target_mm), measured, 1e-9 * measured);
+}
+
+TEST(Camera, FrustumRejectsBoxesBehindAndBeside) {
+  Camera c;
+  c.eye_mm = {0, -100, 0};
+  c.target_mm = {0, 0, 0};
+  const Frustum f = c.frustum();
+  EXPECT_TRUE(f.intersects({{-1, -1, -1}, {1, 1, 1}}));
+  EXPECT_FALSE(f.intersects({{-1, -300, -1}, {1, -200, 1}}));  // behind the eye
+  EXPECT_FALSE(f.intersects({{500, -1, -1}, {510, 1, 1}}));    // far to the side
+  EXPECT_FALSE(f.intersects({{-1, 2000, -1}, {1, 2010, 1}}));  // beyond the far plane
+}
+
+TEST(Camera, ParsesPresetsAndNamesBadOnes) {
+  EXPECT_EQ(parseViewPreset("top").value(), ViewPreset::Top);
+  const auto bad = parseViewPreset("diagonal");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("\"diagonal\""), std::string::npos);
+  EXPECT_NE(bad.error().message.find("iso"), std::string::npos);
+  EXPECT_EQ(parseViewMode("pbr").value(), ViewMode::Pbr);
+  EXPECT_FALSE(parseViewMode("chrome").ok());
+}
+
+TEST(LodSelect, TakesTheCoarsestLevelWithinThePixelError) {
+  const std::vector<LodLevel> levels{{0.0, 1000}, {0.1, 400}, {0.4, 100}, {1.6, 20}};
+  // 5 px per mm: errors 0, 0.5, 2, 8 px.
+  const std::vector<LodCandidate> one{{levels, 5.0}};
+  EXPECT_EQ(chooseLods(one, 1.0, 1u << 30).level[0], 1);
+  EXPECT_EQ(chooseLods(one, 2.0, 1u << 30).level[0], 2);
+  EXPECT_EQ(chooseLods(one, 0.1, 1u << 30).level[0], 0);
+  const LodChoice c = chooseLods(one, 1.0, 1u << 30);
+  EXPECT_EQ(c.triangles, 400u);
+  EXPECT_DOUBLE_EQ(c.max_error_px, 0.5);
+  EXPECT_FALSE(c.budget_limited);
+}
+
+TEST(LodSelect, ABudgetCoarsensTheChunksWhereItCostsTheLeastError) {
+  const std::vector<LodLevel> levels{{0.0, 1000}, {0.1, 400}, {0.4, 100}};
+  // Near (10 px/mm) and far (1 px/mm) chunks: within 1 px the near one keeps level 1
+  // (1 px), the far one takes level 2 (0.4 px).
+  const std::vector<LodCandidate> two{{levels, 10.0}, {levels, 1.0}};
+  LodChoice c = chooseLods(two, 1.0, 1u << 30);
+  EXPECT_EQ(c.level, (std::vector<int>{1, 2}));
+  EXPECT_EQ(c.triangles, 500u);
+  // 200 triangles: only the near chunk can give more (400 -> 100, +4 px).
+  c = chooseLods(two, 1.0, 200);
+  EXPECT_EQ(c.level, (std::vector<int>{2, 2}));
+  EXPECT_EQ(c.triangles, 200u);
+  EXPECT_TRUE(c.budget_limited);
+  EXPECT_FALSE(c.over_budget);
+  EXPECT_DOUBLE_EQ(c.max_error_px, 4.0);
+  // 100 cannot be met.
+  c = chooseLods(two, 1.0, 100);
+  EXPECT_TRUE(c.over_budget);
+  EXPECT_EQ(c.triangles, 200u);
+}
+
+TEST(LodSelect, SkipsLevelsThatSaveNothing) {
+  // A level whose simplification failed keeps the full triangle count: never chosen.
+  const std::vector<LodLevel> levels{{0.0, 1000}, {0.1, 1000}};
+  const std::vector<LodCandidate> one{{levels, 1.0}};
+  EXPECT_EQ(chooseLods(one, 1.0, 1u << 30).level[0], 1);  // same count, allowed: no worse
+  EXPECT_EQ(chooseLods(one, 1.0, 10).triangles, 1000u);
+}
+
+class FrameRendererGl : public test::GlTest {};
+
+TEST_F(FrameRendererGl, UploadsOnlyChangedChunksAndDropsRemovedOnes) {
+  ChunkBuffers buffers;
+  sim::MeshSnapshot s;
+  s.version = 1;
+  s.chunks = {square({0, 0, 0}, {0, 0, 0}, 10, sim::kFirstCutTag),
+              square({1, 0, 0}, {10, 0, 0}, 10, sim::kFirstCutTag)};
+  ChunkSyncStats st = buffers.sync(s);
+  EXPECT_EQ(st.uploaded, 2u);
+  EXPECT_EQ(st.kept, 0u);
+  EXPECT_EQ(st.bytes_uploaded, 2u * (4 * 16 + 6 * 4));
+  st = buffers.sync(s);
+  EXPECT_EQ(st.uploaded, 0u);
+  EXPECT_EQ(st.kept, 2u);
+  s.version = 2;
+  s.chunks[1] = square({1, 0, 0}, {10, 0, 0}, 8, sim::kFirstCutTag, 2);
+  st = buffers.sync(s);
+  EXPECT_EQ(st.uploaded, 1u);
+  EXPECT_EQ(st.kept, 1u);
+  s.chunks.pop_back();
+  st = buffers.sync(s);
+  EXPECT_EQ(st.dropped, 1u);
+  EXPECT_EQ(buffers.chunks().size(), 1u);
+  EXPECT_EQ(buffers.residentBytes(), 4u * 16 + 6 * 4);
+  ASSERT_EQ(buffers.chunks()[0]->bounds_mm.lo, sim::Vec3(-5, -5, 0));
+}
+
+// The closed form of surface.frag's metal view for one light, no reflection blend.
+glm::dvec3 blinnPhong(const Material& m, const Light& light, glm::dvec3 n, glm::dvec3 v) {
+  const glm::dvec3 l = glm::normalize(glm::dvec3(light.direction));
+  const glm::dvec3 h = glm::normalize(l + v);
+  const glm::dvec3 base(m.base_color);
+  return base * double(m.ambient) +
+         glm::dvec3(light.color) *
+             (base * double(m.diffuse) * glm::dot(n, l) +
+              glm::dvec3(m.specular * std::pow(glm::dot(n, h), double(m.shininess))));
+}
+double display(double c) {  // tonemap.glsl: filmic, then sRGB
+  const double f = std::clamp((c * (2.51 * c + 0.03)) / (c * (2.43 * c + 0.59) + 0.14), 0.0, 1.0);
+  return f <= 0.0031308 ? 12.92 * f : 1.055 * std::pow(f, 1 / 2.4) - 0.055;
+}
+
+TEST_F(FrameRendererGl, MetalViewOfAPlaneIsTheBlinnPhongClosedForm) {
+  ShaderLibrary shaders({}, log().logger());  // built-in copies
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  s.chunks = {square({0, 0, 0}, {0, 0, 0}, 200, sim::kFirstCutTag)};
+  Material m;
+  m.base_color = {0.5f, 0.4f, 0.3f};
+  m.ambient = 0.1f;
+  m.diffuse = 0.6f;
+  m.specular = 0.8f;
+  m.shininess = 20.0f;
+  m.reflection = 0.0f;
+  MaterialTable materials(m);
+  const std::vector<Light> lights{{glm::normalize(glm::vec3(0.3f, -0.4f, 0.8f)), glm::vec3(0.9f)}};
+  SceneLook look;
+  look.materials = &materials;
+  look.lights = lights;
+  Camera cam;
+  cam.eye_mm = {0, 0, 100};
+  cam.target_mm = {0, 0, 0};
+  cam.up = {0, 1, 0};
+  cam.width_px = cam.height_px = 65;
+  cam.near_mm = 10;
+  cam.far_mm = 500;
+  auto target = OffscreenTarget::create({65, 65, 1, ColorFormat::Rgba32F});
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  FrameSettings settings;
+  auto stats = renderer.render(s, look, cam, settings, *target);
+  ASSERT_TRUE(stats.ok()) << stats.error().message << "\n" << log().text();
+  EXPECT_EQ(stats->triangles_drawn, 2u);
+  EXPECT_EQ(stats->chunks_culled, 0u);
+  ASSERT_EQ(stats->variants.size(), 1u);
+  EXPECT_EQ(stats->variants[0], (FeatureSet{"VIEW_METAL"}));
+
+  std::vector<float> px;
+  target->readRgbaFloat(px);
+  const glm::dmat4 inv = glm::inverse(cam.viewProjection());
+  double worst = 0;
+  for (int row = 2; row < 65; row += 10) {
+    for (int col = 2; col < 65; col += 10) {
+      // The pixel centre's ray meets the plane z = 0 at p; the view vector is from p to the eye.
+      const glm::dvec2 ndc{(col + 0.5) / 65 * 2 - 1, 1 - (row + 0.5) / 65 * 2};
+      glm::dvec4 a = inv * glm::dvec4(ndc, -1, 1), b = inv * glm::dvec4(ndc, 1, 1);
+      const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
+      const glm::dvec3 p = pa + (pb - pa) * (-pa.z / (pb.z - pa.z));
+      const glm::dvec3 c = blinnPhong(m, lights[0], {0, 0, 1}, glm::normalize(cam.eye_mm - p));
+      const float* got = &px[static_cast<std::size_t>(row * 65 + col) * 4];
+      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - display(c[k])));
+    }
+  }
+  EXPECT_LT(worst, 2e-4) << "largest difference from the closed form, of 1.0 full scale";
+}
+
+TEST_F(FrameRendererGl, CullsChunksOutsideTheViewAndDrawsNothingForThem) {
+  ShaderLibrary shaders({}, log().logger());
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  s.chunks = {square({0, 0, 0}, {0, 0, 0}, 10, sim::kFirstCutTag),
+              square({1, 0, 0}, {400, 0, 0}, 10, sim::kFirstCutTag),
+              square({2, 0, 0}, {0, 0, 300}, 10, sim::kFirstCutTag)};  // behind the eye
+  MaterialTable materials{Material{}};
+  const std::vector<Light> lights = studioLights();
+  SceneLook look{&materials, {}, nullptr, lights};
+  Camera cam;
+  cam.eye_mm = {0, 0, 100};
+  cam.up = {0, 1, 0};
+  cam.width_px = cam.height_px = 32;
+  auto target = OffscreenTarget::create({32, 32, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  auto stats = renderer.render(s, look, cam, FrameSettings{}, *target);
+  ASSERT_TRUE(stats.ok()) << stats.error().message;
+  EXPECT_EQ(stats->chunks, 3u);
+  EXPECT_EQ(stats->chunks_culled, 2u);
+  EXPECT_EQ(stats->chunks_drawn, 1u);
+  EXPECT_EQ(stats->triangles_drawn, 2u);
+}
+
+TEST_F(FrameRendererGl, ToolViewColoursEachTagAndNeedsNoOtherFeature) {
+  ShaderLibrary shaders({}, log().logger());
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  // Two squares side by side, seen from above, each its own tag and material.
+  s.chunks = {square({0, 0, 0}, {-10, 0, 0}, 20, sim::kFirstCutTag),
+              square({1, 0, 0}, {10, 0, 0}, 20, sim::kFirstCutTag + 1)};
+  Material a, b;
+  a.tag_color = {1, 0, 0};
+  b.tag_color = {0, 0, 1};
+  b.noise_amplitude = 0.5f;  // noisy, but the tool view does not need the noise
+  MaterialTable materials(a);
+  materials.assign(sim::kFirstCutTag + 1, materials.add(b));
+  const std::vector<Light> lights{{glm::vec3(0, 0, 1), glm::vec3(1.0f)}};
+  SceneLook look{&materials, {}, nullptr, lights};
+  Camera cam;
+  cam.eye_mm = {0, 0, 60};
+  cam.up = {0, 1, 0};
+  cam.width_px = 64;
+  cam.height_px = 32;
+  auto target = OffscreenTarget::create({64, 32, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  FrameSettings settings;
+  settings.mode = ViewMode::Tool;
+  auto stats = renderer.render(s, look, cam, settings, *target);
+  ASSERT_TRUE(stats.ok()) << stats.error().message;
+  ASSERT_EQ(stats->variants.size(), 1u);
+  EXPECT_EQ(stats->variants[0], (FeatureSet{"VIEW_TOOL"}));
+  std::vector<std::uint8_t> px;
+  target->readRgba8(px);
+  const std::uint8_t* left = &px[(16 * 64 + 16) * 4];
+  const std::uint8_t* right = &px[(16 * 64 + 48) * 4];
+  EXPECT_GT(left[0], 200);
+  EXPECT_EQ(left[2], 0);
+  EXPECT_GT(right[2], 200);
+  EXPECT_EQ(right[0], 0);
+}
+
+}  // namespace
+}  // namespace dextwin::render
+
+namespace dextwin::render {
+namespace {
+
+// A copy of the built-in shaders in a temporary directory, removed at the end.
+class ShaderCopy {
+ public:
+  ShaderCopy()
+      : dir_(std::filesystem::temp_directory_path() /
+             ("dextwin-shaders-" + std::to_string(::getpid()) + "-" +
+              std::to_string(reinterpret_cast<std::uintptr_t>(this)))) {
+    std::filesystem::create_directories(dir_);
+    for (const BuiltinShader& s : builtinShaders())
+      std::ofstream(dir_ / std::string(s.name)) << s.source;
+  }
+  ~ShaderCopy() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+TEST_F(FrameRendererGl, HotReloadOfABrokenSurfaceShaderKeepsDrawingAndNamesFileAndLine) {
+  ShaderCopy copy;
+  ShaderLibrary shaders({copy.dir()}, log().logger());
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  s.chunks = {square({0, 0, 0}, {0, 0, 0}, 200, sim::kFirstCutTag)};
+  Material m;
+  m.tag_color = {0, 1, 0};
+  MaterialTable materials(m);
+  const std::vector<Light> lights{{glm::vec3(0, 0, 1), glm::vec3(1.0f)}};
+  SceneLook look{&materials, {}, nullptr, lights};
+  Camera cam;
+  cam.eye_mm = {0, 0, 100};
+  cam.up = {0, 1, 0};
+  cam.width_px = cam.height_px = 16;
+  auto target = OffscreenTarget::create({16, 16, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  FrameSettings settings;
+  settings.mode = ViewMode::Tool;
+  const auto centre = [&] {
+    auto stats = renderer.render(s, look, cam, settings, *target);
+    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message);
+    std::vector<std::uint8_t> px;
+    target->readRgba8(px);
+    return glm::ivec3(px[(8 * 16 + 8) * 4], px[(8 * 16 + 8) * 4 + 1], px[(8 * 16 + 8) * 4 + 2]);
+  };
+  const glm::ivec3 before = centre();
+  EXPECT_GT(before.g, 200);
+
+  // Break the tool view's colour line: a syntax error on a known line of surface.frag.
+  const std::filesystem::path frag = copy.dir() / "surface.frag";
+  std::string text;
+  {
+    std::ifstream in(frag);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t at = text.find("  color = u_tag_color * u_ambient * 2.0;");
+  ASSERT_NE(at, std::string::npos);
+  const int line = 1 + static_cast<int>(std::count(
+                           text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+  std::string broken = text;
+  broken.insert(at, "  this is not glsl;\n");
+  std::ofstream(frag) << broken;
+  std::filesystem::last_write_time(
+      frag, std::filesystem::last_write_time(frag) + std::chrono::seconds(2));
+  ReloadReport report = renderer.reloadShaders();
+  ASSERT_EQ(report.errors.size(), 1u);
+  EXPECT_NE(report.errors[0].message.find("surface.frag:" + std::to_string(line) + ":"),
+            std::string::npos)
+      << report.errors[0].message;
+  EXPECT_EQ(centre(), before) << "the last good program keeps drawing";
+
+  // A working change (the tool view's colour doubled dimmer) takes effect without a restart.
+  std::string dimmer = text;
+  dimmer.replace(at, std::string("  color = u_tag_color * u_ambient * 2.0;").size(),
+                 "  color = u_tag_color * u_ambient * 2.0 * 0.0;");
+  dimmer.replace(dimmer.find("* max(dot(n, u_light_dir[i]), 0.0) * 0.8;"),
+                 std::string("* max(dot(n, u_light_dir[i]), 0.0) * 0.8;").size(),
+                 "* max(dot(n, u_light_dir[i]), 0.0) * 0.2;");
+  std::ofstream(frag) << dimmer;
+  std::filesystem::last_write_time(
+      frag, std::filesystem::last_write_time(frag) + std::chrono::seconds(4));
+  report = renderer.reloadShaders();
+  EXPECT_TRUE(report.errors.empty());
+  EXPECT_GE(report.programs_rebuilt, 1);
+  const glm::ivec3 after = centre();
+  EXPECT_LT(after.g, before.g - 60);
+  EXPECT_GT(after.g, 20);
+}
+
+TEST_F(FrameRendererGl, PublishesTheSurfaceParametersWithRangesForAMaterialEditor) {
+  ShaderLibrary shaders({}, log().logger());
+  auto params = shaders.parameters(FrameRenderer::surfaceProgram(), {"VIEW_METAL"});
+  ASSERT_TRUE(params.ok()) << params.error().message;
+  const auto find = [&](const std::string& name) -> const ShaderParameter* {
+    for (const ShaderParameter& p : *params)
+      if (p.name == name) return &p;
+    return nullptr;
+  };
+  const ShaderParameter* shininess = find("u_shininess");
+  ASSERT_NE(shininess, nullptr);
+  EXPECT_EQ(shininess->type, ParameterType::Float);
+  ASSERT_TRUE(shininess->min && shininess->max);
+  EXPECT_FLOAT_EQ(*shininess->min, 1.0f);
+  EXPECT_FLOAT_EQ(*shininess->max, 1000.0f);
+  ASSERT_EQ(shininess->default_value.size(), 1u);
+  EXPECT_FLOAT_EQ(shininess->default_value[0], 60.0f);
+  const ShaderParameter* base = find("u_base_color");
+  ASSERT_NE(base, nullptr);
+  EXPECT_EQ(base->type, ParameterType::Color3);
+  EXPECT_EQ(base->label, "Base colour");
+}
+
+}  // namespace
+}  // namespace dextwin::render
