@@ -1,8 +1,9 @@
 # dextwin: the command-line client. For now it runs scenes offline in-process (`simulate`).
 add_executable(dextwin
   cli/main.cpp
+  cli/image_run.cpp
   cli/mesh_run.cpp
   cli/patch_output.cpp
   cli/simulate_command.cpp
   cli/simulation_report.cpp)
-target_link_libraries(dextwin PRIVATE dextwin_sim Boost::json CLI11::CLI11 dextwin_warnings)
+target_link_libraries(dextwin PRIVATE dextwin_sim dextwin_render Boost::json CLI11::CLI11 dextwin_warnings)

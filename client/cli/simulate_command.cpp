@@ -41,6 +41,34 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
                   "roughness profiles (CSV) into this directory, creating it");
   cmd->add_option("--patch-format", args.patch_format, "Image format of --patches: exr or tiff")
       ->check(CLI::IsMember({"exr", "tiff"}));
+  cmd->add_option("--image", args.image.path,
+                  "Render the result headless (EGL) into an image: .png, .jpg or .exr");
+  cmd->add_option("--width", args.image.width_px, "Image width in pixels")
+      ->check(CLI::Range(16, 16384));
+  cmd->add_option("--height", args.image.height_px, "Image height in pixels")
+      ->check(CLI::Range(16, 16384));
+  cmd->add_option("--view", args.image.view,
+                  "Framing of --image: iso, front, back, left, right, top, bottom");
+  cmd->add_option("--mode", args.image.mode,
+                  "Look of --image: metal, tool, pbr, height, normals, roughness");
+  cmd->add_option("--samples", args.image.samples, "Multisamples per pixel of --image")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--device", args.image.device,
+                  "EGL device for --image: an index, a DRM path, surfaceless, or a name");
+  cmd->add_option("--shaders", args.image.shaders_dir,
+                  "Shader directory (default: $DEXTWIN_SHADERS, the source tree's, or built in)");
+  cmd->add_option("--pixel-error", args.image.max_error_px,
+                  "Level of detail: geometric error allowed on screen, in pixels")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--exaggerate", args.image.height_exaggeration,
+                  "Display factor on micro-topography slopes")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option(
+         "--zoom", args.image.zoom,
+         "Magnify --image this many times over the whole-part framing (narrower field of view)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_flag("--show-normals", args.image.show_normals,
+                "Overlay each vertex normal as a line (geometry shader)");
   cmd->add_option("--chunk-cells", args.chunk_cells,
                   "Lattice cells per mesh chunk edge (re-meshing and level-of-detail unit)")
       ->check(CLI::Range(4, 62));
@@ -56,6 +84,12 @@ int runSimulate(const SimulateArgs& args) {
   if (!args.mesh_path.empty()) {  // refuse a bad name before the work
     if (auto format = sim::meshFormatOf(args.mesh_path); !format) {
       std::cerr << "dextwin simulate: --mesh: " << format.error().message << "\n";
+      return 2;
+    }
+  }
+  if (!args.image.path.empty()) {
+    if (auto checked = checkImageArgs(args.image); !checked) {
+      std::cerr << "dextwin simulate: " << checked.error().message << "\n";
       return 2;
     }
   }
@@ -134,10 +168,21 @@ int runSimulate(const SimulateArgs& args) {
     }
     timings.export_ms = std::chrono::duration<double, std::milli>(Clock::now() - te).count();
   }
+  ProcessAnalyses analyses{std::move(turning), std::move(broaching)};
+  std::optional<ImageRun> image;
+  if (!args.image.path.empty()) {
+    auto rendered = renderImage(args.image, *scene, run->model, *mesh.snapshot, analyses);
+    if (!rendered) {
+      std::cerr << "dextwin simulate: --image: " << rendered.error().message << "\n";
+      return 1;
+    }
+    image = std::move(rendered).value();
+  }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  const std::string text = boost::json::serialize(
-      simulationReport(*scene, *run, &mesh, {std::move(turning), std::move(broaching)},
-                       args.threads, timings, patch_files));
+  boost::json::object report =
+      simulationReport(*scene, *run, &mesh, analyses, args.threads, timings, patch_files);
+  if (image) report["render"] = imageReport(args.image, *image);
+  const std::string text = boost::json::serialize(report);
 
   if (args.report_path == "-") {
     std::cout << text << "\n";

@@ -1,6 +1,8 @@
 // `dextwin simulate`: runs a scene offline in-process and writes its JSON report.
 #pragma once
 
+#include "image_run.h"
+
 #include <CLI/CLI.hpp>
 
 #include <optional>
@@ -18,6 +20,7 @@ struct SimulateArgs {
   std::optional<double> lod_error_mm;  // export the simplified mesh within this error
   std::string patches_dir;             // height patches (images) and profiles (CSV)
   std::string patch_format = "exr";    // of the patch images: exr or tiff
+  ImageArgs image;                     // --image and its options; path empty: no image
   int chunk_cells = 48;
   int threads = 1;
   bool print = false;
