@@ -1,0 +1,203 @@
+// Frame benchmarks of the renderer on the standard turning scene (h = 0.1 mm, the scene's own),
+// meshed with levels of detail 0.2 and 0.8 mm, on whatever EGL device the machine has
+// (llvmpipe here). Each frame is timed from FrameRenderer::render to glFinish, after a warm-up
+// frame (shader builds, chunk upload) outside the timing.
+//
+//   Frame/<mode>/<framing>/<width>/<pixel error>
+//     framing 0: whole part (iso), 1: close-up (front, 16x zoom) of the turned surface.
+//     counters: triangles drawn, chunks culled, the largest projected LOD error (px), and the
+//     error of the frame: PSNR (dB) and mean |diff| (8-bit levels) against a 4x supersampled
+//     reference of the same frame (4x the width and height, 1 sample, box-filtered down; the same
+//     geometric error in mm), which is what moire or sparkle would lower.
+//   EncodeJpeg/<width>: the metal frame (whole part) to JPEG q85 through OpenImageIO, with
+//     the JPEG's PSNR against the frame as its error.
+// Targets (issue 5, this machine's llvmpipe): metal view at 1280x720 under 45 ms; its JPEG under
+// 4 ms.
+//
+//   build/release/tests/bench/bench_render [--benchmark_filter=Frame/metal]
+#include "dextwin/render/egl_context.h"
+#include "dextwin/render/frame_encode.h"
+#include "dextwin/render/frame_renderer.h"
+#include "dextwin/render/scene_resources.h"
+#include "image_compare.h"
+#include "render_scene.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+namespace dextwin::render {
+namespace {
+
+// What every benchmark shares: one context, the scene, its resources and one renderer (so the
+// chunks upload once).
+struct Bench {
+  EglContext context;
+  std::optional<ShaderLibrary> shaders;
+  test::RenderScene scene;
+  std::optional<SceneResources> resources;
+  std::optional<FrameRenderer> renderer;
+};
+
+Bench& bench() {
+  static std::unique_ptr<Bench> b = [] {
+    auto context = EglContext::create();
+    if (!context) throw std::runtime_error(context.error().message);
+    auto p = std::unique_ptr<Bench>(new Bench{std::move(context).value(), {}, {}, {}, {}});
+    p->shaders.emplace(ShaderLibraryOptions{}, nullptr);
+    const auto t0 = std::chrono::steady_clock::now();
+    p->scene = test::loadRenderScene("turning", 0.1, {0.2, 0.8});
+    auto resources = SceneResources::create(p->scene.scene, p->scene.run->model, p->scene.patches);
+    if (!resources) throw std::runtime_error(resources.error().message);
+    p->resources.emplace(std::move(resources).value());
+    p->renderer.emplace(*p->shaders);
+    std::fprintf(
+        stderr, "turning scene at h = 0.1 mm: %zu triangles, %zu chunks, set up in %.0f ms\n",
+        p->scene.snapshot->triangleCount(), p->scene.snapshot->chunks.size(),
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    return p;
+  }();
+  return *b;
+}
+
+Camera framing(int which, int width, int height) {
+  const sim::Aabb& box = bench().scene.bounds;
+  if (which == 0) return frameBox(box, ViewPreset::Iso, width, height);
+  return zoomed(frameBox(box, ViewPreset::Front, width, height), 16.0);
+}
+
+struct Drawn {
+  FrameStats stats;
+  Frame frame;
+};
+
+Drawn draw(ViewMode mode, const Camera& camera, int samples, double max_error_px) {
+  Bench& b = bench();
+  auto target =
+      OffscreenTarget::create({camera.width_px, camera.height_px, samples, ColorFormat::Rgba8});
+  if (!target) throw std::runtime_error(target.error().message);
+  FrameSettings settings;
+  settings.mode = mode;
+  settings.max_error_px = max_error_px;
+  b.resources->applyLegends(settings);
+  auto stats = b.renderer->render(*b.scene.snapshot, b.resources->look(), camera, settings, *target,
+                                  b.resources->patchCoordinates());
+  if (!stats) throw std::runtime_error(stats.error().message);
+  Drawn d{*stats, Frame{camera.width_px, camera.height_px, PixelType::Rgba8, {}, {}}};
+  target->readRgba8(d.frame.rgba8);
+  return d;
+}
+
+// Box-filters a frame `factor` times smaller in each direction.
+Frame downsample(const Frame& f, int factor) {
+  Frame out = Frame::blank(f.width_px / factor, f.height_px / factor, PixelType::Rgba8);
+  for (int y = 0; y < out.height_px; ++y)
+    for (int x = 0; x < out.width_px; ++x)
+      for (int c = 0; c < 4; ++c) {
+        int sum = 0;
+        for (int j = 0; j < factor; ++j)
+          for (int i = 0; i < factor; ++i)
+            sum +=
+                f.rgba8[(static_cast<std::size_t>(y * factor + j) * f.width_px + x * factor + i) *
+                            4 +
+                        c];
+        out.rgba8[(static_cast<std::size_t>(y) * out.width_px + x) * 4 + c] =
+            static_cast<std::uint8_t>((sum + factor * factor / 2) / (factor * factor));
+      }
+  return out;
+}
+
+void BM_Frame(benchmark::State& state) {
+  const auto mode = static_cast<ViewMode>(state.range(0));
+  const int width = static_cast<int>(state.range(2));
+  const int height = width * 9 / 16;
+  const double max_error_px = static_cast<double>(state.range(3));
+  const Camera camera = framing(static_cast<int>(state.range(1)), width, height);
+  Bench& b = bench();
+  auto target = OffscreenTarget::create({width, height, 4, ColorFormat::Rgba8});
+  if (!target) {
+    state.SkipWithError(target.error().message.c_str());
+    return;
+  }
+  FrameSettings settings;
+  settings.mode = mode;
+  settings.max_error_px = max_error_px;
+  b.resources->applyLegends(settings);
+  const SceneLook look = b.resources->look();
+  const PatchCoordinatesFn coordinates = b.resources->patchCoordinates();
+  FrameStats stats;
+  {  // warm-up: builds the variants, uploads the chunks
+    auto s = b.renderer->render(*b.scene.snapshot, look, camera, settings, *target, coordinates);
+    if (!s) {
+      state.SkipWithError(s.error().message.c_str());
+      return;
+    }
+    glFinish();
+  }
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto s = b.renderer->render(*b.scene.snapshot, look, camera, settings, *target, coordinates);
+    glFinish();
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    stats = *s;
+  }
+  // The error against a 4x supersampled reference of the same frame.
+  Frame frame{width, height, PixelType::Rgba8, {}, {}};
+  target->readRgba8(frame.rgba8);
+  Camera big = camera;
+  big.width_px = width * 4;
+  big.height_px = height * 4;
+  const Drawn reference = draw(mode, big, 1, max_error_px * 4);
+  const Frame small = downsample(reference.frame, 4);
+  const test::ImageDifference d = test::compareFrames(frame, small);
+  double mean_abs = 0;
+  for (std::size_t i = 0; i < frame.rgba8.size(); ++i)
+    if (i % 4 != 3) mean_abs += std::abs(int(frame.rgba8[i]) - int(small.rgba8[i]));
+  mean_abs /= 3.0 * static_cast<double>(frame.pixelCount());
+  state.counters["triangles"] = static_cast<double>(stats.triangles_drawn);
+  state.counters["chunks_culled"] = static_cast<double>(stats.chunks_culled);
+  state.counters["lod_error_px"] = stats.max_lod_error_px;
+  state.counters["psnr_db"] = d.psnr_db;
+  state.counters["mean_diff"] = mean_abs;
+  state.counters["max_diff"] = d.max_abs_diff;
+  state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up"));
+}
+
+void frameArgs(benchmark::internal::Benchmark* b) {
+  for (int mode = 0; mode <= static_cast<int>(ViewMode::Roughness); ++mode)
+    for (int framing_id : {0, 1})
+      for (int width : {1280, 1920})
+        for (int error : {1, 3}) {
+          if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
+          b->Args({mode, framing_id, width, error});
+        }
+}
+BENCHMARK(BM_Frame)->Apply(frameArgs)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+void BM_EncodeJpeg(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const Drawn d = draw(ViewMode::Metal, framing(0, width, width * 9 / 16), 4, 1.0);
+  EncodeOptions options;
+  options.format = ImageFormat::Jpeg;
+  options.jpeg_quality = 85;
+  std::vector<std::uint8_t> bytes;
+  for (auto _ : state) {
+    if (auto s = encodeImage(d.frame, options, bytes); !s) {
+      state.SkipWithError(s.error().message.c_str());
+      return;
+    }
+  }
+  auto decoded = decodeImage(bytes);
+  state.counters["bytes"] = static_cast<double>(bytes.size());
+  if (decoded) state.counters["psnr_db"] = test::compareFrames(d.frame, *decoded).psnr_db;
+}
+BENCHMARK(BM_EncodeJpeg)->Arg(1280)->Arg(1920)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace dextwin::render
+
+BENCHMARK_MAIN();

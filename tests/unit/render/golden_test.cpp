@@ -1,0 +1,222 @@
+// Golden images: every view of every standard scene, drawn on llvmpipe, against the PNGs under
+// tests/golden/. A frame passes with PSNR >= 45 dB and at most 0.5 % of its pixels off by more
+// than 4 levels in any channel. Frames here are bit-identical from run to run and across the
+// sessions that made them (Mesa 22.3 llvmpipe, AVX-512 Xeon); the margin is for llvmpipe's
+// rounding on another CPU. Measured on the pocket's metal view: a 20 % brighter key light gives
+// 39.0 dB and 9617 pixels (17 %) over 4 levels, halving the shininess 46.4 dB and 2065 pixels
+// (3.6 %) — both fail (Golden.ASmallChangeOfLightOrMaterialFailsTheTolerance). A 5 % brighter
+// key light moves no pixel by more than 3 levels and passes: that is the resolution of this test.
+//
+// DEXTWIN_UPDATE_GOLDEN=1 rewrites the PNGs from this build (look at them before committing).
+// A failing frame writes <name>.actual.png and <name>.diff.png into the working directory.
+#include "dextwin/render/frame_encode.h"
+#include "dextwin/render/frame_renderer.h"
+#include "dextwin/render/scene_resources.h"
+#include "gl_test.h"
+#include "image_compare.h"
+#include "render_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dextwin::render {
+namespace {
+
+constexpr int kWidth = 320, kHeight = 180;
+constexpr double kMinPsnrDb = 45.0;
+constexpr int kLevels = 4;
+constexpr double kMaxPixelsOver = 0.005;
+
+bool updating() {
+  const char* v = std::getenv("DEXTWIN_UPDATE_GOLDEN");
+  return v && std::string(v) == "1";
+}
+
+std::vector<std::uint8_t> readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class Golden : public test::GlTest {
+ protected:
+  // Draws `mode` of `scene` with `look` at the golden size.
+  Frame draw(const dextwin::test::RenderScene& scene, const SceneResources& resources,
+             const SceneLook& look, ViewMode mode, const Camera& camera) {
+    FrameRenderer renderer(library());
+    Frame frame{kWidth, kHeight, PixelType::Rgba8, {}, {}};
+    auto target = OffscreenTarget::create({kWidth, kHeight, 4, ColorFormat::Rgba8});
+    EXPECT_TRUE(target.ok()) << target.error().message;
+    if (!target.ok()) return frame;
+    FrameSettings settings;
+    settings.mode = mode;
+    resources.applyLegends(settings);
+    auto stats = renderer.render(*scene.snapshot, look, camera, settings, *target,
+                                 resources.patchCoordinates());
+    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message) << "\n" << log().text();
+    if (stats.ok()) {
+      EXPECT_GT(stats->triangles_drawn, 0u);
+    }
+    target->readRgba8(frame.rgba8);
+    return frame;
+  }
+
+  // `frame` against tests/golden/<name>.png (nullopt, with a failure, where it cannot be read).
+  std::optional<dextwin::test::ImageDifference> compareWithGolden(const Frame& frame,
+                                                                  const std::string& name,
+                                                                  Frame* golden_out = nullptr) {
+    const std::string path = std::string(DEXTWIN_GOLDEN_DIR) + "/" + name + ".png";
+    const std::vector<std::uint8_t> golden_bytes = readFile(path);
+    EXPECT_FALSE(golden_bytes.empty())
+        << "no golden image " << path << " (DEXTWIN_UPDATE_GOLDEN=1 writes it)";
+    if (golden_bytes.empty()) return std::nullopt;
+    auto golden = decodeImage(golden_bytes);
+    EXPECT_TRUE(golden.ok()) << path << ": " << (golden.ok() ? "" : golden.error().message);
+    if (!golden.ok()) return std::nullopt;
+    EXPECT_EQ(golden->width_px, kWidth);
+    EXPECT_EQ(golden->height_px, kHeight);
+    if (golden->width_px != kWidth || golden->height_px != kHeight) return std::nullopt;
+    if (golden_out) *golden_out = *golden;
+    return dextwin::test::compareFrames(frame, *golden, kLevels);
+  }
+
+  static bool withinTolerance(const dextwin::test::ImageDifference& d) {
+    const double over = static_cast<double>(d.pixels_over) / static_cast<double>(d.pixels);
+    return d.psnr_db >= kMinPsnrDb && over <= kMaxPixelsOver;
+  }
+
+  // Draws `mode` of `scene` and compares it with tests/golden/<name>.png.
+  void check(const dextwin::test::RenderScene& scene, SceneResources& resources, ViewMode mode,
+             const Camera& camera, const std::string& name) {
+    SCOPED_TRACE(name);
+    const Frame frame = draw(scene, resources, resources.look(), mode, camera);
+    ASSERT_EQ(frame.rgba8.size(), static_cast<std::size_t>(kWidth) * kHeight * 4);
+    EncodeOptions png;
+    png.format = ImageFormat::Png8;
+    png.png_compression = 9;
+    const std::string path = std::string(DEXTWIN_GOLDEN_DIR) + "/" + name + ".png";
+    if (updating()) {
+      auto bytes = encodeImage(frame, png);
+      ASSERT_TRUE(bytes.ok());
+      std::ofstream(path, std::ios::binary)
+          .write(reinterpret_cast<const char*>(bytes->data()),
+                 static_cast<std::streamsize>(bytes->size()));
+      return;
+    }
+    Frame golden;
+    const auto d = compareWithGolden(frame, name, &golden);
+    ASSERT_TRUE(d.has_value());
+    const double over = static_cast<double>(d->pixels_over) / static_cast<double>(d->pixels);
+    EXPECT_GE(d->psnr_db, kMinPsnrDb) << "max difference " << d->max_abs_diff << " levels";
+    EXPECT_LE(over, kMaxPixelsOver) << d->pixels_over << " pixels off by more than " << kLevels;
+    if (!withinTolerance(*d)) {
+      auto bytes = encodeImage(frame, png);
+      if (bytes.ok())
+        std::ofstream(name + ".actual.png", std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes->data()),
+                   static_cast<std::streamsize>(bytes->size()));
+      dextwin::test::writeDifferenceImage(frame, golden, name + ".diff.png");
+    }
+  }
+
+  // Every view of a scene from the iso framing.
+  void checkAllModes(const std::string& scene_name, double h_mm) {
+    const dextwin::test::RenderScene scene =
+        dextwin::test::loadRenderScene(scene_name, h_mm, {h_mm});
+    auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches);
+    ASSERT_TRUE(resources.ok()) << resources.error().message;
+    const Camera camera = frameBox(scene.bounds, ViewPreset::Iso, kWidth, kHeight);
+    for (ViewMode mode : {ViewMode::Metal, ViewMode::Tool, ViewMode::Pbr, ViewMode::Height,
+                          ViewMode::Normals, ViewMode::Roughness})
+      check(scene, *resources, mode, camera, scene_name + "-" + std::string(viewModeName(mode)));
+  }
+
+  ShaderLibrary& library() {
+    if (!shaders_) shaders_.emplace(ShaderLibraryOptions{}, log().logger());  // built-in copies
+    return *shaders_;
+  }
+
+ private:
+  std::optional<ShaderLibrary> shaders_;
+};
+
+TEST_F(Golden, Pocket) {
+  checkAllModes("pocket", 0.5);
+}
+TEST_F(Golden, Scallops) {
+  checkAllModes("scallops", 0.5);
+}
+TEST_F(Golden, Turning) {
+  checkAllModes("turning", 0.5);
+}
+TEST_F(Golden, Grinding) {
+  checkAllModes("grinding", 0.5);
+}
+TEST_F(Golden, Broaching) {
+  checkAllModes("broaching", 0.5);
+}
+
+// A close-up of the turned surface, where the feed marks of the height field resolve.
+TEST_F(Golden, TurningCloseUp) {
+  const dextwin::test::RenderScene scene = dextwin::test::loadRenderScene("turning", 0.25);
+  SceneResourcesOptions options;
+  options.height_exaggeration = 4.0f;
+  auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches, options);
+  ASSERT_TRUE(resources.ok()) << resources.error().message;
+  const Camera camera = zoomed(frameBox(scene.bounds, ViewPreset::Front, kWidth, kHeight), 16.0);
+  for (ViewMode mode : {ViewMode::Metal, ViewMode::Height, ViewMode::Normals})
+    check(scene, *resources, mode, camera, "turning-closeup-" + std::string(viewModeName(mode)));
+}
+
+// The tolerance is one a real regression exceeds: the pocket's metal view with its key light 20 %
+// brighter, or its materials' shininess 60 -> 30, must fail against the golden image.
+TEST_F(Golden, ASmallChangeOfLightOrMaterialFailsTheTolerance) {
+  if (updating()) GTEST_SKIP() << "updating the golden images";
+  const dextwin::test::RenderScene scene = dextwin::test::loadRenderScene("pocket", 0.5, {0.5});
+  auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches);
+  ASSERT_TRUE(resources.ok()) << resources.error().message;
+  const Camera camera = frameBox(scene.bounds, ViewPreset::Iso, kWidth, kHeight);
+  const SceneLook look = resources->look();
+  ASSERT_FALSE(look.lights.empty());
+
+  // Unchanged: within the tolerance (the same frame as Golden.Pocket's).
+  const auto same =
+      compareWithGolden(draw(scene, *resources, look, ViewMode::Metal, camera), "pocket-metal");
+  ASSERT_TRUE(same.has_value());
+  EXPECT_TRUE(withinTolerance(*same)) << same->psnr_db << " dB";
+
+  std::vector<Light> brighter(look.lights.begin(), look.lights.end());
+  brighter[0].color *= 1.2f;
+  SceneLook changed = look;
+  changed.lights = brighter;
+  const auto light =
+      compareWithGolden(draw(scene, *resources, changed, ViewMode::Metal, camera), "pocket-metal");
+  ASSERT_TRUE(light.has_value());
+  std::printf("20 %% brighter key light: %.1f dB, %zu pixels over %d levels\n", light->psnr_db,
+              light->pixels_over, kLevels);
+  EXPECT_FALSE(withinTolerance(*light))
+      << "a 20 % brighter key light passes: " << light->psnr_db << " dB, " << light->pixels_over
+      << " pixels over " << kLevels << " levels";
+
+  MaterialTable duller = *look.materials;
+  for (std::uint32_t i = 0; i < duller.materials().size(); ++i)
+    duller.material(i).shininess = 30.0f;
+  changed = look;
+  changed.materials = &duller;
+  const auto material =
+      compareWithGolden(draw(scene, *resources, changed, ViewMode::Metal, camera), "pocket-metal");
+  ASSERT_TRUE(material.has_value());
+  std::printf("shininess 30: %.1f dB, %zu pixels over %d levels\n", material->psnr_db,
+              material->pixels_over, kLevels);
+  EXPECT_FALSE(withinTolerance(*material))
+      << "shininess 30 instead of 60 passes: " << material->psnr_db << " dB";
+}
+
+}  // namespace
+}  // namespace dextwin::render
