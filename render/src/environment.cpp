@@ -32,7 +32,7 @@ double msSince(Clock::time_point start) {
 // `name` from the built-in copies, its includes expanded by the shader library. (Environment
 // passes run once per map, so they are not hot-reloaded; their log lines go nowhere.)
 Result<Program> computeProgram(std::string_view name) {
-  const ShaderLibrary builtin({}, std::make_shared<spdlog::logger>("environment"));
+  const ShaderLibrary builtin({}, nullptr);
   Result<std::string> source = builtin.expandedSource(std::string(name), {});
   if (!source) return source.error();
   const ShaderSource stage{GL_COMPUTE_SHADER, *source};

@@ -741,7 +741,7 @@ struct ShaderLibrary::Impl {
 ShaderLibrary::ShaderLibrary(ShaderLibraryOptions options, std::shared_ptr<spdlog::logger> logger)
     : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
-  impl_->logger = std::move(logger);
+  impl_->logger = logger ? std::move(logger) : std::make_shared<spdlog::logger>("shaders");
   const fs::path& dir = impl_->options.directory;
   std::error_code ec;
   if (dir.empty())

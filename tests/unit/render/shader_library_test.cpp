@@ -139,6 +139,12 @@ TEST_F(ShaderLibraryGl, FallsBackToTheBuiltInCopyWhereAFileIsMissing) {
     ASSERT_TRUE(text.ok()) << text.error().message;
     EXPECT_EQ(*text, std::string(*builtin));
   }
+  {  // Without a logger: one without sinks.
+    const ShaderLibrary quiet({}, nullptr);
+    Result<std::string> text = quiet.expandedSource("common.glsl", {});
+    ASSERT_TRUE(text.ok()) << text.error().message;
+    EXPECT_EQ(*text, std::string(*builtin));
+  }
   ShaderLibrary library({dir_.path()}, log().logger());
   Result<std::string> text = library.expandedSource("common.glsl", {});
   ASSERT_TRUE(text.ok()) << text.error().message;

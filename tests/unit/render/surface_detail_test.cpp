@@ -27,7 +27,7 @@ constexpr double kDegPerRad = 180.0 / kPi;
 
 // Built-in library files after a #version line, their includes expanded by the shader library.
 std::string library(std::initializer_list<const char*> names) {
-  const ShaderLibrary builtin({}, std::make_shared<spdlog::logger>("surface detail"));
+  const ShaderLibrary builtin({}, nullptr);
   std::string out = "#version 430 core\n";
   for (const char* n : names) {
     Result<std::string> text = builtin.expandedSource(n, {});

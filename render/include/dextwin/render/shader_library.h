@@ -121,6 +121,7 @@ struct ReloadReport {
 
 class ShaderLibrary {
  public:
+  // `logger` receives file choices, compile times and errors; null: a logger without sinks.
   ShaderLibrary(ShaderLibraryOptions options, std::shared_ptr<spdlog::logger> logger);
   ~ShaderLibrary();
   ShaderLibrary(ShaderLibrary&&) noexcept;
