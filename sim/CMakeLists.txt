@@ -4,6 +4,7 @@ add_library(dextwin_sim STATIC
   src/broach_topography.cpp
   src/broaching_analysis.cpp
   src/chunk_flags.cpp
+  src/cluster_lod.cpp
   src/convex_part.cpp
   src/cutter.cpp
   src/dexel_grid.cpp

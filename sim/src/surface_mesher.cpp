@@ -1,5 +1,6 @@
 #include "dextwin/sim/surface_mesher.h"
 
+#include "dextwin/sim/cluster_lod.h"
 #include "dextwin/sim/stopwatch.h"
 
 #include <oneapi/tbb/enumerable_thread_specific.h>
@@ -98,6 +99,7 @@ SurfaceMesher::SurfaceMesher(const MesherSettings& settings)
 MeshUpdateStats SurfaceMesher::rebuild(TriDexel& model) {
   dims_ = model.chunks().dims();
   chunks_.assign(model.chunks().size(), nullptr);
+  clusters_.clear();
   model.chunks().clear();
   return remesh(model, chunksWithEnds(model));
 }
@@ -169,6 +171,21 @@ MeshUpdateStats SurfaceMesher::remesh(TriDexel& model, const std::vector<glm::iv
   }
   for (const ContourStats& cs : contour_stats) stats.contour += cs;
 
+  if (settings_.cluster_chunks.empty() || settings_.lod_errors_mm.empty()) {
+    clusters_.clear();
+  } else {
+    const auto tk = Clock::now();
+    std::vector<glm::ivec3> changed;
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (results[i].changed) changed.push_back(list[i]);
+    clusters_.resize(settings_.cluster_chunks.size());
+    arena.execute([&] {
+      for (std::size_t tier = 0; tier < settings_.cluster_chunks.size(); ++tier)
+        stats.clusters_built += recluster(tier, changed, material, version);
+    });
+    stats.cluster_ms = msSince(tk);
+  }
+
   auto snap = std::make_shared<MeshSnapshot>();
   snap->version = version;
   snap->h_mm = model.frame().h_mm;
@@ -178,8 +195,56 @@ MeshUpdateStats SurfaceMesher::remesh(TriDexel& model, const std::vector<glm::iv
   for (const auto& c : chunks_) {
     if (c) snap->chunks.push_back(c);
   }
+  if (!clusters_.empty()) snap->cluster_chunks = settings_.cluster_chunks;
+  for (const auto& tier : clusters_)
+    for (const auto& c : tier)
+      if (c) snap->clusters.push_back(c);
   published_.store(std::move(snap));
   return stats;
+}
+
+std::uint64_t SurfaceMesher::recluster(std::size_t tier, const std::vector<glm::ivec3>& changed,
+                                       const MaterialKey& material, std::uint64_t version) {
+  const int k = settings_.cluster_chunks[tier];
+  if (k <= 0) return 0;
+  const glm::ivec3 dims = (dims_ + k - 1) / k;
+  std::vector<std::shared_ptr<const ClusterMesh>>& slots = clusters_[tier];
+  const std::size_t count =
+      static_cast<std::size_t>(dims.x) * static_cast<std::size_t>(dims.y) * dims.z;
+  std::vector<std::uint8_t> dirty(count, 0);
+  if (slots.size() != count) {
+    slots.assign(count, nullptr);
+    std::fill(dirty.begin(), dirty.end(), 1);
+  }
+  for (const glm::ivec3& c : changed) dirty[chunkIndex(c / k, dims)] = 1;
+  std::vector<glm::ivec3> todo;
+  for (int z = 0; z < dims.z; ++z)
+    for (int y = 0; y < dims.y; ++y)
+      for (int x = 0; x < dims.x; ++x)
+        if (dirty[chunkIndex({x, y, z}, dims)]) todo.push_back({x, y, z});
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, todo.size(), 1), [&](const auto& r) {
+    std::vector<const ChunkMesh*> members;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      members.clear();
+      const glm::ivec3 lo = todo[i] * k, hi = glm::min(lo + k, dims_);
+      for (int z = lo.z; z < hi.z; ++z)
+        for (int y = lo.y; y < hi.y; ++y)
+          for (int x = lo.x; x < hi.x; ++x)
+            if (const auto& c = chunks_[chunkIndex({x, y, z}, dims_)]) members.push_back(c.get());
+      std::optional<ClusterMesh> built =
+          buildCluster(members, todo[i], settings_.lod_errors_mm, material);
+      std::shared_ptr<const ClusterMesh>& slot = slots[chunkIndex(todo[i], dims)];
+      if (!built) {
+        slot = nullptr;
+        continue;
+      }
+      built->chunks_per_side = k;
+      built->version = version;
+      built->mesh.version = version;
+      slot = std::make_shared<const ClusterMesh>(std::move(*built));
+    }
+  });
+  return todo.size();
 }
 
 }  // namespace dextwin::sim

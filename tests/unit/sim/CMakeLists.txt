@@ -36,6 +36,7 @@ dextwin_sim_test(sim_mesh_tests
   mesh_accuracy_test.cpp
   mesh_incremental_test.cpp
   mesh_lod_test.cpp
+  cluster_lod_test.cpp
   dual_contouring_test.cpp)
 
 # Micro-topography: vibration inputs, turning height fields, roughness parameters, filters, spectra,

@@ -99,7 +99,10 @@ struct ChunkMesh {
   }
 };
 
-// The surface at one mesher version: the non-empty chunks, in chunk index order (x fastest).
+struct ClusterMesh;  // cluster_lod.h
+
+// The surface at one mesher version: the non-empty chunks, in chunk index order (x fastest),
+// and, where the mesher makes them, the clusters that can stand in for blocks of chunks.
 struct MeshSnapshot {
   std::uint64_t version = 0;
   double h_mm = 0;
@@ -107,6 +110,9 @@ struct MeshSnapshot {
   int chunk_cells = 0;
   glm::ivec3 chunk_dims{0};
   std::vector<std::shared_ptr<const ChunkMesh>> chunks;
+  std::vector<int> cluster_chunks;  // chunks per cluster side, per tier (empty: no clusters)
+  // Tier by tier (ascending), each in cluster index order.
+  std::vector<std::shared_ptr<const ClusterMesh>> clusters;
 
   std::size_t triangleCount() const;
   std::size_t vertexCount() const;

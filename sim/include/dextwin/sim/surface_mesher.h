@@ -22,6 +22,10 @@ struct MesherSettings {
   ContourSettings contour;
   // Levels of detail made for every chunk, by increasing error bound (mm); none by default.
   std::vector<double> lod_errors_mm;
+  // With levels of detail: tiers of clusters (cluster_lod.h), one per entry, of k^3 chunks each,
+  // simplified as one at each LOD error and rebuilt where a member changed; empty: none.
+  // Ascending, each at most 32 (a renderer takes the largest cluster that fits its pixel error).
+  std::vector<int> cluster_chunks;
   int threads = 1;
 };
 
@@ -30,9 +34,11 @@ struct MeshUpdateStats {
   std::uint64_t chunks_visited = 0;  // chunks contoured
   std::uint64_t chunks_changed = 0;  // whose surface differs from before
   ContourStats contour;
-  double wall_ms = 0;     // the whole update
-  double contour_ms = 0;  // contouring, summed over the chunks (work time, all threads)
-  double lod_ms = 0;      // simplification, summed over the chunks
+  double wall_ms = 0;                // the whole update
+  double contour_ms = 0;             // contouring, summed over the chunks (work time, all threads)
+  double lod_ms = 0;                 // simplification, summed over the chunks
+  std::uint64_t clusters_built = 0;  // clusters made again because a member changed
+  double cluster_ms = 0;             // their welding and simplification (wall)
 };
 
 // The material key of a tag in `model`: the stock face, or the (tool, tooth) of the cut record.
@@ -55,11 +61,17 @@ class SurfaceMesher {
 
  private:
   MeshUpdateStats remesh(TriDexel& model, const std::vector<glm::ivec3>& chunks);
+  // Rebuilds the clusters of `tier` that hold a changed chunk (all of them the first time);
+  // returns how many. Runs inside the mesher's task arena.
+  std::uint64_t recluster(std::size_t tier, const std::vector<glm::ivec3>& changed,
+                          const MaterialKey& material, std::uint64_t version);
 
   MesherSettings settings_;
   std::uint64_t version_ = 0;
   glm::ivec3 dims_{0};
   std::vector<std::shared_ptr<const ChunkMesh>> chunks_;  // per chunk index; null: no surface
+  // Per tier, per cluster index; null: none.
+  std::vector<std::vector<std::shared_ptr<const ClusterMesh>>> clusters_;
   std::atomic<std::shared_ptr<const MeshSnapshot>> published_;
 };
 
