@@ -70,6 +70,7 @@ GpuChunk ChunkBuffers::upload(const sim::ChunkMesh& mesh,
   std::vector<std::uint32_t> idata(mesh.indices);
   g.levels.push_back({mesh.groups});
   g.lod_levels.push_back({0.0, mesh.triangleCount()});
+  g.full_triangles = mesh.triangleCount();
   for (const sim::MeshLod& lod : mesh.lods) {
     if (lod.attempts > sim::kLodAttempts) continue;  // full resolution kept: nothing to gain
     const auto base = static_cast<std::uint32_t>(idata.size());
@@ -121,17 +122,29 @@ ChunkSyncStats ChunkBuffers::sync(const sim::MeshSnapshot& snapshot,
   const auto t0 = std::chrono::steady_clock::now();
   ChunkSyncStats stats;
   std::unordered_set<std::uint64_t> present;
-  for (const auto& mesh : snapshot.chunks) {
-    if (!mesh || mesh->empty()) continue;
-    const std::uint64_t k = key(mesh->chunk);
+  // Clusters share the map with chunks: their keys carry the top bit and their tier (chunks per
+  // side, 1 ... 32) in bits 57 ... 62, above z (cluster coordinates stay below 2^15).
+  constexpr std::uint64_t kClusterBit = std::uint64_t{1} << 63;
+  const auto clusterKey = [&](const sim::ClusterMesh& c) {
+    return key(c.cluster) ^ (static_cast<std::uint64_t>(c.chunks_per_side & 63) << 57) ^
+           kClusterBit;
+  };
+  const auto place = [&](const sim::ChunkMesh& mesh, std::uint64_t k,
+                         const sim::ClusterMesh* cluster) {
     present.insert(k);
     auto it = resident_.find(k);
-    if (it != resident_.end() && it->second.version == mesh->version) {
+    if (it != resident_.end() && it->second.version == mesh.version) {
       ++stats.kept;
-      continue;
+      return;
     }
     std::size_t bytes = 0;
-    GpuChunk g = upload(*mesh, patch_coordinates, bytes);
+    GpuChunk g = upload(mesh, patch_coordinates, bytes);
+    if (cluster) {
+      g.is_cluster = true;
+      g.members = cluster->members;
+      g.full_triangles = cluster->full_triangles;
+      g.lod_levels.front().error_mm = cluster->error_mm;
+    }
     resident_bytes_ += bytes;
     if (it != resident_.end()) {
       resident_bytes_ -= bytes_[k];
@@ -142,7 +155,12 @@ ChunkSyncStats ChunkBuffers::sync(const sim::MeshSnapshot& snapshot,
     bytes_[k] = bytes;
     stats.bytes_uploaded += bytes;
     ++stats.uploaded;
-  }
+  };
+  for (const auto& mesh : snapshot.chunks)
+    if (mesh && !mesh->empty()) place(*mesh, key(mesh->chunk), nullptr);
+  for (const auto& cluster : snapshot.clusters)
+    if (cluster && !cluster->mesh.empty())
+      place(cluster->mesh, clusterKey(*cluster), cluster.get());
   for (auto it = resident_.begin(); it != resident_.end();) {
     if (present.count(it->first)) {
       ++it;
@@ -156,6 +174,10 @@ ChunkSyncStats ChunkBuffers::sync(const sim::MeshSnapshot& snapshot,
   order_.clear();
   for (const auto& mesh : snapshot.chunks)
     if (mesh && !mesh->empty()) order_.push_back(&resident_.at(key(mesh->chunk)));
+  cluster_order_.clear();
+  for (const auto& cluster : snapshot.clusters)
+    if (cluster && !cluster->mesh.empty())
+      cluster_order_.push_back(&resident_.at(clusterKey(*cluster)));
   snapshot_version_ = snapshot.version;
   stats.ms = sim::msSince(t0);
   return stats;

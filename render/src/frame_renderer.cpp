@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <map>
+#include <unordered_set>
 
 namespace dextwin::render {
 
@@ -106,21 +107,46 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
   const std::vector<const GpuChunk*>& chunks = chunks_.chunks();
   stats.chunks = chunks.size();
 
-  // Cull, then choose levels.
+  // Clusters whose error projects within the pixel error stand in for their members; then the
+  // other chunks are culled and their levels chosen.
   const Frustum frustum = camera.frustum();
+  const auto pixelsPerMmAt = [&](const GpuChunk& c) {
+    return camera.pixelsPerMm(glm::clamp(camera.eye_mm, c.bounds_mm.lo, c.bounds_mm.hi));
+  };
   std::vector<const GpuChunk*> visible;
   std::vector<LodCandidate> candidates;
+  std::unordered_set<std::uint64_t> in_cluster;
+  // Largest tier first (the snapshot lists tiers ascending): a cluster some of whose members a
+  // larger one already draws is skipped.
+  const std::vector<const GpuChunk*>& clusters = chunks_.clusters();
+  for (auto it = clusters.rbegin(); it != clusters.rend(); ++it) {
+    const GpuChunk* c = *it;
+    const double ppm = pixelsPerMmAt(*c);
+    if (c->lod_levels.front().error_mm * ppm > settings.max_error_px) continue;
+    if (std::any_of(c->members.begin(), c->members.end(), [&](const glm::ivec3& m) {
+          return in_cluster.count(ChunkBuffers::key(m)) > 0;
+        }))
+      continue;
+    for (const glm::ivec3& m : c->members) in_cluster.insert(ChunkBuffers::key(m));
+    if (!frustum.intersects(c->bounds_mm)) continue;
+    visible.push_back(c);
+    candidates.push_back({c->lod_levels, ppm});
+    ++stats.clusters_drawn;
+  }
   for (const GpuChunk* c : chunks) {
+    if (in_cluster.count(ChunkBuffers::key(c->chunk))) {
+      ++stats.chunks_in_clusters;
+      continue;
+    }
     if (!frustum.intersects(c->bounds_mm)) {
       ++stats.chunks_culled;
       continue;
     }
     visible.push_back(c);
-    const sim::Vec3 nearest = glm::clamp(camera.eye_mm, c->bounds_mm.lo, c->bounds_mm.hi);
-    candidates.push_back({c->lod_levels, camera.pixelsPerMm(nearest)});
+    candidates.push_back({c->lod_levels, pixelsPerMmAt(*c)});
   }
   const LodChoice lods = chooseLods(candidates, settings.max_error_px, settings.triangle_budget);
-  stats.chunks_drawn = visible.size();
+  stats.chunks_drawn = visible.size() - stats.clusters_drawn;
   stats.max_lod_error_px = lods.max_error_px;
   stats.budget_limited = lods.budget_limited;
 
@@ -237,7 +263,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     }
   }
   for (std::size_t i = 0; i < visible.size(); ++i)
-    stats.triangles_full += visible[i]->lod_levels.front().triangles;
+    stats.triangles_full += visible[i]->full_triangles;
 
   if (settings.show_normals) {
     auto program = shaders_->program(normalsProgram(), {});

@@ -258,6 +258,75 @@ TEST_F(FrameRendererGl, CullsChunksOutsideTheViewAndDrawsNothingForThem) {
   EXPECT_EQ(stats->triangles_drawn, 2u);
 }
 
+// A cluster stands in for its members where its error projects within the pixel error, and only
+// there: the members and a chunk outside it, two 10 mm squares side by side and one beyond, with
+// a cluster of the first two as one 20 x 10 mm rectangle (error 0.5 mm).
+TEST_F(FrameRendererGl, AClusterStandsInForItsMembersWhereItsErrorIsBelowAPixel) {
+  ShaderLibrary shaders({}, log().logger());
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  s.chunks = {square({0, 0, 0}, {-5, 0, 0}, 10, sim::kFirstCutTag),
+              square({1, 0, 0}, {5, 0, 0}, 10, sim::kFirstCutTag),
+              square({2, 0, 0}, {15, 0, 0}, 10, sim::kFirstCutTag)};
+  auto cluster = std::make_shared<sim::ClusterMesh>();
+  cluster->cluster = {0, 0, 0};
+  cluster->chunks_per_side = 2;
+  cluster->version = 1;
+  cluster->members = {{0, 0, 0}, {1, 0, 0}};
+  cluster->error_mm = 0.5;
+  cluster->full_triangles = 4;
+  cluster->mesh = *square({0, 0, 0}, {0, 0, 0}, 10, sim::kFirstCutTag);
+  cluster->mesh.positions = {{-10, -5, 0}, {10, -5, 0}, {10, 5, 0}, {-10, 5, 0}};
+  s.clusters = {cluster};
+  s.cluster_chunks = {2};
+  MaterialTable materials{Material{}};
+  const std::vector<Light> lights = studioLights();
+  SceneLook look{&materials, {}, nullptr, lights};
+  auto target = OffscreenTarget::create({64, 64, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  Camera cam;
+  cam.target_mm = {5, 0, 0};
+  cam.up = {0, 1, 0};
+  cam.width_px = cam.height_px = 64;
+
+  // Far: 64 px over about 0.83 * 400 mm, so 0.5 mm is well under a pixel.
+  cam.eye_mm = {5, 0, 400};
+  auto far = renderer.render(s, look, cam, FrameSettings{}, *target);
+  ASSERT_TRUE(far.ok()) << far.error().message;
+  EXPECT_EQ(far->clusters_drawn, 1u);
+  EXPECT_EQ(far->chunks_in_clusters, 2u);
+  EXPECT_EQ(far->chunks_drawn, 1u);
+  EXPECT_EQ(far->triangles_drawn, 4u);  // the cluster's 2 and the third square's 2
+  EXPECT_EQ(far->triangles_full, 6u);
+  EXPECT_LE(far->max_lod_error_px, 1.0);
+  std::vector<std::uint8_t> with_cluster, without;
+  target->readRgba8(with_cluster);
+  // The same frame without the cluster: the same pixels (it covers the same rectangle).
+  sim::MeshSnapshot plain = s;
+  plain.clusters.clear();
+  FrameRenderer plain_renderer(shaders);
+  ASSERT_TRUE(plain_renderer.render(plain, look, cam, FrameSettings{}, *target).ok());
+  target->readRgba8(without);
+  EXPECT_EQ(with_cluster, without);
+
+  // Near: 64 px over about 8 mm, 0.5 mm is 4 pixels: the chunks draw themselves.
+  cam.eye_mm = {5, 0, 10};
+  auto near = renderer.render(s, look, cam, FrameSettings{}, *target);
+  ASSERT_TRUE(near.ok()) << near.error().message;
+  EXPECT_EQ(near->clusters_drawn, 0u);
+  EXPECT_EQ(near->chunks_in_clusters, 0u);
+  EXPECT_GE(near->chunks_drawn, 1u);
+
+  // A cluster outside the view but within the pixel error: its members are not drawn either.
+  cam.eye_mm = {200, 0, 400};
+  cam.target_mm = {200, 0, 0};
+  auto away = renderer.render(s, look, cam, FrameSettings{}, *target);
+  ASSERT_TRUE(away.ok()) << away.error().message;
+  EXPECT_EQ(away->clusters_drawn, 0u);
+  EXPECT_EQ(away->chunks_in_clusters, 2u);
+  EXPECT_EQ(away->triangles_drawn, 0u);
+}
+
 TEST_F(FrameRendererGl, ToolViewColoursEachTagAndNeedsNoOtherFeature) {
   ShaderLibrary shaders({}, log().logger());
   FrameRenderer renderer(shaders);

@@ -1,6 +1,6 @@
-// ChunkBuffers: the GPU copy of a mesh snapshot's chunks — vertex and index buffers per chunk,
-// uploaded only when a chunk's version changed, kept across frames, with each chunk's bounds and
-// levels of detail for culling and level selection.
+// ChunkBuffers: the GPU copy of a mesh snapshot's chunks and clusters — vertex and index buffers
+// per chunk (or cluster), uploaded only when its version changed, kept across frames, with each
+// one's bounds and levels of detail for culling and level selection.
 //
 // Vertex layout (one vertex array per chunk): attribute 0 position (vec3 float, mm relative to
 // the chunk origin), attribute 1 normal (GL_INT_2_10_10_10_REV, normalised, as ChunkMesh packs
@@ -14,6 +14,7 @@
 #include "dextwin/render/gl_object.h"
 #include "dextwin/render/lod_select.h"
 #include "dextwin/sim/chunk_mesh.h"
+#include "dextwin/sim/cluster_lod.h"
 
 #include <glm/vec2.hpp>
 
@@ -49,6 +50,11 @@ struct GpuChunk {
   };
   std::vector<Level> levels;
   std::vector<LodLevel> lod_levels;  // the same levels for chooseLods
+  std::size_t full_triangles = 0;    // at full resolution (a cluster: its members')
+  // A cluster (sim/cluster_lod.h) has one level, whose error is its checked bound against its
+  // members' full resolution, and stands in for all its members at once.
+  bool is_cluster = false;
+  std::vector<glm::ivec3> members;
 };
 
 struct ChunkSyncStats {
@@ -66,19 +72,22 @@ class ChunkBuffers {
   // vertex of an uploaded chunk.
   ChunkSyncStats sync(const sim::MeshSnapshot& snapshot,
                       const PatchCoordinatesFn& patch_coordinates = {});
-  // The chunks of the last synced snapshot, in its order.
+  // The chunks of the last synced snapshot, in its order, and its clusters.
   const std::vector<const GpuChunk*>& chunks() const { return order_; }
+  const std::vector<const GpuChunk*>& clusters() const { return cluster_order_; }
   std::uint64_t snapshotVersion() const { return snapshot_version_; }
+  // A chunk's (or a cluster's) block coordinates as one key (21 bits per axis).
+  static std::uint64_t key(const glm::ivec3& c);
   std::size_t residentBytes() const { return resident_bytes_; }
 
  private:
-  static std::uint64_t key(const glm::ivec3& c);
   GpuChunk upload(const sim::ChunkMesh& mesh, const PatchCoordinatesFn& patch_coordinates,
                   std::size_t& bytes) const;
 
   std::unordered_map<std::uint64_t, GpuChunk> resident_;
   std::unordered_map<std::uint64_t, std::size_t> bytes_;
   std::vector<const GpuChunk*> order_;
+  std::vector<const GpuChunk*> cluster_order_;
   std::uint64_t snapshot_version_ = 0;
   std::size_t resident_bytes_ = 0;
 };

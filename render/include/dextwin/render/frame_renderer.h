@@ -61,9 +61,11 @@ struct FrameSettings {
 struct FrameStats {
   std::size_t chunks = 0;  // in the snapshot
   std::size_t chunks_culled = 0;
-  std::size_t chunks_drawn = 0;
+  std::size_t chunks_drawn = 0;        // drawn on their own (not through a cluster)
+  std::size_t clusters_drawn = 0;      // clusters standing in for their members
+  std::size_t chunks_in_clusters = 0;  // the members those clusters drew
   std::size_t triangles_drawn = 0;
-  std::size_t triangles_full = 0;  // the drawn chunks at full resolution
+  std::size_t triangles_full = 0;  // what was drawn, at full resolution
   std::size_t draw_calls = 0;
   double max_lod_error_px = 0;
   bool budget_limited = false;
