@@ -136,6 +136,8 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   run.triangles_full = stats->triangles_full;
   run.chunks = stats->chunks;
   run.chunks_culled = stats->chunks_culled;
+  run.clusters_drawn = stats->clusters_drawn;
+  run.chunks_in_clusters = stats->chunks_in_clusters;
   run.draw_calls = stats->draw_calls;
   run.variants = stats->variants.size();
   run.max_lod_error_px = stats->max_lod_error_px;
@@ -180,6 +182,8 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["triangles_full_resolution"] = run.triangles_full;
   o["chunks"] = run.chunks;
   o["chunks_culled"] = run.chunks_culled;
+  o["clusters_drawn"] = run.clusters_drawn;
+  o["chunks_in_clusters"] = run.chunks_in_clusters;
   o["draw_calls"] = run.draw_calls;
   o["shader_variants"] = run.variants;
   o["max_lod_error_px"] = run.max_lod_error_px;

@@ -34,6 +34,7 @@ struct ImageArgs {
 struct ImageRun {
   std::string device, gl_version, renderer;
   std::size_t triangles_drawn = 0, triangles_full = 0, chunks = 0, chunks_culled = 0;
+  std::size_t clusters_drawn = 0, chunks_in_clusters = 0;
   std::size_t draw_calls = 0, variants = 0, bytes = 0;
   double max_lod_error_px = 0;
   double setup_ms = 0;   // context, shaders' first build excluded, environment, patch textures

@@ -2,14 +2,23 @@
 
 #include "dextwin/sim/stopwatch.h"
 
+#include <algorithm>
 #include <chrono>
+#include <vector>
 
 namespace dextwin::cli {
-MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm) {
+MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm,
+                std::vector<int> cluster_chunks) {
   using Clock = std::chrono::steady_clock;
   sim::MesherSettings settings;
   settings.threads = threads;
   if (lod_error_mm) settings.lod_errors_mm = {*lod_error_mm};
+  // Tiers ascending, zeros (none) dropped.
+  std::erase(cluster_chunks, 0);
+  std::sort(cluster_chunks.begin(), cluster_chunks.end());
+  cluster_chunks.erase(std::unique(cluster_chunks.begin(), cluster_chunks.end()),
+                       cluster_chunks.end());
+  settings.cluster_chunks = std::move(cluster_chunks);
   sim::SurfaceMesher mesher(settings);
   MeshRun run;
   run.lod_error_mm = lod_error_mm;

@@ -33,6 +33,7 @@ struct MeshRun {
 };
 
 // Meshes the model (clearing its chunk flags) and measures the result.
-MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm);
+MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm,
+                std::vector<int> cluster_chunks = {});
 
 }  // namespace dextwin::cli

@@ -72,6 +72,10 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
   cmd->add_option("--chunk-cells", args.chunk_cells,
                   "Lattice cells per mesh chunk edge (re-meshing and level-of-detail unit)")
       ->check(CLI::Range(4, 62));
+  cmd->add_option("--cluster-chunks", args.cluster_chunks,
+                  "With --lod: simplify blocks of K chunks per side as one, across their seams, "
+                  "for far views; one tier per K (default 4 16; 0: no clusters)")
+      ->check(CLI::Range(0, 32));
   cmd->add_option("--threads", args.threads, "Worker threads for cutting and meshing")
       ->check(CLI::Range(1, 256));
   cmd->add_flag("--print", args.print, "Also print the report to stdout");
@@ -158,7 +162,7 @@ int runSimulate(const SimulateArgs& args) {
     patch_files = std::move(files).value();
     timings.patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
   }
-  const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm);
+  const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm, args.cluster_chunks);
   if (!args.mesh_path.empty()) {
     const auto te = Clock::now();
     const sim::TriangleMesh& out = mesh.lod ? mesh.lod->mesh : mesh.full.mesh;

@@ -22,6 +22,8 @@ struct SimulateArgs {
   std::string patch_format = "exr";    // of the patch images: exr or tiff
   ImageArgs image;                     // --image and its options; path empty: no image
   int chunk_cells = 48;
+  // With --lod: tiers of clusters, chunks per side ({0}: none).
+  std::vector<int> cluster_chunks{4, 16};
   int threads = 1;
   bool print = false;
 };

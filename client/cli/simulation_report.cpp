@@ -2,6 +2,7 @@
 
 #include <string_view>
 
+#include "dextwin/sim/cluster_lod.h"
 #include "dextwin/sim/surface_area.h"
 #include "dextwin/sim/surface_mesher.h"
 #include "dextwin/sim/volume.h"
@@ -73,6 +74,21 @@ boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
     lod["triangle_ratio"] =
         static_cast<double>(run.lod->mesh.triangleCount()) /
         static_cast<double>(std::max<std::size_t>(1, run.full.mesh.triangleCount()));
+    if (!run.snapshot->cluster_chunks.empty()) {
+      // Per tier: its chunks per side, clusters and their finest level's triangles.
+      boost::json::array tiers;
+      for (int k : run.snapshot->cluster_chunks) {
+        std::size_t clusters = 0, triangles = 0;
+        for (const auto& c : run.snapshot->clusters) {
+          if (c->chunks_per_side != k) continue;
+          ++clusters;
+          triangles += c->mesh.triangleCount();
+        }
+        tiers.push_back(boost::json::object{
+            {"chunks_per_side", k}, {"clusters", clusters}, {"triangles", triangles}});
+      }
+      lod["clusters"] = std::move(tiers);
+    }
     m["lod"] = std::move(lod);
   }
   return m;
@@ -165,6 +181,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
     t["mesh"] = mesh->stats.wall_ms;
     t["mesh_contour_work"] = mesh->stats.contour_ms;
     t["mesh_lod_work"] = mesh->stats.lod_ms;
+    t["mesh_clusters"] = mesh->stats.cluster_ms;
     t["mesh_merge"] = mesh->merge_ms;
     t["mesh_measure"] = mesh->measure_ms;
     t["mesh_export"] = timings.export_ms;
