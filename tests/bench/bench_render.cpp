@@ -1,20 +1,23 @@
 // Frame benchmarks of the renderer on the standard turning scene (h = 0.1 mm, the scene's own),
-// meshed with levels of detail 0.2 and 0.8 mm, on whatever EGL device the machine has
-// (llvmpipe here). Each frame is timed from FrameRenderer::render to glFinish, after a warm-up
-// frame (shader builds, chunk upload) outside the timing.
+// meshed with levels of detail 0.2 and 0.8 mm and clusters of 4 and 16 chunks per side, on
+// whatever EGL device the machine has (llvmpipe here). Each frame is timed from
+// FrameRenderer::render to glFinish, after a warm-up frame (shader builds, chunk upload) outside
+// the timing.
 //
-//   Frame/<mode>/<framing>/<width>/<pixel error>
+//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>
+//     mode: ViewMode (0 metal, 1 tool, 2 pbr, 3 height, 4 normals, 5 roughness).
 //     framing 0: whole part (iso), 1: close-up (front, 16x zoom) of the turned surface.
-//     counters: triangles drawn, chunks culled, the largest projected LOD error (px), and the
-//     error of the frame: PSNR (dB) and mean |diff| (8-bit levels) against a 4x supersampled
-//     reference of the same frame (4x the width and height, 1 sample, box-filtered down; the same
-//     geometric error in mm), which is what moire or sparkle would lower.
-//   EncodeJpeg/<width>: the metal frame (whole part) to JPEG q85 through OpenImageIO, with
-//     the JPEG's PSNR against the frame as its error.
+//     samples: 1, or 4 (MSAA, which costs about 3x the fragment work on llvmpipe here).
+//     counters: triangles drawn, clusters drawn, chunks culled, the largest projected LOD error
+//     (px), and the error of the frame: PSNR (dB) and mean |diff| (8-bit levels) against a 4x
+//     supersampled reference of the same frame (4x the width and height, 1 sample, box-filtered
+//     down; the same geometric error in mm), which is what moire, sparkle or jagged edges lower.
+//   EncodeJpeg/<width>: the metal frame (whole part, 4x MSAA) to JPEG q85 through OpenImageIO,
+//     with the JPEG's PSNR against the frame as its error.
 // Targets (issue 5, this machine's llvmpipe): metal view at 1280x720 under 45 ms; its JPEG under
 // 4 ms.
 //
-//   build/release/tests/bench/bench_render [--benchmark_filter=Frame/metal]
+//   build/release/tests/bench/bench_render [--benchmark_filter=Frame/0/]
 #include "dextwin/render/egl_context.h"
 #include "dextwin/render/frame_encode.h"
 #include "dextwin/render/frame_renderer.h"
@@ -26,6 +29,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <optional>
 
@@ -49,14 +53,16 @@ Bench& bench() {
     auto p = std::unique_ptr<Bench>(new Bench{std::move(context).value(), {}, {}, {}, {}});
     p->shaders.emplace(ShaderLibraryOptions{}, nullptr);
     const auto t0 = std::chrono::steady_clock::now();
-    p->scene = test::loadRenderScene("turning", 0.1, {0.2, 0.8});
+    p->scene = test::loadRenderScene("turning", 0.1, {0.2, 0.8}, 2, {4, 16});
     auto resources = SceneResources::create(p->scene.scene, p->scene.run->model, p->scene.patches);
     if (!resources) throw std::runtime_error(resources.error().message);
     p->resources.emplace(std::move(resources).value());
     p->renderer.emplace(*p->shaders);
     std::fprintf(
-        stderr, "turning scene at h = 0.1 mm: %zu triangles, %zu chunks, set up in %.0f ms\n",
+        stderr,
+        "turning scene at h = 0.1 mm: %zu triangles, %zu chunks, %zu clusters, set up in %.0f ms\n",
         p->scene.snapshot->triangleCount(), p->scene.snapshot->chunks.size(),
+        p->scene.snapshot->clusters.size(),
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     return p;
   }();
@@ -117,7 +123,8 @@ void BM_Frame(benchmark::State& state) {
   const double max_error_px = static_cast<double>(state.range(3));
   const Camera camera = framing(static_cast<int>(state.range(1)), width, height);
   Bench& b = bench();
-  auto target = OffscreenTarget::create({width, height, 4, ColorFormat::Rgba8});
+  const int samples = static_cast<int>(state.range(4));
+  auto target = OffscreenTarget::create({width, height, samples, ColorFormat::Rgba8});
   if (!target) {
     state.SkipWithError(target.error().message.c_str());
     return;
@@ -160,21 +167,24 @@ void BM_Frame(benchmark::State& state) {
   mean_abs /= 3.0 * static_cast<double>(frame.pixelCount());
   state.counters["triangles"] = static_cast<double>(stats.triangles_drawn);
   state.counters["chunks_culled"] = static_cast<double>(stats.chunks_culled);
+  state.counters["clusters"] = static_cast<double>(stats.clusters_drawn);
   state.counters["lod_error_px"] = stats.max_lod_error_px;
   state.counters["psnr_db"] = d.psnr_db;
   state.counters["mean_diff"] = mean_abs;
   state.counters["max_diff"] = d.max_abs_diff;
-  state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up"));
+  state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up") +
+                 (samples > 1 ? " msaa" : ""));
 }
 
 void frameArgs(benchmark::internal::Benchmark* b) {
   for (int mode = 0; mode <= static_cast<int>(ViewMode::Roughness); ++mode)
     for (int framing_id : {0, 1})
       for (int width : {1280, 1920})
-        for (int error : {1, 3}) {
-          if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
-          b->Args({mode, framing_id, width, error});
-        }
+        for (int error : {1, 3})
+          for (int samples : {1, 4}) {
+            if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
+            b->Args({mode, framing_id, width, error, samples});
+          }
 }
 BENCHMARK(BM_Frame)->Apply(frameArgs)->UseManualTime()->Unit(benchmark::kMillisecond);
 

@@ -32,8 +32,11 @@ struct RenderScene {
 };
 
 // `name` is a file of server/scenes/ without ".json".
+// With levels of detail, cluster_chunks (tiers of chunks per side) also makes clusters
+// (sim/cluster_lod.h).
 inline RenderScene loadRenderScene(const std::string& name, double h_mm,
-                                   std::vector<double> lod_errors_mm = {}, int threads = 2) {
+                                   std::vector<double> lod_errors_mm = {}, int threads = 2,
+                                   std::vector<int> cluster_chunks = {}) {
   const auto fail = [&](const std::string& what) { throw std::runtime_error(name + ": " + what); };
   RenderScene r;
   auto scene = sim::loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/" + name + ".json");
@@ -48,6 +51,7 @@ inline RenderScene loadRenderScene(const std::string& name, double h_mm,
   sim::MesherSettings mesher_settings;
   mesher_settings.threads = threads;
   mesher_settings.lod_errors_mm = std::move(lod_errors_mm);
+  mesher_settings.cluster_chunks = std::move(cluster_chunks);
   sim::SurfaceMesher mesher(mesher_settings);
   mesher.update(r.run->model);
   r.snapshot = mesher.snapshot();
