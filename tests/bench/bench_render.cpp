@@ -4,10 +4,12 @@
 // FrameRenderer::render to glFinish, after a warm-up frame (shader builds, chunk upload) outside
 // the timing.
 //
-//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>
+//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>/<clusters>
 //     mode: ViewMode (0 metal, 1 tool, 2 pbr, 3 height, 4 normals, 5 roughness).
 //     framing 0: whole part (iso), 1: close-up (front, 16x zoom) of the turned surface.
 //     samples: 1, or 4 (MSAA, which costs about 3x the fragment work on llvmpipe here).
+//     clusters: 1 draws clusters where they fit the pixel error; 0 the chunks' own levels only
+//     (whole part at 720p, for the comparison in one process).
 //     counters: triangles drawn, clusters drawn, chunks culled, the largest projected LOD error
 //     (px), and the error of the frame: PSNR (dB) and mean |diff| (8-bit levels) against a 4x
 //     supersampled reference of the same frame (4x the width and height, 1 sample, box-filtered
@@ -80,7 +82,8 @@ struct Drawn {
   Frame frame;
 };
 
-Drawn draw(ViewMode mode, const Camera& camera, int samples, double max_error_px) {
+Drawn draw(const sim::MeshSnapshot& snapshot, ViewMode mode, const Camera& camera, int samples,
+           double max_error_px) {
   Bench& b = bench();
   auto target =
       OffscreenTarget::create({camera.width_px, camera.height_px, samples, ColorFormat::Rgba8});
@@ -89,7 +92,7 @@ Drawn draw(ViewMode mode, const Camera& camera, int samples, double max_error_px
   settings.mode = mode;
   settings.max_error_px = max_error_px;
   b.resources->applyLegends(settings);
-  auto stats = b.renderer->render(*b.scene.snapshot, b.resources->look(), camera, settings, *target,
+  auto stats = b.renderer->render(snapshot, b.resources->look(), camera, settings, *target,
                                   b.resources->patchCoordinates());
   if (!stats) throw std::runtime_error(stats.error().message);
   Drawn d{*stats, Frame{camera.width_px, camera.height_px, PixelType::Rgba8, {}, {}}};
@@ -124,6 +127,14 @@ void BM_Frame(benchmark::State& state) {
   const Camera camera = framing(static_cast<int>(state.range(1)), width, height);
   Bench& b = bench();
   const int samples = static_cast<int>(state.range(4));
+  const bool clusters = state.range(5) != 0;
+  // Without clusters: the same snapshot with its clusters left out (the same chunks).
+  sim::MeshSnapshot chunks_only;
+  if (!clusters) {
+    chunks_only = *b.scene.snapshot;
+    chunks_only.clusters.clear();
+  }
+  const sim::MeshSnapshot& snapshot = clusters ? *b.scene.snapshot : chunks_only;
   auto target = OffscreenTarget::create({width, height, samples, ColorFormat::Rgba8});
   if (!target) {
     state.SkipWithError(target.error().message.c_str());
@@ -137,7 +148,7 @@ void BM_Frame(benchmark::State& state) {
   const PatchCoordinatesFn coordinates = b.resources->patchCoordinates();
   FrameStats stats;
   {  // warm-up: builds the variants, uploads the chunks
-    auto s = b.renderer->render(*b.scene.snapshot, look, camera, settings, *target, coordinates);
+    auto s = b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
     if (!s) {
       state.SkipWithError(s.error().message.c_str());
       return;
@@ -146,7 +157,7 @@ void BM_Frame(benchmark::State& state) {
   }
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto s = b.renderer->render(*b.scene.snapshot, look, camera, settings, *target, coordinates);
+    auto s = b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
     glFinish();
     state.SetIterationTime(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -158,7 +169,7 @@ void BM_Frame(benchmark::State& state) {
   Camera big = camera;
   big.width_px = width * 4;
   big.height_px = height * 4;
-  const Drawn reference = draw(mode, big, 1, max_error_px * 4);
+  const Drawn reference = draw(snapshot, mode, big, 1, max_error_px * 4);
   const Frame small = downsample(reference.frame, 4);
   const test::ImageDifference d = test::compareFrames(frame, small);
   double mean_abs = 0;
@@ -173,7 +184,7 @@ void BM_Frame(benchmark::State& state) {
   state.counters["mean_diff"] = mean_abs;
   state.counters["max_diff"] = d.max_abs_diff;
   state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up") +
-                 (samples > 1 ? " msaa" : ""));
+                 (samples > 1 ? " msaa" : "") + (clusters ? "" : " no-clusters"));
 }
 
 void frameArgs(benchmark::internal::Benchmark* b) {
@@ -183,14 +194,24 @@ void frameArgs(benchmark::internal::Benchmark* b) {
         for (int error : {1, 3})
           for (int samples : {1, 4}) {
             if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
-            b->Args({mode, framing_id, width, error, samples});
+            b->Args({mode, framing_id, width, error, samples, 1});
           }
 }
+// The same frames without clusters, for the comparison: whole part, 720p, 1 px.
+void frameArgsWithoutClusters(benchmark::internal::Benchmark* b) {
+  for (int mode = 0; mode <= static_cast<int>(ViewMode::Roughness); ++mode)
+    for (int samples : {1, 4}) b->Args({mode, 0, 1280, 1, samples, 0});
+}
+BENCHMARK(BM_Frame)
+    ->Apply(frameArgsWithoutClusters)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Frame)->Apply(frameArgs)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 void BM_EncodeJpeg(benchmark::State& state) {
   const int width = static_cast<int>(state.range(0));
-  const Drawn d = draw(ViewMode::Metal, framing(0, width, width * 9 / 16), 4, 1.0);
+  const Drawn d =
+      draw(*bench().scene.snapshot, ViewMode::Metal, framing(0, width, width * 9 / 16), 4, 1.0);
   EncodeOptions options;
   options.format = ImageFormat::Jpeg;
   options.jpeg_quality = 85;
