@@ -12,9 +12,8 @@ target_link_libraries(render_test_support PUBLIC dextwin_render GTest::gtest ${C
                       PRIVATE dextwin_warnings)
 
 function(dextwin_render_test name)
-  # gl_test_main.cpp: gtest's main with the leak check before exit (see there).
-  add_executable(${name} ${ARGN} ${CMAKE_CURRENT_SOURCE_DIR}/gl_test_main.cpp)
-  target_link_libraries(${name} PRIVATE render_test_support GTest::gtest dextwin_warnings)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE render_test_support GTest::gtest_main dextwin_warnings)
   target_compile_definitions(${name} PRIVATE
     DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes"
     DEXTWIN_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")

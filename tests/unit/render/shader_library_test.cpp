@@ -129,6 +129,16 @@ class ShaderLibraryGl : public test::GlTest {
 
 using Rgba = std::array<int, 4>;
 
+// Without a logger the library makes one without sinks (expanding needs no context).
+TEST(ShaderLibrary, ANullLoggerIsOneWithoutSinks) {
+  const std::optional<std::string_view> builtin = builtinShader("common.glsl");
+  ASSERT_TRUE(builtin.has_value());
+  const ShaderLibrary quiet({}, nullptr);
+  Result<std::string> text = quiet.expandedSource("common.glsl", {});
+  ASSERT_TRUE(text.ok()) << text.error().message;
+  EXPECT_EQ(*text, std::string(*builtin));
+}
+
 TEST_F(ShaderLibraryGl, FallsBackToTheBuiltInCopyWhereAFileIsMissing) {
   const std::optional<std::string_view> builtin = builtinShader("common.glsl");
   ASSERT_TRUE(builtin.has_value());
@@ -136,12 +146,6 @@ TEST_F(ShaderLibraryGl, FallsBackToTheBuiltInCopyWhereAFileIsMissing) {
   {
     const ShaderLibrary none({}, log().logger());
     Result<std::string> text = none.expandedSource("common.glsl", {});
-    ASSERT_TRUE(text.ok()) << text.error().message;
-    EXPECT_EQ(*text, std::string(*builtin));
-  }
-  {  // Without a logger: one without sinks.
-    const ShaderLibrary quiet({}, nullptr);
-    Result<std::string> text = quiet.expandedSource("common.glsl", {});
     ASSERT_TRUE(text.ok()) << text.error().message;
     EXPECT_EQ(*text, std::string(*builtin));
   }
