@@ -1,5 +1,6 @@
 #include "dextwin/render/environment.h"
 
+#include "dextwin/render/pixel_store.h"
 #include "dextwin/render/shader_compile.h"
 #include "dextwin/render/shader_library.h"
 
@@ -262,18 +263,11 @@ Result<Environment> Environment::fromImage(const EquirectImage& image,
   const ProgramGuard guard;
   const Clock::time_point start = Clock::now();
   Texture source = makeSource(image.width_px, image.height_px);
-  GLint unpack_buffer = 0, alignment = 0, row_length = 0;
-  glGetIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &unpack_buffer);
-  glGetIntegerv(GL_UNPACK_ALIGNMENT, &alignment);
-  glGetIntegerv(GL_UNPACK_ROW_LENGTH, &row_length);
-  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-  glTextureSubImage2D(source.get(), 0, 0, 0, image.width_px, image.height_px, GL_RGB, GL_FLOAT,
-                      image.rgb.data());
-  glPixelStorei(GL_UNPACK_ROW_LENGTH, row_length);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, alignment);
-  glBindBuffer(GL_PIXEL_UNPACK_BUFFER, static_cast<GLuint>(unpack_buffer));
+  {
+    const UnpackState unpack;
+    glTextureSubImage2D(source.get(), 0, 0, 0, image.width_px, image.height_px, GL_RGB, GL_FLOAT,
+                        image.rgb.data());
+  }
   EnvironmentTimings timings;
   timings.generate_ms = msSince(start);
   return fromSource(std::move(source), image.width_px, image.height_px, filter, timings);

@@ -1,5 +1,7 @@
 #include "dextwin/render/height_texture.h"
 
+#include "dextwin/render/pixel_store.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -166,35 +168,6 @@ std::vector<float> downsample(const std::vector<float>& src, int w, int h, int& 
   }
   return dst;
 }
-
-// Uploads with a tightly packed client layout, leaving the unpack state as it was.
-class UnpackState {
- public:
-  UnpackState() {
-    glGetIntegerv(GL_UNPACK_ALIGNMENT, &alignment_);
-    glGetIntegerv(GL_UNPACK_ROW_LENGTH, &row_length_);
-    glGetIntegerv(GL_UNPACK_SKIP_ROWS, &skip_rows_);
-    glGetIntegerv(GL_UNPACK_SKIP_PIXELS, &skip_pixels_);
-    glGetIntegerv(GL_PIXEL_UNPACK_BUFFER_BINDING, &buffer_);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
-    glPixelStorei(GL_UNPACK_SKIP_ROWS, 0);
-    glPixelStorei(GL_UNPACK_SKIP_PIXELS, 0);
-    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, 0);
-  }
-  ~UnpackState() {
-    glPixelStorei(GL_UNPACK_ALIGNMENT, alignment_);
-    glPixelStorei(GL_UNPACK_ROW_LENGTH, row_length_);
-    glPixelStorei(GL_UNPACK_SKIP_ROWS, skip_rows_);
-    glPixelStorei(GL_UNPACK_SKIP_PIXELS, skip_pixels_);
-    glBindBuffer(GL_PIXEL_UNPACK_BUFFER, static_cast<GLuint>(buffer_));
-  }
-  UnpackState(const UnpackState&) = delete;
-  UnpackState& operator=(const UnpackState&) = delete;
-
- private:
-  GLint alignment_ = 4, row_length_ = 0, skip_rows_ = 0, skip_pixels_ = 0, buffer_ = 0;
-};
 
 void toFloat3(const sim::Vec3& v, float (&out)[3]) {
   out[0] = static_cast<float>(v.x);

@@ -1,5 +1,7 @@
 #include "dextwin/render/offscreen_target.h"
 
+#include "dextwin/render/pixel_store.h"
+
 #include <algorithm>
 #include <array>
 #include <cassert>
@@ -202,27 +204,12 @@ void OffscreenTarget::resolve() const {
 
 void OffscreenTarget::read(GLenum type, void* pixels, std::size_t pixel_bytes) const {
   resolve();
-  const GLint saved_read = glInteger(GL_READ_FRAMEBUFFER_BINDING);
-  const GLint saved_pack = glInteger(GL_PIXEL_PACK_BUFFER_BINDING);
-  const GLint saved_alignment = glInteger(GL_PACK_ALIGNMENT);
-  const GLint saved_row_length = glInteger(GL_PACK_ROW_LENGTH);
-  const GLint saved_skip_rows = glInteger(GL_PACK_SKIP_ROWS);
-  const GLint saved_skip_pixels = glInteger(GL_PACK_SKIP_PIXELS);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolved_fbo_.get());
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-  glPixelStorei(GL_PACK_SKIP_ROWS, 0);
-  glPixelStorei(GL_PACK_SKIP_PIXELS, 0);
+  {
+    const PackState pack(resolved_fbo_.get(), 0);
+    glReadPixels(0, 0, settings_.width_px, settings_.height_px, GL_RGBA, type, pixels);
+  }
   const std::size_t w = static_cast<std::size_t>(settings_.width_px);
   const std::size_t h = static_cast<std::size_t>(settings_.height_px);
-  glReadPixels(0, 0, settings_.width_px, settings_.height_px, GL_RGBA, type, pixels);
-  glPixelStorei(GL_PACK_SKIP_PIXELS, saved_skip_pixels);
-  glPixelStorei(GL_PACK_SKIP_ROWS, saved_skip_rows);
-  glPixelStorei(GL_PACK_ROW_LENGTH, saved_row_length);
-  glPixelStorei(GL_PACK_ALIGNMENT, saved_alignment);
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, static_cast<GLuint>(saved_pack));
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(saved_read));
 
   // GL's rows run bottom-up; images run top-down.
   const std::size_t row_bytes = w * pixel_bytes;

@@ -1,5 +1,7 @@
 #include "dextwin/render/readback_pool.h"
 
+#include "dextwin/render/pixel_store.h"
+
 #include <algorithm>
 #include <cstring>
 #include <mutex>
@@ -8,12 +10,6 @@
 
 namespace dextwin::render {
 namespace {
-
-GLint glInteger(GLenum name) {
-  GLint value = 0;
-  glGetIntegerv(name, &value);
-  return value;
-}
 
 std::size_t bytesPerPixel(PixelType type) {
   return type == PixelType::Rgba8 ? 4 : 4 * sizeof(float);
@@ -221,26 +217,11 @@ Result<ReadbackTicket> ReadbackPool::begin(const OffscreenTarget& target, PixelT
   }
 
   target.resolve();
-  const GLint saved_read = glInteger(GL_READ_FRAMEBUFFER_BINDING);
-  const GLint saved_pack = glInteger(GL_PIXEL_PACK_BUFFER_BINDING);
-  const GLint saved_alignment = glInteger(GL_PACK_ALIGNMENT);
-  const GLint saved_row_length = glInteger(GL_PACK_ROW_LENGTH);
-  const GLint saved_skip_rows = glInteger(GL_PACK_SKIP_ROWS);
-  const GLint saved_skip_pixels = glInteger(GL_PACK_SKIP_PIXELS);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, target.resolvedFramebuffer());
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, slot.pbo.get());
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-  glPixelStorei(GL_PACK_SKIP_ROWS, 0);
-  glPixelStorei(GL_PACK_SKIP_PIXELS, 0);
-  glReadPixels(0, 0, w, h, GL_RGBA, type == PixelType::Rgba8 ? GL_UNSIGNED_BYTE : GL_FLOAT,
-               nullptr);  // offset 0 into the bound pack buffer
-  glPixelStorei(GL_PACK_SKIP_PIXELS, saved_skip_pixels);
-  glPixelStorei(GL_PACK_SKIP_ROWS, saved_skip_rows);
-  glPixelStorei(GL_PACK_ROW_LENGTH, saved_row_length);
-  glPixelStorei(GL_PACK_ALIGNMENT, saved_alignment);
-  glBindBuffer(GL_PIXEL_PACK_BUFFER, static_cast<GLuint>(saved_pack));
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(saved_read));
+  {
+    const PackState pack(target.resolvedFramebuffer(), slot.pbo.get());
+    glReadPixels(0, 0, w, h, GL_RGBA, type == PixelType::Rgba8 ? GL_UNSIGNED_BYTE : GL_FLOAT,
+                 nullptr);  // offset 0 into the bound pack buffer
+  }
   slot.fence = Sync::create();
   glFlush();  // start the copy now rather than at the next wait
 

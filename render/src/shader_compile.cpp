@@ -6,9 +6,8 @@
 #include <vector>
 
 namespace dextwin::render {
-namespace {
 
-std::string shaderLog(GLuint shader) {
+std::string shaderInfoLog(GLuint shader) {
   GLint length = 0;
   glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
   std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
@@ -18,7 +17,7 @@ std::string shaderLog(GLuint shader) {
   return log;
 }
 
-std::string programLog(GLuint program) {
+std::string programInfoLog(GLuint program) {
   GLint length = 0;
   glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
   std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
@@ -27,8 +26,6 @@ std::string programLog(GLuint program) {
   log.resize(static_cast<std::size_t>(written));
   return log;
 }
-
-}  // namespace
 
 std::string shaderStageName(GLenum stage) {
   switch (stage) {
@@ -62,7 +59,7 @@ Result<Shader> compileShader(GLenum stage, std::string_view source, std::string_
   glCompileShader(shader.get());
   GLint compiled = GL_FALSE;
   glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &compiled);
-  if (compiled != GL_TRUE) return Error{who + ": compile failed:\n" + shaderLog(shader.get())};
+  if (compiled != GL_TRUE) return Error{who + ": compile failed:\n" + shaderInfoLog(shader.get())};
   return shader;
 }
 
@@ -83,7 +80,7 @@ Result<Program> buildProgram(std::span<const ShaderSource> stages, std::string_v
   for (const Shader& s : shaders) glDetachShader(program.get(), s.get());
   GLint linked = GL_FALSE;
   glGetProgramiv(program.get(), GL_LINK_STATUS, &linked);
-  if (linked != GL_TRUE) return Error{who + ": link failed:\n" + programLog(program.get())};
+  if (linked != GL_TRUE) return Error{who + ": link failed:\n" + programInfoLog(program.get())};
   return program;
 }
 

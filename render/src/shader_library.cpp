@@ -398,16 +398,6 @@ class Expander {
   std::set<std::string> included_;
 };
 
-std::string programLog(GLuint program) {
-  GLint length = 0;
-  glGetProgramiv(program, GL_INFO_LOG_LENGTH, &length);
-  std::string log(static_cast<std::size_t>(std::max(length, 1)), '\0');
-  GLsizei written = 0;
-  glGetProgramInfoLog(program, static_cast<GLsizei>(log.size()), &written, log.data());
-  log.resize(static_cast<std::size_t>(written));
-  return log;
-}
-
 struct StageFile {
   GLenum stage;
   const std::string* file;
@@ -484,7 +474,7 @@ Result<Program> compileAndLink(const ProgramSources& sources, const std::string&
   GLint linked = GL_FALSE;
   glGetProgramiv(program.get(), GL_LINK_STATUS, &linked);
   if (linked != GL_TRUE)
-    return Error{"program '" + name + "': link failed:\n" + programLog(program.get())};
+    return Error{"program '" + name + "': link failed:\n" + programInfoLog(program.get())};
   return program;
 }
 

@@ -20,6 +20,10 @@ struct ShaderSource {
   std::string_view source;
 };
 
+// The driver's info log of a shader object or a program ("" when it has none).
+std::string shaderInfoLog(GLuint shader);
+std::string programInfoLog(GLuint program);
+
 // "vertex", "fragment", ... ("unknown stage 0x....").
 std::string shaderStageName(GLenum stage);
 
