@@ -1,9 +1,11 @@
 // env_sampling.glsl: GGX importance sampling for the environment passes (env_*.comp): the
 // Hammersley set, GGX half-vectors (by D, and by the visible normals), GGX's distribution,
 // Smith's G1 and the height-correlated Smith visibility (the same terms as the direct
-// lighting). Include after common.glsl; no #version.
+// lighting). Included (no #version of its own).
 #ifndef DEXTWIN_ENV_SAMPLING_GLSL
 #define DEXTWIN_ENV_SAMPLING_GLSL
+
+#include "common.glsl"
 
 // Point i of n of the Hammersley set in [0, 1)^2 (x on cell centres, so never 0 or 1).
 vec2 envHammersley(uint i, uint n) {

@@ -1,9 +1,9 @@
 // environment.glsl: image-based lighting from an Environment (render/environment.h): radiance
 // prefiltered by roughness, diffuse irradiance (SH9) and the split-sum DFG table.
 //
-// Include after common.glsl (no #version here). Environment::bind(program) binds the textures to
-// UNIT_ENVIRONMENT / UNIT_DFG and sets the u_env_* uniforms. Roughness is perceptual: GGX's alpha
-// is roughness^2, as in the surface shader.
+// Included (no #version of its own; includes common.glsl). Environment::bind(program) binds the
+// textures to UNIT_ENVIRONMENT / UNIT_DFG and sets the u_env_* uniforms. Roughness is
+// perceptual: GGX's alpha is roughness^2, as in the surface shader.
 //
 // Direction -> texel (world z-up, the machine frame). A unit direction d has the azimuth
 // phi = atan(d.y, d.x) in [-pi, pi] and the polar angle theta = acos(d.z) in [0, pi]:
@@ -15,6 +15,9 @@
 // to 0 and would pick the coarsest level along a seam.
 #ifndef DEXTWIN_ENVIRONMENT_GLSL
 #define DEXTWIN_ENVIRONMENT_GLSL
+
+// kPi, kTwoPi, UNIT_ENVIRONMENT, UNIT_DFG:
+#include "common.glsl"
 
 // Level k of u_env_radiance is prefiltered for roughness k / u_env_max_lod.
 layout(binding = UNIT_ENVIRONMENT) uniform sampler2D u_env_radiance;
