@@ -4,7 +4,6 @@
 // OpenImageIO (a written EXR read back; missing and non-image files named in the error).
 #include "dextwin/render/environment.h"
 
-#include "dextwin/render/builtin_shaders.h"
 #include "dextwin/render/offscreen_target.h"
 #include "dextwin/render/shader_compile.h"
 #include "gl_test.h"
@@ -251,16 +250,11 @@ TEST_F(EnvironmentGl, BrightSpotSpreadsWithRoughness) {
 
 // ---- lookups in GLSL ------------------------------------------------------------------------
 
-constexpr const char* kFullScreenVertex = R"(#version 430 core
-const vec2 corners[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
-void main() { gl_Position = vec4(corners[gl_VertexID], 0.0, 1.0); }
-)";
-
 Program lookupProgram(const std::string& body) {
-  const std::string fragment = "#version 430 core\n" + std::string(*builtinShader("common.glsl")) +
-                               std::string(*builtinShader("environment.glsl")) + body;
-  const std::array<ShaderSource, 2> stages{ShaderSource{GL_VERTEX_SHADER, kFullScreenVertex},
-                                           ShaderSource{GL_FRAGMENT_SHADER, fragment}};
+  const std::string fragment = test::builtinLibrarySource({"environment.glsl"}) + body;
+  const std::array<ShaderSource, 2> stages{
+      ShaderSource{GL_VERTEX_SHADER, test::kFullScreenTriangleVertex},
+      ShaderSource{GL_FRAGMENT_SHADER, fragment}};
   Result<Program> program = buildProgram(stages, "environment lookup test");
   EXPECT_TRUE(program.ok()) << program.error().message;
   return std::move(program).value();

@@ -1,5 +1,7 @@
 #include "gl_test.h"
 
+#include "dextwin/render/shader_library.h"
+
 #include <dlfcn.h>
 #include <link.h>
 
@@ -31,6 +33,17 @@ void pinLoadedGlDrivers() {
       dlclose(handle);
     }
   }
+}
+
+std::string builtinLibrarySource(std::initializer_list<const char*> names) {
+  const ShaderLibrary builtin({}, nullptr);
+  std::string out = "#version 430 core\n";
+  for (const char* n : names) {
+    Result<std::string> text = builtin.expandedSource(n, {});
+    EXPECT_TRUE(text.ok()) << n << ": " << (text.ok() ? "" : text.error().message);
+    if (text.ok()) out += *text;
+  }
+  return out;
 }
 
 Result<EglContext> createContext(const ContextOptions& options, const CapturedLog& log) {

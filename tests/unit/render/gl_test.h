@@ -8,6 +8,7 @@
 #include <spdlog/logger.h>
 #include <spdlog/sinks/ostream_sink.h>
 
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -47,6 +48,18 @@ void pinLoadedGlDrivers();
 
 // EglContext::create, then pinLoadedGlDrivers(): how every render test makes a context.
 Result<EglContext> createContext(const ContextOptions& options, const CapturedLog& log);
+
+// A vertex shader drawing one triangle that covers the whole target (glDrawArrays(GL_TRIANGLES,
+// 0, 3) with any vertex array bound).
+inline constexpr const char* kFullScreenTriangleVertex = R"(#version 430 core
+const vec2 corners[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
+void main() { gl_Position = vec4(corners[gl_VertexID], 0.0, 1.0); }
+)";
+
+// "#version 430 core" and the built-in copies of the named library files (shaders/*.glsl), their
+// includes expanded by ShaderLibrary, for a test's own fragment shader to follow. A file that
+// does not expand is a test failure (and left out).
+std::string builtinLibrarySource(std::initializer_list<const char*> names);
 
 // Each test gets a fresh context on the automatically chosen device.
 class GlTest : public ::testing::Test {

@@ -34,10 +34,6 @@ ReadbackPool makePool(const ReadbackSettings& settings = {}) {
 // A full-screen triangle whose colour is a function of the window pixel (x, y), y up:
 // R = x mod 256, G = y mod 256, B = (x + 3y + seed) mod 256 (in 8-bit levels), A = 255 - seed;
 // `scale` multiplies all four for float targets (beyond 1 and negative when asked).
-constexpr const char* kVertex = R"(#version 430 core
-const vec2 corners[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
-void main() { gl_Position = vec4(corners[gl_VertexID], 0.0, 1.0); }
-)";
 constexpr const char* kFragment = R"(#version 430 core
 uniform int u_seed;
 uniform float u_scale;
@@ -53,7 +49,7 @@ class PatternDrawer {
  public:
   PatternDrawer() {
     const std::array<ShaderSource, 2> stages{
-        {{GL_VERTEX_SHADER, kVertex}, {GL_FRAGMENT_SHADER, kFragment}}};
+        {{GL_VERTEX_SHADER, test::kFullScreenTriangleVertex}, {GL_FRAGMENT_SHADER, kFragment}}};
     Result<Program> p = buildProgram(stages, "readback pattern");
     EXPECT_TRUE(p.ok()) << p.error().message;
     if (p.ok()) program_ = std::move(p).value();

@@ -64,12 +64,6 @@ class TempDir {
   fs::file_time_type stamp_;
 };
 
-// A triangle that covers the whole target.
-constexpr const char* kFillVert = R"(#version 430 core
-const vec2 corners[3] = vec2[3](vec2(-1.0, -1.0), vec2(3.0, -1.0), vec2(-1.0, 3.0));
-void main() { gl_Position = vec4(corners[gl_VertexID], 0.0, 1.0); }
-)";
-
 // Line 4 is the one the hot-reload test breaks.
 std::string fillFrag(const std::string& colour) {
   return "#version 430 core\n"
@@ -156,7 +150,7 @@ TEST_F(ShaderLibraryGl, FallsBackToTheBuiltInCopyWhereAFileIsMissing) {
 
   // A program of test files that includes the built-in common.glsl: UNIT_HEIGHT 2 and
   // UNIT_SLOPE_MOMENTS 3 (scaled by 1/4), kPi / 4 = 0.785: 127.5, 191.25, 200.3 of 255.
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("units.frag", fillFrag("vec4(float(UNIT_HEIGHT) * 0.25, "
                                     "float(UNIT_SLOPE_MOMENTS) * 0.25, kPi / 4.0, 1.0)")
                                .insert(18, "#include \"common.glsl\"\n"));
@@ -224,7 +218,7 @@ TEST_F(ShaderLibraryGl, ExpandsIncludesOnceWithFeaturesAfterVersion) {
   EXPECT_EQ(count(*text, "float fromB()"), 1u);
 
   // The compiled program draws 0.5 (127.5 of 255).
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   Result<GLuint> program = library.program({"main", "fill.vert", "main.frag", ""}, {});
   ASSERT_TRUE(program.ok()) << program.error().message;
   EXPECT_NEAR(draw(*program)[0], 127.5, 0.5);
@@ -235,7 +229,7 @@ TEST_F(ShaderLibraryGl, ExpandsIncludesOnceWithFeaturesAfterVersion) {
 }
 
 TEST_F(ShaderLibraryGl, CompileErrorsNameTheFileAndLine) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   // Line 3 of the included file is broken.
   dir_.write("bad.glsl", "// bad\nfloat good() { return 1.0; }\nfloat bad() { return 1.0 +; }\n");
   dir_.write("inc.frag",
@@ -306,7 +300,7 @@ TEST_F(ShaderLibraryGl, AnIncludeCycleIsAnErrorNamingTheChain) {
 }
 
 TEST_F(ShaderLibraryGl, VariantsByFeatureAreCached) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("rg.frag", kRedOrGreenFrag);
   ShaderLibrary library({dir_.path()}, log().logger());
   const ProgramSpec spec{"rg", "fill.vert", "rg.frag", ""};
@@ -338,7 +332,7 @@ TEST_F(ShaderLibraryGl, VariantsByFeatureAreCached) {
 }
 
 TEST_F(ShaderLibraryGl, HotReloadWithABrokenShaderKeepsRenderingAndReportsTheError) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("fill.frag", fillFrag("vec4(0.0, 1.0, 0.0, 1.0)"));
   ShaderLibrary library({dir_.path()}, log().logger());
   const ProgramSpec spec{"fill", "fill.vert", "fill.frag", ""};
@@ -395,7 +389,7 @@ TEST_F(ShaderLibraryGl, HotReloadWithABrokenShaderKeepsRenderingAndReportsTheErr
 }
 
 TEST_F(ShaderLibraryGl, AFailedFirstCompileIsCachedAndRetriedOnReload) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("late.frag", fillFrag("vec4(1.0) +"));
   ShaderLibrary library({dir_.path()}, log().logger());
   const ProgramSpec spec{"late", "fill.vert", "late.frag", ""};
@@ -418,7 +412,7 @@ TEST_F(ShaderLibraryGl, AFailedFirstCompileIsCachedAndRetriedOnReload) {
 }
 
 TEST_F(ShaderLibraryGl, ParametersCarryTypesDefaultsRangesAndLabels) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("material.frag", R"glsl(#version 430 core
 uniform float u_roughness = 0.35; // @range(0.02, 1) @label("Roughness")
 uniform vec3 u_base_color = vec3(0.6, 0.5, 0.25); // @color
@@ -512,7 +506,7 @@ TEST(ShaderLog, MapsSourceStringNumbersToFileNames) {
 }
 
 TEST_F(ShaderLibraryGl, AGeometryStageIsOptional) {
-  dir_.write("fill.vert", kFillVert);
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
   dir_.write("tint.geom", R"glsl(#version 430 core
 layout(triangles) in;
 layout(triangle_strip, max_vertices = 3) out;

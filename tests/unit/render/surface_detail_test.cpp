@@ -4,7 +4,6 @@
 #include "dextwin/render/height_texture.h"
 #include "dextwin/render/offscreen_target.h"
 #include "dextwin/render/shader_compile.h"
-#include "dextwin/render/shader_library.h"
 
 #include "gl_test.h"
 
@@ -24,18 +23,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegPerRad = 180.0 / kPi;
-
-// Built-in library files after a #version line, their includes expanded by the shader library.
-std::string library(std::initializer_list<const char*> names) {
-  const ShaderLibrary builtin({}, nullptr);
-  std::string out = "#version 430 core\n";
-  for (const char* n : names) {
-    Result<std::string> text = builtin.expandedSource(n, {});
-    EXPECT_TRUE(text.ok()) << n << ": " << text.error().message;
-    if (text.ok()) out += *text;
-  }
-  return out;
-}
 
 // A full-screen triangle from gl_VertexID.
 constexpr const char* kFullScreenVertex = R"(#version 430 core
@@ -115,7 +102,8 @@ class NoiseGl : public test::GlTest {
   void SetUp() override {
     test::GlTest::SetUp();
     if (HasFatalFailure()) return;
-    program_ = build(kFullScreenVertex, library({"noise.glsl"}) + kNoiseMain, "noise test");
+    program_ = build(kFullScreenVertex, test::builtinLibrarySource({"noise.glsl"}) + kNoiseMain,
+                     "noise test");
     ASSERT_TRUE(program_);
     target_.emplace(target(kSize, kSize));
     // Dyadic steps (exact in float) through all three axes.
@@ -352,7 +340,8 @@ void main() { colour = vec4(perturbNormal(vec3(0.0, 0.0, 1.0), vec3(0.3, -0.2, 5
 )";
 
 TEST_F(NoiseGl, PerturbNormalTiltsByTheTangentialGradient) {
-  const Program p = build(kFullScreenVertex, library({"noise.glsl"}) + kPerturbMain, "perturb");
+  const Program p = build(kFullScreenVertex,
+                          test::builtinLibrarySource({"noise.glsl"}) + kPerturbMain, "perturb");
   ASSERT_TRUE(p);
   const OffscreenTarget t = target(1, 1);
   const std::vector<float> v = drawFullScreen(t, p.get());
@@ -463,8 +452,8 @@ class HeightFieldGl : public test::GlTest {
   std::vector<float> drawPlanar(const HeightTexture& tex, const sim::HeightPatch& patch,
                                 const PlanarFrame& fr, double ua, double ub, double va, double vb,
                                 float footprint_mm) {
-    const Program program =
-        build(kQuadVertex, library({"height_field.glsl"}) + kQuadMain, "planar test");
+    const Program program = build(
+        kQuadVertex, test::builtinLibrarySource({"height_field.glsl"}) + kQuadMain, "planar test");
     EXPECT_TRUE(program);
     tex.bind(program.get());
     const GLint n_loc = glGetUniformLocation(program.get(), "u_geometric_normal");
@@ -582,7 +571,8 @@ TEST_F(HeightFieldGl, CylindricalSineNormalsWithinHalfADegree) {
   Result<HeightTexture> tex = HeightTexture::create(patch);
   ASSERT_TRUE(tex.ok()) << tex.error().message;
   const Program program =
-      build(kFullScreenVertex, library({"height_field.glsl"}) + kCylinderMain, "cylinder test");
+      build(kFullScreenVertex, test::builtinLibrarySource({"height_field.glsl"}) + kCylinderMain,
+            "cylinder test");
   ASSERT_TRUE(program);
   tex->bind(program.get());
   const double half_length = 0.3, half_height = 0.95 * radius;
@@ -740,8 +730,8 @@ void main() {
                                   1e-5, variance), variance);
 }
 )";
-  const Program program =
-      build(kFullScreenVertex, library({"height_field.glsl"}) + main, "end face");
+  const Program program = build(
+      kFullScreenVertex, test::builtinLibrarySource({"height_field.glsl"}) + main, "end face");
   ASSERT_TRUE(program);
   tex->bind(program.get());
   const OffscreenTarget t = target(1, 1);
