@@ -93,12 +93,6 @@ MeshSnapshot clustersAndRest(const MeshSnapshot& snap, Use use) {
   return withChunks(snap, std::move(meshes));
 }
 
-double area(const TriangleMesh& m) {
-  double a = 0;
-  for (const auto& [tag, mm2] : meshAreaByTag(m)) a += mm2;
-  return a;
-}
-
 class ClusterLod : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -145,12 +139,13 @@ TEST_F(ClusterLod, ClustersAloneAreWatertightAndKeepTheVolume) {
   const MeshTopology topo = analyzeTopology(clusters);
   EXPECT_TRUE(topo.watertight) << topo.boundary_edges << " boundary, " << topo.non_manifold_edges
                                << " non-manifold, " << topo.misoriented_edges << " misoriented";
-  // Every point within kError of the full surface: the volume within kError times its area.
+  // The bound itself is checked point by point (EveryClusterWithinItsBoundOfItsMembersBothWays);
+  // here the enclosed volume, with the tolerance of the chunk levels' test (measured: 0.23 mm^3
+  // of 3833).
   const double dv = std::abs(meshVolume(clusters) - meshVolume(full));
-  std::printf("clusters: %zu of %zu triangles, volume off by %.4f mm^3 (bound %.1f)\n",
-              clusters.triangleCount(), full.triangleCount(), dv, kError * area(full));
-  EXPECT_LT(dv, kError * area(full));
-  EXPECT_NEAR(meshVolume(clusters), meshVolume(full), 1e-3 * meshVolume(full));
+  std::printf("clusters: %zu of %zu triangles, volume off by %.4f mm^3 of %.1f\n",
+              clusters.triangleCount(), full.triangleCount(), dv, meshVolume(full));
+  EXPECT_LT(dv, 1e-4 * meshVolume(full));
 }
 
 // The brute-force sampled Hausdorff distance (lodDeviation, independent of the mesher's check)
