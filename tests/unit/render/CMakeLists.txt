@@ -19,19 +19,7 @@ function(dextwin_render_test name)
     DEXTWIN_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
   # No LeakSanitizer suppressions are needed: what LSan reported inside Mesa came from its driver
   # being unloaded at eglTerminate, which gl_test.h's pinLoadedGlDrivers() prevents (see there).
-  # Under the sanitizers, intercept_tls_get_addr=0: the runtime's __tls_get_addr interceptor
-  # misreads some dynamic TLS blocks of the GL driver (dlopen'ed, so its TLS is dynamic) and the
-  # leak check at exit then scans a bogus range and dies in ScanRangeForPointers ("Tracer caught
-  # signal 11", google/sanitizers#1322); seen in 1 to 2 of the 109 render tests per ASan run here,
-  # a different test each time. The rest of ASAN_OPTIONS is the test-asan preset's.
-  if(DEXTWIN_SANITIZE)
-    set(render_test_env
-        "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:intercept_tls_get_addr=0")
-  else()
-    set(render_test_env "")
-  endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "render" ENVIRONMENT "${render_test_env}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "render")
 endfunction()
 
 # Context, GL objects, targets, compiling; cameras, materials, chunk meshes, the frame renderer.
