@@ -421,8 +421,9 @@ TEST_F(FrameRendererGl, HotReloadOfABrokenSurfaceShaderKeepsDrawingAndNamesFileA
   const glm::ivec3 before = centre();
   EXPECT_GT(before.g, 200);
 
-  // Break the tool view's colour line: a syntax error on a known line of surface.frag.
-  const std::filesystem::path frag = copy.dir() / "surface.frag";
+  // Break the tool view's colour line: a syntax error on a known line of surface_shading.glsl
+  // (which surface.frag includes).
+  const std::filesystem::path frag = copy.dir() / "surface_shading.glsl";
   std::string text;
   {
     std::ifstream in(frag);
@@ -439,7 +440,7 @@ TEST_F(FrameRendererGl, HotReloadOfABrokenSurfaceShaderKeepsDrawingAndNamesFileA
       frag, std::filesystem::last_write_time(frag) + std::chrono::seconds(2));
   ReloadReport report = renderer.reloadShaders();
   ASSERT_EQ(report.errors.size(), 1u);
-  EXPECT_NE(report.errors[0].message.find("surface.frag:" + std::to_string(line) + ":"),
+  EXPECT_NE(report.errors[0].message.find("surface_shading.glsl:" + std::to_string(line) + ":"),
             std::string::npos)
       << report.errors[0].message;
   EXPECT_EQ(centre(), before) << "the last good program keeps drawing";

@@ -1,0 +1,209 @@
+// surface_shading.glsl: the workpiece's look, shared by the forward pass (surface.frag) and the
+// deferred one (surface_deferred.frag), which differ only in where a pixel's surface comes from.
+// One view per variant (exactly one VIEW_* is defined):
+//   VIEW_METAL      the paper's look: Blinn-Phong with directional lights, blended with an
+//                   environment reflection (default)
+//   VIEW_PBR        Cook-Torrance: GGX distribution, height-correlated Smith visibility, Schlick
+//                   Fresnel with the metal's F0, the environment by split sum
+//   VIEW_TOOL       each (tool, tooth) in its own colour, simply lit
+//   VIEW_HEIGHT     the micro-topography height as colour (the paper's red map)
+//   VIEW_NORMALS    the shading normal as RGB (world axes, n * 0.5 + 0.5)
+//   VIEW_ROUGHNESS  Ra of the surface as a heat map over a legend range
+// and optional features, compiled in only where a scene needs them:
+//   ENVIRONMENT     a prefiltered environment map (environment.glsl); else a built-in sky
+//   NOISE           gradient-noise normal perturbation (noise.glsl)
+//   HEIGHT_FIELD    normals from the micro-topography patch (height_field.glsl)
+// Sub-pixel normal variation (noise octaves and height-field slopes finer than a pixel) is
+// folded into the roughness instead of being sampled, so the frame does not sparkle or moire.
+//
+// Entry point: vec4 shadeSurface(SurfaceSample s), the pixel's display colour (sRGB, alpha 1).
+// Included (no #version of its own).
+#ifndef DEXTWIN_SURFACE_SHADING_GLSL
+#define DEXTWIN_SURFACE_SHADING_GLSL
+
+#include "common.glsl"
+#include "tonemap.glsl"
+#include "colormap.glsl"
+#ifdef ENVIRONMENT
+#include "environment.glsl"
+#endif
+#ifdef NOISE
+#include "noise.glsl"
+#endif
+#ifdef HEIGHT_FIELD
+#include "height_field.glsl"
+#endif
+
+// What a pixel sees of the surface.
+struct SurfaceSample {
+  vec3 position_mm;    // relative to the camera target
+  vec3 normal;         // towards the viewer's side (flipped on back faces), need not be unit
+  vec2 patch_uv_mm;    // planar height patches only
+  vec3 patch_tangent;  // planar height patches only, need not be unit (else 0)
+  float footprint_mm;  // the pixel's width on the surface: what finer detail is filtered against
+};
+
+// Frame.
+uniform vec3 u_target_mm;    // the camera target, world
+uniform vec3 u_eye_rel_mm;   // the eye, relative to the target
+uniform float u_exposure = 1.0;  // @range(0.05, 8) @label("Exposure")
+const int kMaxLights = 4;
+uniform int u_light_count = 0;
+uniform vec3 u_light_dir[kMaxLights];    // towards the light, unit, world
+uniform vec3 u_light_color[kMaxLights];  // linear radiance
+
+// Material (material.h).
+uniform vec3 u_base_color = vec3(0.5);       // @color @label("Base colour")
+uniform vec3 u_tag_color = vec3(0.5);        // @color @label("Tool colour")
+uniform float u_ambient = 0.12;              // @range(0, 1) @label("Ambient")
+uniform float u_diffuse = 0.55;              // @range(0, 1) @label("Diffuse")
+uniform float u_specular = 0.6;              // @range(0, 2) @label("Specular")
+uniform float u_shininess = 60.0;            // @range(1, 1000) @label("Shininess")
+uniform float u_reflection = 0.35;           // @range(0, 1) @label("Reflection blend")
+uniform vec3 u_f0 = vec3(0.56, 0.57, 0.58);  // @color @label("Metal F0")
+uniform float u_roughness = 0.3;             // @range(0.02, 1) @label("Roughness")
+uniform vec3 u_noise_wavelength_mm = vec3(0.5);  // @range(0.005, 10) @label("Noise wavelength mm")
+uniform float u_noise_amplitude = 0.0;       // @range(0, 1) @label("Noise amplitude")
+uniform int u_noise_octaves = 2;             // @range(1, 6) @label("Noise octaves")
+uniform int u_noise_seed = 0;
+// Analysis views.
+uniform vec2 u_height_range_um = vec2(-3.0, 3.0);  // @label("Height legend um")
+uniform float u_ra_um = 0.0;                        // Ra of this material's surface
+uniform vec2 u_ra_range_um = vec2(0.0, 2.0);        // @label("Ra legend um")
+
+// GGX alpha^2 from a Blinn-Phong exponent and back (alpha^2 = 2 / (s + 2)).
+float alpha2FromShininess(float s) { return 2.0 / (s + 2.0); }
+float shininessFromAlpha2(float a2) { return max(2.0 / max(a2, 1e-4) - 2.0, 1.0); }
+
+#ifndef ENVIRONMENT
+// Without an environment map: a soft studio gradient, brighter above.
+vec3 skyRadiance(vec3 d) {
+  float up = clamp(d.z * 0.5 + 0.5, 0.0, 1.0);
+  return mix(vec3(0.05, 0.05, 0.055), vec3(0.9, 0.92, 0.95), up * up);
+}
+#endif
+
+vec3 reflectionRadiance(vec3 r, float roughness) {
+#ifdef ENVIRONMENT
+  return environmentRadiance(r, roughness);
+#else
+  return skyRadiance(r);
+#endif
+}
+
+float ggxD(float n_dot_h, float a2) {
+  float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
+  return a2 / (kPi * d * d);
+}
+float smithVisibility(float n_dot_v, float n_dot_l, float a2) {
+  float gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
+  float gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+  return 0.5 / max(gv + gl, 1e-6);
+}
+vec3 schlick(vec3 f0, float v_dot_h) {
+  float f = pow(1.0 - clamp(v_dot_h, 0.0, 1.0), 5.0);
+  return f0 + (1.0 - f0) * f;
+}
+
+vec4 shadeSurface(SurfaceSample s) {
+  vec3 world_mm = s.position_mm + u_target_mm;
+  vec3 n = normalize(s.normal);
+  vec3 v = normalize(u_eye_rel_mm - s.position_mm);
+  float footprint_mm = s.footprint_mm;
+  float slope_variance = 0.0;  // of the sub-pixel normal variation, folded into roughness
+  float height_um = 0.0;
+  bool has_height = false;
+
+#ifdef HEIGHT_FIELD
+  if (u_hf_kind != HF_KIND_NONE) {
+    vec3 t = normalize(s.patch_tangent);
+    float hf_variance;
+    n = heightFieldNormal(world_mm, n, s.patch_uv_mm, t, footprint_mm, hf_variance);
+    slope_variance += hf_variance;
+#ifdef VIEW_HEIGHT
+    height_um = heightFieldHeight(world_mm, s.patch_uv_mm, footprint_mm);
+#endif
+    has_height = true;
+  }
+#endif
+#ifdef NOISE
+  if (u_noise_amplitude > 0.0) {
+    // Noise units: first-octave cells, stretched per world axis by the wavelengths.
+    float shortest_mm = min(u_noise_wavelength_mm.x, min(u_noise_wavelength_mm.y, u_noise_wavelength_mm.z));
+    float gradient_variance;
+    vec4 nz = fbmNoiseFiltered(world_mm / u_noise_wavelength_mm, ivec3(4096), uint(u_noise_seed),
+                               u_noise_octaves, 2.0, 0.5, footprint_mm / shortest_mm,
+                               gradient_variance);
+    // The gradient per mm times the shortest wavelength: dimensionless, so the amplitude is a slope.
+    n = perturbNormal(n, nz.yzw / u_noise_wavelength_mm * shortest_mm, u_noise_amplitude);
+    slope_variance += 2.0 * u_noise_amplitude * u_noise_amplitude * gradient_variance;
+  }
+#endif
+
+  vec3 color;
+#if defined(VIEW_NORMALS)
+  return vec4(n * 0.5 + 0.5, 1.0);
+#elif defined(VIEW_HEIGHT)
+  if (has_height) {
+    float t = (height_um - u_height_range_um.x) / max(u_height_range_um.y - u_height_range_um.x, 1e-6);
+    color = heightRamp(t);
+  } else {
+    color = vec3(0.08) * (0.4 + 0.6 * max(dot(n, normalize(vec3(0.3, -0.5, 0.8))), 0.0));
+  }
+  return vec4(linearToSrgb(color), 1.0);
+#elif defined(VIEW_ROUGHNESS)
+  {
+    float lit = 0.45 + 0.55 * max(dot(n, normalize(vec3(0.3, -0.5, 0.8))), 0.0);
+    float t = (u_ra_um - u_ra_range_um.x) / max(u_ra_range_um.y - u_ra_range_um.x, 1e-6);
+    color = (u_ra_um > 0.0 ? heatRamp(t) : vec3(0.12)) * lit;
+    return vec4(linearToSrgb(color), 1.0);
+  }
+#elif defined(VIEW_TOOL)
+  color = u_tag_color * u_ambient * 2.0;
+  for (int i = 0; i < u_light_count; ++i)
+    color += u_tag_color * u_light_color[i] * max(dot(n, u_light_dir[i]), 0.0) * 0.8;
+#elif defined(VIEW_PBR)
+  {
+    float rough = max(u_roughness, 0.02);
+    float a2 = clamp(rough * rough * rough * rough + 2.0 * slope_variance, 1e-4, 1.0);
+    float rough_eff = sqrt(sqrt(a2));
+    float n_dot_v = max(dot(n, v), 1e-4);
+    color = vec3(0.0);
+    for (int i = 0; i < u_light_count; ++i) {
+      vec3 l = u_light_dir[i];
+      float n_dot_l = dot(n, l);
+      if (n_dot_l <= 0.0) continue;
+      vec3 h = normalize(l + v);
+      vec3 spec = ggxD(max(dot(n, h), 0.0), a2) * smithVisibility(n_dot_v, n_dot_l, a2) *
+                  schlick(u_f0, dot(v, h));
+      color += spec * u_light_color[i] * n_dot_l;
+    }
+#ifdef ENVIRONMENT
+    color += environmentSpecular(n, v, u_f0, rough_eff);
+#else
+    color += skyRadiance(reflect(-v, n)) * schlick(u_f0, n_dot_v);
+#endif
+  }
+#else  // VIEW_METAL
+  {
+    float s = shininessFromAlpha2(alpha2FromShininess(u_shininess) + 2.0 * slope_variance);
+    // Normalised so that a filtered (wider) highlight keeps its energy.
+    float s_norm = (s + 8.0) / (u_shininess + 8.0);
+    vec3 phong = u_base_color * u_ambient;
+    for (int i = 0; i < u_light_count; ++i) {
+      vec3 l = u_light_dir[i];
+      float n_dot_l = dot(n, l);
+      if (n_dot_l <= 0.0) continue;
+      vec3 h = normalize(l + v);
+      phong += u_light_color[i] * (u_base_color * u_diffuse * n_dot_l +
+                                   vec3(u_specular * s_norm * pow(max(dot(n, h), 0.0), s)));
+    }
+    float rough = sqrt(sqrt(alpha2FromShininess(s)));
+    vec3 env = reflectionRadiance(reflect(-v, n), rough) * schlick(u_f0, max(dot(n, v), 0.0));
+    color = mix(phong, env, u_reflection);
+  }
+#endif
+  return vec4(displayColor(color, u_exposure), 1.0);
+}
+
+#endif
