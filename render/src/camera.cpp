@@ -114,4 +114,39 @@ Camera zoomed(const Camera& camera, double factor) {
   return c;
 }
 
+PixelRect screenRect(const Camera& camera, const sim::Aabb& box) {
+  const PixelRect viewport{0, 0, camera.width_px, camera.height_px};
+  const glm::dmat4 clip_from_target = camera.projection() * camera.viewFromTarget();
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (int corner = 0; corner < 8; ++corner) {
+    const sim::Vec3 p((corner & 1) ? box.hi.x : box.lo.x, (corner & 2) ? box.hi.y : box.lo.y,
+                      (corner & 4) ? box.hi.z : box.lo.z);
+    const glm::dvec4 clip = clip_from_target * glm::dvec4(p - camera.target_mm, 1.0);
+    if (!(clip.w >= camera.near_mm)) return viewport;  // at or behind the near plane (or NaN)
+    const double x = (clip.x / clip.w * 0.5 + 0.5) * camera.width_px;
+    const double y = (clip.y / clip.w * 0.5 + 0.5) * camera.height_px;
+    x0 = std::min(x0, x);
+    y0 = std::min(y0, y);
+    x1 = std::max(x1, x);
+    y1 = std::max(y1, y);
+  }
+  const auto clampTo = [](double v, int hi) {
+    return static_cast<int>(std::clamp(v, 0.0, static_cast<double>(hi)));
+  };
+  const int left = clampTo(std::floor(x0) - 1.0, camera.width_px);
+  const int bottom = clampTo(std::floor(y0) - 1.0, camera.height_px);
+  const int right = clampTo(std::ceil(x1) + 1.0, camera.width_px);
+  const int top = clampTo(std::ceil(y1) + 1.0, camera.height_px);
+  return {left, bottom, right - left, top - bottom};
+}
+
+PixelRect unite(const PixelRect& a, const PixelRect& b) {
+  if (a.empty()) return b;
+  if (b.empty()) return a;
+  const int left = std::min(a.x, b.x), bottom = std::min(a.y, b.y);
+  const int right = std::max(a.x + a.width, b.x + b.width);
+  const int top = std::max(a.y + a.height, b.y + b.height);
+  return {left, bottom, right - left, top - bottom};
+}
+
 }  // namespace dextwin::render

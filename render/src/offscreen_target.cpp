@@ -31,23 +31,6 @@ std::string hex(GLenum value) {
   return buf.data();
 }
 
-std::string glErrorName(GLenum error) {
-  switch (error) {
-    case GL_INVALID_ENUM:
-      return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE:
-      return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION:
-      return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION:
-      return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY:
-      return "GL_OUT_OF_MEMORY";
-    default:
-      return "GL error " + hex(error);
-  }
-}
-
 GLint glInteger(GLenum name) {
   GLint value = 0;
   glGetIntegerv(name, &value);
@@ -65,6 +48,23 @@ GLint maxSamples(GLenum format) {
 }
 
 }  // namespace
+
+std::string glErrorName(GLenum error) {
+  switch (error) {
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "GL error " + hex(error);
+  }
+}
 
 const char* colorFormatName(ColorFormat format) {
   switch (format) {

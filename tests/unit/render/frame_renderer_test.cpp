@@ -86,6 +86,51 @@ TEST(Camera, FrustumRejectsBoxesBehindAndBeside) {
   EXPECT_FALSE(f.intersects({{-1, 2000, -1}, {1, 2010, 1}}));  // beyond the far plane
 }
 
+TEST(Camera, ScreenRectHoldsTheProjectedBoxAndClampsToTheViewport) {
+  const sim::Aabb box{{-10, -10, -10}, {10, 10, 10}};
+  const Camera c = frameBox(box, ViewPreset::Iso, 320, 180);
+  const glm::dmat4 vp = c.viewProjection();
+  const sim::Aabb inner{{2, -3, 1}, {6, 1, 4}};
+  const PixelRect r = screenRect(c, inner);
+  ASSERT_FALSE(r.empty());
+  double lo_x = 1e9, lo_y = 1e9, hi_x = -1e9, hi_y = -1e9;
+  for (int i = 0; i < 8; ++i) {
+    const sim::Vec3 p{i & 1 ? inner.hi.x : inner.lo.x, i & 2 ? inner.hi.y : inner.lo.y,
+                      i & 4 ? inner.hi.z : inner.lo.z};
+    const glm::dvec4 clip = vp * glm::dvec4(p, 1.0);
+    const double x = (clip.x / clip.w * 0.5 + 0.5) * 320, y = (clip.y / clip.w * 0.5 + 0.5) * 180;
+    lo_x = std::min(lo_x, x);
+    lo_y = std::min(lo_y, y);
+    hi_x = std::max(hi_x, x);
+    hi_y = std::max(hi_y, y);
+  }
+  // A pixel of margin, no more than two.
+  EXPECT_LE(r.x, lo_x - 1.0);
+  EXPECT_GE(r.x, lo_x - 2.0);
+  EXPECT_LE(r.y, lo_y - 1.0);
+  EXPECT_GE(r.y, lo_y - 2.0);
+  EXPECT_GE(r.x + r.width, hi_x + 1.0);
+  EXPECT_LE(r.x + r.width, hi_x + 2.0);
+  EXPECT_GE(r.y + r.height, hi_y + 1.0);
+  EXPECT_LE(r.y + r.height, hi_y + 2.0);
+
+  // Larger than the view: the viewport. Behind the eye: the viewport (not projected).
+  const PixelRect all{0, 0, 320, 180};
+  const auto same = [](const PixelRect& a, const PixelRect& b) {
+    return a.x == b.x && a.y == b.y && a.width == b.width && a.height == b.height;
+  };
+  EXPECT_TRUE(same(screenRect(c, {{-500, -500, -500}, {500, 500, 500}}), all));
+  const sim::Vec3 behind = c.eye_mm - 5.0 * c.viewDirection();
+  EXPECT_TRUE(same(screenRect(c, {behind - 1.0, behind + 1.0}), all));
+  // Beside the view: empty.
+  const sim::Vec3 right = glm::normalize(glm::cross(c.viewDirection(), c.up));
+  const sim::Vec3 beside = c.target_mm + 400.0 * right;
+  EXPECT_TRUE(screenRect(c, {beside - 1.0, beside + 1.0}).empty());
+  // unite: the rectangle holding both; an empty one adds nothing.
+  EXPECT_TRUE(same(unite({10, 20, 5, 5}, {30, 5, 10, 2}), PixelRect{10, 5, 30, 20}));
+  EXPECT_TRUE(same(unite({}, {3, 4, 5, 6}), PixelRect{3, 4, 5, 6}));
+}
+
 TEST(Camera, ParsesPresetsAndNamesBadOnes) {
   EXPECT_EQ(parseViewPreset("top").value(), ViewPreset::Top);
   const auto bad = parseViewPreset("diagonal");

@@ -56,6 +56,18 @@ struct Camera {
   sim::Vec3 viewDirection() const { return glm::normalize(target_mm - eye_mm); }
 };
 
+// A rectangle of pixels in GL window coordinates (x right, y up from the bottom row).
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+  bool empty() const { return width <= 0 || height <= 0; }
+};
+// The pixels `box` can cover: the bounding rectangle of its projected corners, a pixel wider on
+// each side, clamped to the viewport; the whole viewport where a corner is not in front of the
+// near plane; empty where it lies wholly outside the viewport.
+PixelRect screenRect(const Camera& camera, const sim::Aabb& box);
+// The smallest rectangle holding both (an empty one adds nothing).
+PixelRect unite(const PixelRect& a, const PixelRect& b);
+
 // A camera that looks at `box` from the preset's direction with the whole box in view (its
 // bounding sphere fits the narrower field of view with `margin` (0.1 = 10 %) to spare), and near
 // and far planes around it.

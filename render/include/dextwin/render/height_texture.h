@@ -71,6 +71,7 @@ class HeightTexture {
   void setExaggeration(float factor) { exaggeration_ = factor; }
   float exaggeration() const { return exaggeration_; }
 
+  bool planar() const { return kind_ == 2; }  // else cylindrical
   int cols() const { return cols_; }
   int rows() const { return rows_; }
   int momentLevels() const { return levels_; }

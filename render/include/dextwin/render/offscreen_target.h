@@ -26,6 +26,8 @@ const char* colorFormatName(ColorFormat format);
 
 // The name of a glCheckFramebufferStatus result ("GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE").
 std::string framebufferStatusName(GLenum status);
+// The name of a glGetError code ("GL_INVALID_OPERATION").
+std::string glErrorName(GLenum error);
 
 struct TargetSettings {
   int width_px = 0;
