@@ -31,6 +31,7 @@ add_library(dextwin_render STATIC
   src/material.cpp
   src/lod_select.cpp
   src/chunk_buffers.cpp
+  src/gbuffer.cpp
   src/frame_renderer.cpp
   src/scene_resources.cpp
   ${dextwin_builtin_shaders_cpp})

@@ -53,6 +53,24 @@ Result<ViewMode> parseViewMode(std::string_view name) {
   return Error{"mode \"" + std::string(name) + "\" is not one of " + choices};
 }
 
+std::string_view shadingPathName(ShadingPath path) {
+  switch (path) {
+    case ShadingPath::Auto:
+      return "auto";
+    case ShadingPath::Forward:
+      return "forward";
+    case ShadingPath::Deferred:
+      return "deferred";
+  }
+  return "auto";
+}
+
+Result<ShadingPath> parseShadingPath(std::string_view name) {
+  for (ShadingPath p : {ShadingPath::Auto, ShadingPath::Forward, ShadingPath::Deferred})
+    if (shadingPathName(p) == name) return p;
+  return Error{"shading \"" + std::string(name) + "\" is not one of auto, forward, deferred"};
+}
+
 std::vector<Light> studioLights() {
   const auto dir = [](float x, float y, float z) { return glm::normalize(glm::vec3(x, y, z)); };
   return {
@@ -64,6 +82,16 @@ std::vector<Light> studioLights() {
 
 const ProgramSpec& FrameRenderer::surfaceProgram() {
   static const ProgramSpec spec{"surface", "surface.vert", "surface.frag", ""};
+  return spec;
+}
+
+const ProgramSpec& FrameRenderer::surfaceBuffersProgram() {
+  static const ProgramSpec spec{"surface_buffers", "surface.vert", "gbuffer.frag", ""};
+  return spec;
+}
+
+const ProgramSpec& FrameRenderer::deferredProgram() {
+  static const ProgramSpec spec{"surface_deferred", "fullscreen.vert", "surface_deferred.frag", ""};
   return spec;
 }
 
@@ -161,8 +189,10 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
          visible[i]->levels[static_cast<std::size_t>(lods.level[i])].groups)
       used[materials.materialOf(g.tag)] = true;
   std::map<FeatureSet, std::vector<std::uint32_t>> by_variant;
+  std::size_t used_count = 0;
   for (std::uint32_t m = 0; m < materials.materials().size(); ++m) {
     if (!used[m]) continue;
+    ++used_count;
     Material effective = materials.material(m);
     const bool patch_ok =
         effective.patch < 0 || (static_cast<std::size_t>(effective.patch) < look.patches.size() &&
@@ -171,16 +201,35 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     by_variant[featuresFor(settings.mode, effective, has_env)].push_back(m);
   }
 
-  target.bindForDrawing();
-  glClearColor(settings.background_srgb.r, settings.background_srgb.g, settings.background_srgb.b,
-               1.0f);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glEnable(GL_CULL_FACE);
-  glCullFace(GL_BACK);
-  glFrontFace(GL_CCW);
+  // The stencil holds a material's slot (1...255) in the deferred path.
+  constexpr std::size_t kMaxDeferredMaterials = 255;
+  bool deferred = false;
+  switch (settings.shading) {
+    case ShadingPath::Forward:
+      break;
+    case ShadingPath::Deferred:
+      if (target.samples() != 1) {
+        return Error{"FrameSettings.shading deferred needs a 1-sample target; this one has " +
+                     std::to_string(target.samples()) + " samples"};
+      }
+      if (used_count > kMaxDeferredMaterials) {
+        return Error{"FrameSettings.shading deferred: " + std::to_string(used_count) +
+                     " materials in view, more than the " + std::to_string(kMaxDeferredMaterials) +
+                     " the stencil can tell apart"};
+      }
+      deferred = true;
+      break;
+    case ShadingPath::Auto: {
+      // Where the look is costly: the lit looks, and any view that samples a height field or
+      // noise. The tool and roughness views (a colour and one light) are faster forward.
+      bool costly = settings.mode == ViewMode::Metal || settings.mode == ViewMode::Pbr;
+      for (const auto& [features, members] : by_variant)
+        costly = costly || features.count("HEIGHT_FIELD") > 0 || features.count("NOISE") > 0;
+      deferred = target.samples() == 1 && used_count <= kMaxDeferredMaterials && costly;
+      break;
+    }
+  }
+  stats.deferred = deferred;
 
   const glm::dmat4 clip_from_target = camera.projection() * camera.viewFromTarget();
   const glm::vec3 eye_rel(camera.eye_mm - camera.target_mm);
@@ -191,12 +240,8 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     light_colors.push_back(look.lights[static_cast<std::size_t>(i)].color);
   }
 
-  for (const auto& [features, members] : by_variant) {
-    auto program = shaders_->program(surfaceProgram(), features);
-    if (!program) return program.error();
-    const GLuint p = *program;
-    stats.variants.push_back(features);
-    glUseProgram(p);
+  // The frame's uniforms of a look variant, and a material's.
+  const auto setFrameUniforms = [&](GLuint p, const FeatureSet& features) {
     glProgramUniform3fv(p, uniform(p, "u_target_mm"), 1,
                         glm::value_ptr(glm::vec3(camera.target_mm)));
     glProgramUniform3fv(p, uniform(p, "u_eye_rel_mm"), 1, glm::value_ptr(eye_rel));
@@ -211,54 +256,177 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
                         glm::value_ptr(settings.height_range_um));
     glProgramUniform2fv(p, uniform(p, "u_ra_range_um"), 1, glm::value_ptr(settings.ra_range_um));
     if (has_env && features.count("ENVIRONMENT")) look.environment->bind(p);
+  };
+  const auto setMaterialUniforms = [&](GLuint p, const FeatureSet& features, std::uint32_t m) {
+    const Material& mat = materials.material(m);
+    glProgramUniform3fv(p, uniform(p, "u_base_color"), 1, glm::value_ptr(mat.base_color));
+    glProgramUniform3fv(p, uniform(p, "u_tag_color"), 1, glm::value_ptr(mat.tag_color));
+    glProgramUniform1f(p, uniform(p, "u_ambient"), mat.ambient);
+    glProgramUniform1f(p, uniform(p, "u_diffuse"), mat.diffuse);
+    glProgramUniform1f(p, uniform(p, "u_specular"), mat.specular);
+    glProgramUniform1f(p, uniform(p, "u_shininess"), mat.shininess);
+    glProgramUniform1f(p, uniform(p, "u_reflection"), mat.reflection);
+    glProgramUniform3fv(p, uniform(p, "u_f0"), 1, glm::value_ptr(mat.f0));
+    glProgramUniform1f(p, uniform(p, "u_roughness"), mat.roughness);
+    glProgramUniform3fv(p, uniform(p, "u_noise_wavelength_mm"), 1,
+                        glm::value_ptr(mat.noise_wavelength_mm));
+    glProgramUniform1f(p, uniform(p, "u_noise_amplitude"), mat.noise_amplitude);
+    glProgramUniform1i(p, uniform(p, "u_noise_octaves"), mat.noise_octaves);
+    glProgramUniform1i(p, uniform(p, "u_noise_seed"), static_cast<GLint>(m));
+    glProgramUniform1f(p, uniform(p, "u_ra_um"), mat.ra_um);
+    if (features.count("HEIGHT_FIELD")) look.patches[static_cast<std::size_t>(mat.patch)]->bind(p);
+  };
+  // Sets a chunk's transform in `p` and binds its vertices.
+  const auto setChunk = [&](GLuint p, const GpuChunk& c) {
+    const glm::dvec3 offset = c.origin_mm - camera.target_mm;
+    const glm::mat4 clip = toFloat(clip_from_target * glm::translate(glm::dmat4(1.0), offset));
+    glProgramUniformMatrix4fv(p, uniform(p, "u_clip_from_chunk"), 1, GL_FALSE,
+                              glm::value_ptr(clip));
+    glProgramUniform3fv(p, uniform(p, "u_chunk_offset_mm"), 1, glm::value_ptr(glm::vec3(offset)));
+    glBindVertexArray(c.vertex_array.get());
+  };
+  const auto drawGroup = [&](const sim::TagRange& g) {
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
+                                                 sizeof(std::uint32_t)));
+    stats.triangles_drawn += g.index_count / 3;
+    ++stats.draw_calls;
+  };
+  const auto levelOf = [&](std::size_t i) -> const GpuChunk::Level& {
+    return visible[i]->levels[static_cast<std::size_t>(lods.level[i])];
+  };
 
-    std::vector<bool> in_variant(materials.materials().size(), false);
-    for (std::uint32_t m : members) in_variant[m] = true;
-    std::uint32_t bound_material = ~0u;
+  if (deferred) {
+    // Pass 1: the surfaces, one cheap program for every material, the material's slot into the
+    // stencil where a fragment wins the depth test. Each material's pixels lie within the
+    // screen rectangle of its chunks, which bounds pass 2's draw.
+    if (!gbuffer_ || gbuffer_->width() != target.width() || gbuffer_->height() != target.height()) {
+      gbuffer_.reset();
+      auto g = GBuffer::create(target.width(), target.height());
+      if (!g) return g.error();
+      gbuffer_.emplace(std::move(g).value());
+    }
+    // Patch coordinates only where a planar patch is in view (cylindrical ones need none).
+    bool planar_in_view = false;
+    for (const auto& [features, members] : by_variant)
+      if (features.count("HEIGHT_FIELD"))
+        for (std::uint32_t m : members)
+          if (look.patches[static_cast<std::size_t>(materials.material(m).patch)]->planar())
+            planar_in_view = true;
+    auto surfaces = shaders_->program(
+        surfaceBuffersProgram(), planar_in_view ? FeatureSet{"PATCH_COORDINATES"} : FeatureSet{});
+    if (!surfaces) return surfaces.error();
+    std::vector<GLint> slot(materials.materials().size(), 0);
+    std::vector<PixelRect> rect(materials.materials().size());
+    {
+      GLint next = 1;
+      for (std::uint32_t m = 0; m < materials.materials().size(); ++m)
+        if (used[m]) slot[m] = next++;
+    }
+    gbuffer_->bindForSurfaces(planar_in_view);
+    glClearDepth(1.0);
+    glClearStencil(0);
+    glStencilMask(0xFF);
+    glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+    glEnable(GL_STENCIL_TEST);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    const GLuint sp = *surfaces;
+    glUseProgram(sp);
+    GLint stencil_ref = -1;
     for (std::size_t i = 0; i < visible.size(); ++i) {
-      const GpuChunk& c = *visible[i];
-      const GpuChunk::Level& level = c.levels[static_cast<std::size_t>(lods.level[i])];
       bool chunk_set = false;
-      for (const sim::TagRange& g : level.groups) {
+      PixelRect chunk_rect;
+      for (const sim::TagRange& g : levelOf(i).groups) {
+        if (g.index_count == 0) continue;
         const std::uint32_t m = materials.materialOf(g.tag);
-        if (!in_variant[m] || g.index_count == 0) continue;
         if (!chunk_set) {
-          const glm::dvec3 offset = c.origin_mm - camera.target_mm;
-          const glm::mat4 clip =
-              toFloat(clip_from_target * glm::translate(glm::dmat4(1.0), offset));
-          glProgramUniformMatrix4fv(p, uniform(p, "u_clip_from_chunk"), 1, GL_FALSE,
-                                    glm::value_ptr(clip));
-          glProgramUniform3fv(p, uniform(p, "u_chunk_offset_mm"), 1,
-                              glm::value_ptr(glm::vec3(offset)));
-          glBindVertexArray(c.vertex_array.get());
+          setChunk(sp, *visible[i]);
+          chunk_rect = screenRect(camera, visible[i]->bounds_mm);
           chunk_set = true;
         }
-        if (m != bound_material) {
-          const Material& mat = materials.material(m);
-          glProgramUniform3fv(p, uniform(p, "u_base_color"), 1, glm::value_ptr(mat.base_color));
-          glProgramUniform3fv(p, uniform(p, "u_tag_color"), 1, glm::value_ptr(mat.tag_color));
-          glProgramUniform1f(p, uniform(p, "u_ambient"), mat.ambient);
-          glProgramUniform1f(p, uniform(p, "u_diffuse"), mat.diffuse);
-          glProgramUniform1f(p, uniform(p, "u_specular"), mat.specular);
-          glProgramUniform1f(p, uniform(p, "u_shininess"), mat.shininess);
-          glProgramUniform1f(p, uniform(p, "u_reflection"), mat.reflection);
-          glProgramUniform3fv(p, uniform(p, "u_f0"), 1, glm::value_ptr(mat.f0));
-          glProgramUniform1f(p, uniform(p, "u_roughness"), mat.roughness);
-          glProgramUniform3fv(p, uniform(p, "u_noise_wavelength_mm"), 1,
-                              glm::value_ptr(mat.noise_wavelength_mm));
-          glProgramUniform1f(p, uniform(p, "u_noise_amplitude"), mat.noise_amplitude);
-          glProgramUniform1i(p, uniform(p, "u_noise_octaves"), mat.noise_octaves);
-          glProgramUniform1i(p, uniform(p, "u_noise_seed"), static_cast<GLint>(m));
-          glProgramUniform1f(p, uniform(p, "u_ra_um"), mat.ra_um);
-          if (features.count("HEIGHT_FIELD"))
-            look.patches[static_cast<std::size_t>(mat.patch)]->bind(p);
-          bound_material = m;
+        if (slot[m] != stencil_ref) {
+          glStencilFunc(GL_ALWAYS, slot[m], 0xFF);
+          stencil_ref = slot[m];
         }
-        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
-                       reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
-                                                     sizeof(std::uint32_t)));
-        stats.triangles_drawn += g.index_count / 3;
+        rect[m] = unite(rect[m], chunk_rect);
+        drawGroup(g);
+      }
+    }
+
+    // Pass 2: into the target's colour, each material's variant over its rectangle where the
+    // stencil holds its slot: every covered pixel shaded once.
+    if (Status s = gbuffer_->bindForShading(target.resolvedColorTexture()); !s) return s.error();
+    glClearColor(settings.background_srgb.r, settings.background_srgb.g, settings.background_srgb.b,
+                 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    glStencilMask(0);
+    glEnable(GL_SCISSOR_TEST);
+    gbuffer_->bindTextures();
+    if (!empty_vertex_array_) empty_vertex_array_ = VertexArray::create();
+    glBindVertexArray(empty_vertex_array_.get());
+    for (const auto& [features, members] : by_variant) {
+      auto program = shaders_->program(deferredProgram(), features);
+      if (!program) return program.error();
+      const GLuint p = *program;
+      stats.variants.push_back(features);
+      glUseProgram(p);
+      setFrameUniforms(p, features);
+      for (std::uint32_t m : members) {
+        if (rect[m].empty()) continue;
+        setMaterialUniforms(p, features, m);
+        glStencilFunc(GL_EQUAL, slot[m], 0xFF);
+        glScissor(rect[m].x, rect[m].y, rect[m].width, rect[m].height);
+        glDrawArrays(GL_TRIANGLES, 0, 3);
         ++stats.draw_calls;
+      }
+    }
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_STENCIL_TEST);
+    glStencilMask(0xFF);
+  } else {
+    target.bindForDrawing();
+    glClearColor(settings.background_srgb.r, settings.background_srgb.g, settings.background_srgb.b,
+                 1.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+    for (const auto& [features, members] : by_variant) {
+      auto program = shaders_->program(surfaceProgram(), features);
+      if (!program) return program.error();
+      const GLuint p = *program;
+      stats.variants.push_back(features);
+      glUseProgram(p);
+      setFrameUniforms(p, features);
+      std::vector<bool> in_variant(materials.materials().size(), false);
+      for (std::uint32_t m : members) in_variant[m] = true;
+      std::uint32_t bound_material = ~0u;
+      for (std::size_t i = 0; i < visible.size(); ++i) {
+        bool chunk_set = false;
+        for (const sim::TagRange& g : levelOf(i).groups) {
+          const std::uint32_t m = materials.materialOf(g.tag);
+          if (!in_variant[m] || g.index_count == 0) continue;
+          if (!chunk_set) {
+            setChunk(p, *visible[i]);
+            chunk_set = true;
+          }
+          if (m != bound_material) {
+            setMaterialUniforms(p, features, m);
+            bound_material = m;
+          }
+          drawGroup(g);
+        }
       }
     }
   }
@@ -266,20 +434,17 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     stats.triangles_full += visible[i]->full_triangles;
 
   if (settings.show_normals) {
+    // Over the shaded frame, depth-tested against its surfaces.
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
     auto program = shaders_->program(normalsProgram(), {});
     if (!program) return program.error();
     const GLuint p = *program;
     glUseProgram(p);
     glProgramUniform1f(p, uniform(p, "u_normal_length_mm"), settings.normal_length_mm);
     for (std::size_t i = 0; i < visible.size(); ++i) {
-      const GpuChunk& c = *visible[i];
-      const glm::dvec3 offset = c.origin_mm - camera.target_mm;
-      const glm::mat4 clip = toFloat(clip_from_target * glm::translate(glm::dmat4(1.0), offset));
-      glProgramUniformMatrix4fv(p, uniform(p, "u_clip_from_chunk"), 1, GL_FALSE,
-                                glm::value_ptr(clip));
-      glBindVertexArray(c.vertex_array.get());
-      const GpuChunk::Level& level = c.levels[static_cast<std::size_t>(lods.level[i])];
-      for (const sim::TagRange& g : level.groups) {
+      setChunk(p, *visible[i]);
+      for (const sim::TagRange& g : levelOf(i).groups) {
         glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
                        reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
                                                      sizeof(std::uint32_t)));
@@ -287,6 +452,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
       }
     }
   }
+  if (deferred) target.bindForDrawing();  // as the forward path leaves it
   glBindVertexArray(0);
   glUseProgram(0);
   glDisable(GL_CULL_FACE);

@@ -37,6 +37,7 @@ dextwin_render_test(render_detail_tests surface_detail_test.cpp)
 dextwin_render_test(render_environment_tests environment_test.cpp)
 # Pixel-buffer readback and image encoding.
 dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp)
-# Every view of every standard scene against tests/golden/ (simulates the scenes, so it links sim's
-# analyses too; the fixtures are in tests/support/render_scene.h).
-dextwin_render_test(render_golden_tests golden_test.cpp)
+# Every view of every standard scene against tests/golden/, and drawn forward against deferred
+# (simulates the scenes, so it links sim's analyses too; the fixtures are in
+# tests/support/render_scene.h).
+dextwin_render_test(render_golden_tests golden_test.cpp deferred_test.cpp)

@@ -372,6 +372,63 @@ TEST_F(FrameRendererGl, AClusterStandsInForItsMembersWhereItsErrorIsBelowAPixel)
   EXPECT_EQ(away->triangles_drawn, 0u);
 }
 
+// The stencil tells 255 materials apart: with more in view, Auto shades forward and Deferred is
+// refused with the count; with 255, both paths give the same frame.
+TEST_F(FrameRendererGl, DeferredShadingTellsUpTo255MaterialsApart) {
+  ShaderLibrary shaders({}, log().logger());
+  FrameRenderer renderer(shaders);
+  Material fallback;
+  MaterialTable materials(fallback);
+  const auto grid = [&](int count) {
+    sim::MeshSnapshot s;
+    for (int i = 0; i < count; ++i) {
+      const int x = i % 16, y = i / 16;
+      s.chunks.push_back(square({x, y, 0}, {x * 2.0 - 15.0, y * 2.0 - 15.0, 0}, 1.8,
+                                sim::kFirstCutTag + static_cast<std::uint32_t>(i)));
+    }
+    return s;
+  };
+  for (int i = 0; i < 256; ++i) {
+    Material m;
+    m.base_color = glm::vec3(float(i % 16) / 15.0f, float(i / 16) / 15.0f, 0.5f);
+    materials.assign(sim::kFirstCutTag + static_cast<std::uint32_t>(i), materials.add(m));
+  }
+  const std::vector<Light> lights{{glm::vec3(0, 0, 1), glm::vec3(1.0f)}};
+  SceneLook look{&materials, {}, nullptr, lights};
+  Camera cam;
+  cam.eye_mm = {0, 0, 60};
+  cam.up = {0, 1, 0};
+  cam.width_px = cam.height_px = 96;
+  auto target = OffscreenTarget::create({96, 96, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  FrameSettings settings;
+
+  const sim::MeshSnapshot many = grid(256);
+  auto automatic = renderer.render(many, look, cam, settings, *target);
+  ASSERT_TRUE(automatic.ok()) << automatic.error().message;
+  EXPECT_FALSE(automatic->deferred);
+  EXPECT_EQ(automatic->triangles_drawn, 512u);
+  settings.shading = ShadingPath::Deferred;
+  auto refused = renderer.render(many, look, cam, settings, *target);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("256 materials"), std::string::npos)
+      << refused.error().message;
+
+  const sim::MeshSnapshot fewer = grid(255);
+  std::vector<std::uint8_t> deferred, forward;
+  auto d = renderer.render(fewer, look, cam, settings, *target);
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_TRUE(d->deferred);
+  target->readRgba8(deferred);
+  settings.shading = ShadingPath::Forward;
+  ASSERT_TRUE(renderer.render(fewer, look, cam, settings, *target).ok());
+  target->readRgba8(forward);
+  EXPECT_EQ(deferred, forward);
+  // And the squares are in their own colours: two squares apart (about 10 px), red differs.
+  const std::size_t centre = (48 * 96 + 48) * 4;
+  EXPECT_NE(forward[centre], forward[centre + 4 * 10]);
+}
+
 TEST_F(FrameRendererGl, ToolViewColoursEachTagAndNeedsNoOtherFeature) {
   ShaderLibrary shaders({}, log().logger());
   FrameRenderer renderer(shaders);

@@ -8,12 +8,14 @@
 
 #include "dextwin/render/camera.h"
 #include "dextwin/render/chunk_buffers.h"
+#include "dextwin/render/gbuffer.h"
 #include "dextwin/render/material.h"
 #include "dextwin/render/offscreen_target.h"
 #include "dextwin/render/shader_library.h"
 
 #include <glm/vec3.hpp>
 
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -46,6 +48,22 @@ struct SceneLook {
   std::span<const Light> lights;
 };
 
+// How a frame's look is shaded.
+//   Forward   each triangle runs the look as it is drawn. On llvmpipe a fragment shader runs on
+//             whole 4x4 blocks of pixels, so small triangles pay for many pixels they do not
+//             cover, and hidden ones may be shaded before they are covered.
+//   Deferred  the triangles are drawn once with a cheap shader into surface buffers
+//             (gbuffer.h), then every covered pixel runs the look once. Single-sample targets
+//             only: a multisampled frame is shaded forward.
+//   Auto      deferred where it measured faster here: on a 1-sample target, the metal and PBR
+//             looks, and any view that samples a height field or noise (height, normals); the
+//             tool and roughness views forward (bench_render: the turning scene at 720p, whole
+//             part, metal 59 -> 36 ms, tool 24 -> 32 ms).
+// Both give the same image within rounding (FrameRenderer tests compare them).
+enum class ShadingPath { Auto, Forward, Deferred };
+std::string_view shadingPathName(ShadingPath path);
+Result<ShadingPath> parseShadingPath(std::string_view name);
+
 struct FrameSettings {
   ViewMode mode = ViewMode::Metal;
   double max_error_px = 1.0;              // level of detail: projected error allowed
@@ -56,6 +74,7 @@ struct FrameSettings {
   glm::vec2 ra_range_um{0.0f, 2.0f};       // the roughness view's legend
   bool show_normals = false;               // overlay the geometry-shader normal lines
   float normal_length_mm = 0.5f;
+  ShadingPath shading = ShadingPath::Auto;
 };
 
 struct FrameStats {
@@ -70,6 +89,7 @@ struct FrameStats {
   double max_lod_error_px = 0;
   bool budget_limited = false;
   ChunkSyncStats upload;
+  bool deferred = false;             // shaded through the surface buffers (ShadingPath)
   std::vector<FeatureSet> variants;  // the shader variants the frame used
   double submit_ms = 0;              // CPU time issuing the frame (GL work may still run)
 };
@@ -95,10 +115,15 @@ class FrameRenderer {
 
   static const ProgramSpec& surfaceProgram();
   static const ProgramSpec& normalsProgram();
+  // The deferred path's two passes (gbuffer.h).
+  static const ProgramSpec& surfaceBuffersProgram();
+  static const ProgramSpec& deferredProgram();
 
  private:
   ShaderLibrary* shaders_;
   ChunkBuffers chunks_;
+  std::optional<GBuffer> gbuffer_;  // sized to the last deferred frame's target
+  VertexArray empty_vertex_array_;  // the full-screen pass's (core profile draws need one)
   std::unordered_map<GLuint, std::unordered_map<std::string, GLint>> uniform_cache_;
   GLint uniform(GLuint program, const char* name);
 };
