@@ -20,6 +20,7 @@ add_custom_command(
 
 add_library(dextwin_render STATIC
   src/egl_context.cpp
+  src/driver_pin.cpp
   src/offscreen_target.cpp
   src/shader_compile.cpp
   src/shader_library.cpp
@@ -43,4 +44,4 @@ target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL
                            DEXTWIN_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(dextwin_render
   PUBLIC dextwin_sim OpenGL::OpenGL spdlog::spdlog
-  PRIVATE OpenGL::EGL PkgConfig::OpenImageIO dextwin_warnings)
+  PRIVATE OpenGL::EGL PkgConfig::OpenImageIO ${CMAKE_DL_LIBS} dextwin_warnings)

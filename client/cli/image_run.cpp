@@ -1,6 +1,7 @@
 #include "image_run.h"
 
 #include "dextwin/render/camera.h"
+#include "dextwin/render/driver_pin.h"
 #include "dextwin/render/egl_context.h"
 #include "dextwin/render/frame_encode.h"
 #include "dextwin/render/frame_renderer.h"
@@ -60,6 +61,11 @@ render::Status checkImageArgs(const ImageArgs& args) {
     return render::Error{"--view: " + v.error().message};
   if (auto m = render::parseViewMode(args.mode); !m)
     return render::Error{"--mode: " + m.error().message};
+  if (auto sp = render::parseShadingPath(args.shading); !sp)
+    return render::Error{"--shading: " + sp.error().message};
+  if (args.shading == "deferred" && args.samples != 1)
+    return render::Error{"--shading deferred needs --samples 1 (got " +
+                         std::to_string(args.samples) + "): it shades one sample per pixel"};
   return {};
 }
 
@@ -72,6 +78,8 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   if (!preset) return render::Error{"--view: " + preset.error().message};
   auto mode = render::parseViewMode(args.mode);
   if (!mode) return render::Error{"--mode: " + mode.error().message};
+  auto shading = render::parseShadingPath(args.shading);
+  if (!shading) return render::Error{"--shading: " + shading.error().message};
   if (snapshot.chunks.empty()) return render::Error{"--image: the scene has no surface to draw"};
 
   const auto t0 = Clock::now();
@@ -84,6 +92,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   context_options.device = args.device;
   auto context = render::EglContext::create(context_options, logger);
   if (!context) return context.error();
+  render::keepGlDriversLoaded();  // so a leak check at exit sees the driver's caches as reachable
   ImageRun run;
   run.device = context->device().name;
   run.gl_version = context->gl().version;
@@ -117,6 +126,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   settings.mode = *mode;
   settings.max_error_px = args.max_error_px;
   settings.show_normals = args.show_normals;
+  settings.shading = *shading;
   resources->applyLegends(settings);
   const render::Camera camera = render::zoomed(
       render::frameBox(snapshotBounds(snapshot), *preset, args.width_px, args.height_px),
@@ -140,6 +150,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   run.chunks_in_clusters = stats->chunks_in_clusters;
   run.draw_calls = stats->draw_calls;
   run.variants = stats->variants.size();
+  run.deferred = stats->deferred;
   run.max_lod_error_px = stats->max_lod_error_px;
 
   const auto tb = Clock::now();
@@ -186,6 +197,7 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["chunks_in_clusters"] = run.chunks_in_clusters;
   o["draw_calls"] = run.draw_calls;
   o["shader_variants"] = run.variants;
+  o["shading"] = run.deferred ? "deferred" : "forward";
   o["max_lod_error_px"] = run.max_lod_error_px;
   o["bytes"] = run.bytes;
   boost::json::object t;

@@ -28,7 +28,8 @@ struct ImageArgs {
   double max_error_px = 1.0;   // level of detail
   bool show_normals = false;   // overlay the normal lines (geometry shader)
   float height_exaggeration = 1.0f;
-  double zoom = 1.0;  // > 1 narrows the field of view of the whole-part framing
+  double zoom = 1.0;             // > 1 narrows the field of view of the whole-part framing
+  std::string shading = "auto";  // render::ShadingPath name
 };
 
 struct ImageRun {
@@ -36,6 +37,7 @@ struct ImageRun {
   std::size_t triangles_drawn = 0, triangles_full = 0, chunks = 0, chunks_culled = 0;
   std::size_t clusters_drawn = 0, chunks_in_clusters = 0;
   std::size_t draw_calls = 0, variants = 0, bytes = 0;
+  bool deferred = false;  // shaded through the surface buffers
   double max_lod_error_px = 0;
   double setup_ms = 0;   // context, shaders' first build excluded, environment, patch textures
   double upload_ms = 0;  // chunk meshes to the GPU
@@ -45,11 +47,11 @@ struct ImageRun {
   double environment_ms = 0;
 };
 
-// Checks --image's file extension, --view and --mode before any work is done.
+// Checks --image's file extension, --view, --mode and --shading before any work is done.
 render::Status checkImageArgs(const ImageArgs& args);
 
 // Renders and writes the image. Errors name the option at fault (--view, --mode, the file's
-// extension) or the GL step that failed.
+// extension, --shading deferred with --samples above 1) or the GL step that failed.
 render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& scene,
                                      const sim::TriDexel& model, const sim::MeshSnapshot& snapshot,
                                      const ProcessAnalyses& analyses);

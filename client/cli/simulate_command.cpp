@@ -67,6 +67,10 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
          "--zoom", args.image.zoom,
          "Magnify --image this many times over the whole-part framing (narrower field of view)")
       ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--shading", args.image.shading,
+                  "How --image is shaded: auto, forward, or deferred (surface buffers, then each "
+                  "covered pixel once; --samples 1 only). Auto defers metal and pbr at 1 sample")
+      ->check(CLI::IsMember({"auto", "forward", "deferred"}));
   cmd->add_flag("--show-normals", args.image.show_normals,
                 "Overlay each vertex normal as a line (geometry shader)");
   cmd->add_option("--chunk-cells", args.chunk_cells,

@@ -246,6 +246,55 @@ TEST_F(CliSimulate, RejectsBadOptions) {
   }
 }
 
+// --image draws the result headless (llvmpipe here): the report's render section says how, and
+// the file is the image asked for. At one sample the metal look is shaded deferred, the tool view
+// forward; --shading chooses, and a deferred multisampled frame is refused before any work.
+TEST_F(CliSimulate, ImageReportsItsShadingPathAndWritesThePng) {
+  struct Case {
+    const char* options;
+    const char* shading;
+  };
+  for (const Case& c :
+       {Case{"--mode metal --samples 1", "deferred"}, Case{"--mode tool --samples 1", "forward"},
+        Case{"--mode metal --samples 1 --shading forward", "forward"},
+        Case{"--mode tool --samples 1 --shading deferred", "deferred"},
+        Case{"--mode metal --samples 4", "forward"}}) {
+    SCOPED_TRACE(c.options);
+    const fs::path image = path("pocket.png");
+    fs::remove(image);
+    const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) +
+                               " --resolution 0.5 --width 96 --height 54 --image " +
+                               quoted(image.string()) + " " + c.options + " --report -");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    boost::json::object report;
+    ASSERT_TRUE(parseObject(run.out, report));
+    const boost::json::value* r = report.if_contains("render");
+    ASSERT_TRUE(r != nullptr && r->is_object()) << run.out;
+    const boost::json::object& render = r->as_object();
+    ASSERT_TRUE(render.contains("shading")) << run.out;
+    EXPECT_EQ(render.at("shading").as_string(), c.shading);
+    EXPECT_GT(number(render, "triangles_drawn"), 0.0);
+    const std::string png = readText(image);
+    ASSERT_GE(png.size(), 8u);
+    EXPECT_EQ(png.substr(1, 3), "PNG");
+  }
+}
+
+TEST_F(CliSimulate, DeferredShadingOfAMultisampledImageIsRefusedBeforeAnyWork) {
+  const CliRun run =
+      dextwin("simulate " + quoted(scene("pocket.json")) + " --image " +
+              quoted(path("x.png").string()) + " --shading deferred --samples 4 --report -");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--shading deferred needs --samples 1 (got 4)"), std::string::npos)
+      << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_FALSE(fs::exists(path("x.png")));
+  const CliRun bad = dextwin("simulate " + quoted(scene("pocket.json")) + " --image " +
+                             quoted(path("x.png").string()) + " --shading tiled --report -");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--shading"), std::string::npos) << bad.err;
+}
+
 TEST_F(CliSimulate, UnwritableReportExitsOne) {
   const fs::path report_path = path("no-such-dir") / "report.json";
   const CliRun run = dextwin("simulate " + quoted(scene("pocket.json")) + " --report " +

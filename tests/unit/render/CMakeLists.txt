@@ -8,7 +8,7 @@
 add_library(render_test_support STATIC gl_test.cpp)
 target_include_directories(render_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(render_test_support PUBLIC dextwin_render GTest::gtest ${CMAKE_DL_LIBS}
+target_link_libraries(render_test_support PUBLIC dextwin_render GTest::gtest
                       PRIVATE dextwin_warnings)
 
 function(dextwin_render_test name)
@@ -18,7 +18,7 @@ function(dextwin_render_test name)
     DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes"
     DEXTWIN_GOLDEN_DIR="${PROJECT_SOURCE_DIR}/tests/golden")
   # No LeakSanitizer suppressions are needed: what LSan reported inside Mesa came from its driver
-  # being unloaded at eglTerminate, which gl_test.h's pinLoadedGlDrivers() prevents (see there).
+  # being unloaded at eglTerminate, which keepGlDriversLoaded() prevents (driver_pin.h).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "render")
 endfunction()
 

@@ -38,15 +38,8 @@ class CapturedLog {
   std::shared_ptr<spdlog::logger> logger_;
 };
 
-// Keeps the GL driver modules the EGL vendor loaded (Mesa's *_dri.so, libgallium) loaded for the
-// rest of the process. Why: eglTerminate of the last display dlcloses the driver, whose globals
-// still point at caches it never frees; LeakSanitizer then reports those blocks as leaks and, the
-// module being gone, cannot name it (the stack ends in an unmapped address), so no suppression
-// can target them. With the driver resident its globals are scanned like any other and nothing
-// is hidden from the leak check. Harmless without a sanitizer.
-void pinLoadedGlDrivers();
-
-// EglContext::create, then pinLoadedGlDrivers(): how every render test makes a context.
+// EglContext::create, then keepGlDriversLoaded() (driver_pin.h, which says why): how every render
+// test makes a context.
 Result<EglContext> createContext(const ContextOptions& options, const CapturedLog& log);
 
 // A vertex shader drawing one triangle that covers the whole target (glDrawArrays(GL_TRIANGLES,
