@@ -4,14 +4,19 @@
 // FrameRenderer::render to glFinish, after a warm-up frame (shader builds, chunk upload) outside
 // the timing.
 //
-//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>/<clusters>
+//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>/<clusters>/<shading>
 //     mode: ViewMode (0 metal, 1 tool, 2 pbr, 3 height, 4 normals, 5 roughness).
 //     framing 0: whole part (iso), 1: close-up (front, 16x zoom) of the turned surface.
 //     samples: 1, or 4 (MSAA, which costs about 3x the fragment work on llvmpipe here).
 //     clusters: 1 draws clusters where they fit the pixel error; 0 the chunks' own levels only
 //     (whole part at 720p, for the comparison in one process).
+//     shading: ShadingPath (0 auto, 1 forward, 2 deferred); 1-sample frames run both paths.
 //     counters: triangles drawn, clusters drawn, chunks culled, the largest projected LOD error
-//     (px), and the error of the frame: PSNR (dB) and mean |diff| (8-bit levels) against a 4x
+//     (px), deferred (1 when shaded through the surface buffers), fs_lanes_per_pixel (fragment
+//     shader invocations of all passes per covered pixel, where GL_ARB_pipeline_statistics_query
+//     is there; llvmpipe counts 16 per 4x4 block it runs a shader on, so in the forward path this
+//     is how many times the look runs per visible pixel), and the error of the frame: PSNR (dB)
+//     and mean |diff| (8-bit levels) against a 4x
 //     supersampled reference of the same frame (4x the width and height, 1 sample, box-filtered
 //     down; the same geometric error in mm), which is what moire, sparkle or jagged edges lower.
 //   EncodeJpeg/<width>: the metal frame (whole part, 4x MSAA) to JPEG q85 through OpenImageIO,
@@ -32,6 +37,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <optional>
 
@@ -82,6 +88,17 @@ struct Drawn {
   Frame frame;
 };
 
+bool hasExtension(const char* name) {
+  GLint count = 0;
+  glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+  for (GLint i = 0; i < count; ++i) {
+    const auto* e =
+        reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
+    if (e && std::strcmp(e, name) == 0) return true;
+  }
+  return false;
+}
+
 Drawn draw(const sim::MeshSnapshot& snapshot, ViewMode mode, const Camera& camera, int samples,
            double max_error_px) {
   Bench& b = bench();
@@ -128,6 +145,7 @@ void BM_Frame(benchmark::State& state) {
   Bench& b = bench();
   const int samples = static_cast<int>(state.range(4));
   const bool clusters = state.range(5) != 0;
+  const auto shading = static_cast<ShadingPath>(state.range(6));
   // Without clusters: the same snapshot with its clusters left out (the same chunks).
   sim::MeshSnapshot chunks_only;
   if (!clusters) {
@@ -143,6 +161,7 @@ void BM_Frame(benchmark::State& state) {
   FrameSettings settings;
   settings.mode = mode;
   settings.max_error_px = max_error_px;
+  settings.shading = shading;
   b.resources->applyLegends(settings);
   const SceneLook look = b.resources->look();
   const PatchCoordinatesFn coordinates = b.resources->patchCoordinates();
@@ -163,6 +182,25 @@ void BM_Frame(benchmark::State& state) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     stats = *s;
   }
+  // Fragment shader invocations per covered pixel (one more frame, outside the timing).
+  if (static const bool statistics = hasExtension("GL_ARB_pipeline_statistics_query"); statistics) {
+    // glGenQueries, not glCreateQueries: Mesa 22.3's DSA creation refuses the statistics target.
+    GLuint names[2] = {0, 0};
+    glGenQueries(2, names);
+    Query invocations = Query::adopt(names[0]);
+    Query passed = Query::adopt(names[1]);
+    glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, invocations.get());
+    glBeginQuery(GL_SAMPLES_PASSED, passed.get());
+    (void)b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
+    glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
+    glEndQuery(GL_SAMPLES_PASSED);
+    GLuint64 shaded = 0, covered = 0;
+    glGetQueryObjectui64v(invocations.get(), GL_QUERY_RESULT, &shaded);
+    glGetQueryObjectui64v(passed.get(), GL_QUERY_RESULT, &covered);
+    // Deferred frames count each covered pixel twice: in the surface pass and the shading pass.
+    const double pixels = static_cast<double>(covered) / (stats.deferred ? 2.0 : 1.0);
+    if (pixels > 0) state.counters["fs_lanes_per_pixel"] = static_cast<double>(shaded) / pixels;
+  }
   // The error against a 4x supersampled reference of the same frame.
   Frame frame{width, height, PixelType::Rgba8, {}, {}};
   target->readRgba8(frame.rgba8);
@@ -179,12 +217,14 @@ void BM_Frame(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(stats.triangles_drawn);
   state.counters["chunks_culled"] = static_cast<double>(stats.chunks_culled);
   state.counters["clusters"] = static_cast<double>(stats.clusters_drawn);
+  state.counters["deferred"] = stats.deferred ? 1.0 : 0.0;
   state.counters["lod_error_px"] = stats.max_lod_error_px;
   state.counters["psnr_db"] = d.psnr_db;
   state.counters["mean_diff"] = mean_abs;
   state.counters["max_diff"] = d.max_abs_diff;
   state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up") +
-                 (samples > 1 ? " msaa" : "") + (clusters ? "" : " no-clusters"));
+                 (samples > 1 ? " msaa" : "") + (clusters ? "" : " no-clusters") +
+                 (stats.deferred ? " deferred" : " forward"));
 }
 
 void frameArgs(benchmark::internal::Benchmark* b) {
@@ -194,13 +234,18 @@ void frameArgs(benchmark::internal::Benchmark* b) {
         for (int error : {1, 3})
           for (int samples : {1, 4}) {
             if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
-            b->Args({mode, framing_id, width, error, samples, 1});
+            if (samples == 1) {
+              for (ShadingPath path : {ShadingPath::Forward, ShadingPath::Deferred})
+                b->Args({mode, framing_id, width, error, samples, 1, static_cast<int>(path)});
+            } else {
+              b->Args({mode, framing_id, width, error, samples, 1, 0});
+            }
           }
 }
 // The same frames without clusters, for the comparison: whole part, 720p, 1 px.
 void frameArgsWithoutClusters(benchmark::internal::Benchmark* b) {
   for (int mode = 0; mode <= static_cast<int>(ViewMode::Roughness); ++mode)
-    for (int samples : {1, 4}) b->Args({mode, 0, 1280, 1, samples, 0});
+    for (int samples : {1, 4}) b->Args({mode, 0, 1280, 1, samples, 0, 0});
 }
 BENCHMARK(BM_Frame)
     ->Apply(frameArgsWithoutClusters)
