@@ -151,6 +151,10 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   run.draw_calls = stats->draw_calls;
   run.variants = stats->variants.size();
   run.deferred = stats->deferred;
+  run.height_range_um[0] = settings.height_range_um.x;
+  run.height_range_um[1] = settings.height_range_um.y;
+  run.ra_range_um[0] = settings.ra_range_um.x;
+  run.ra_range_um[1] = settings.ra_range_um.y;
   run.max_lod_error_px = stats->max_lod_error_px;
 
   const auto tb = Clock::now();
@@ -200,6 +204,16 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["shading"] = run.deferred ? "deferred" : "forward";
   o["max_lod_error_px"] = run.max_lod_error_px;
   o["bytes"] = run.bytes;
+  // The colour ramp of the analysis views, for a legend beside the image.
+  if (args.mode == "height" || args.mode == "roughness") {
+    const bool height = args.mode == "height";
+    const float* range = height ? run.height_range_um : run.ra_range_um;
+    boost::json::object legend;
+    legend["quantity"] = height ? "height offset from the nominal surface" : "Ra";
+    legend["min_um"] = range[0];
+    legend["max_um"] = range[1];
+    o["legend"] = std::move(legend);
+  }
   boost::json::object t;
   t["setup"] = run.setup_ms;
   t["environment"] = run.environment_ms;

@@ -38,6 +38,9 @@ struct ImageRun {
   std::size_t clusters_drawn = 0, chunks_in_clusters = 0;
   std::size_t draw_calls = 0, variants = 0, bytes = 0;
   bool deferred = false;  // shaded through the surface buffers
+  // The colour ramps' ranges of the height and roughness views, um (what a legend shows).
+  float height_range_um[2] = {0, 0};
+  float ra_range_um[2] = {0, 0};
   double max_lod_error_px = 0;
   double setup_ms = 0;   // context, shaders' first build excluded, environment, patch textures
   double upload_ms = 0;  // chunk meshes to the GPU

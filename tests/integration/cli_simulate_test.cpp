@@ -280,6 +280,35 @@ TEST_F(CliSimulate, ImageReportsItsShadingPathAndWritesThePng) {
   }
 }
 
+// The analysis views report their colour ramp's range, for a legend: the turned part's Ra (its
+// report's mean over the profiles) sits inside the roughness legend, the patch's heights inside
+// the height legend.
+TEST_F(CliSimulate, AnalysisViewsReportTheirLegend) {
+  for (const char* mode : {"roughness", "height"}) {
+    SCOPED_TRACE(mode);
+    const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) +
+                               " --resolution 0.5 --width 64 --height 36 --samples 1 --image " +
+                               quoted(path("t.png").string()) + " --mode " + mode + " --report -");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    boost::json::object report;
+    ASSERT_TRUE(parseObject(run.out, report));
+    const boost::json::object& render = report.at("render").as_object();
+    ASSERT_TRUE(render.contains("legend")) << run.out;
+    const boost::json::object& legend = render.at("legend").as_object();
+    const double lo = number(legend, "min_um"), hi = number(legend, "max_um");
+    ASSERT_LT(lo, hi);
+    if (std::string(mode) == "roughness") {
+      EXPECT_EQ(lo, 0.0);
+      const double ra = number(report.at("roughness").as_array().at(0).as_object(), "Ra_um");
+      EXPECT_GT(ra, lo);
+      EXPECT_LT(ra, hi);
+    } else {
+      EXPECT_LT(lo, 0.0);
+      EXPECT_GT(hi, 0.0);
+    }
+  }
+}
+
 TEST_F(CliSimulate, DeferredShadingOfAMultisampledImageIsRefusedBeforeAnyWork) {
   const CliRun run =
       dextwin("simulate " + quoted(scene("pocket.json")) + " --image " +
