@@ -295,6 +295,24 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
   const auto levelOf = [&](std::size_t i) -> const GpuChunk::Level& {
     return visible[i]->levels[static_cast<std::size_t>(lods.level[i])];
   };
+  // The solid's surfaces: nearest wins, back faces culled (the mesh is closed and outward).
+  const auto depthTestSurfaces = [] {
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+    glFrontFace(GL_CCW);
+  };
+  // Binds a look variant of `spec` with the frame's uniforms.
+  const auto useVariant = [&](const ProgramSpec& spec,
+                              const FeatureSet& features) -> Result<GLuint> {
+    auto program = shaders_->program(spec, features);
+    if (!program) return program.error();
+    stats.variants.push_back(features);
+    glUseProgram(*program);
+    setFrameUniforms(*program, features);
+    return *program;
+  };
 
   if (deferred) {
     // Pass 1: the surfaces, one cheap program for every material, the material's slot into the
@@ -328,11 +346,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     glClearStencil(0);
     glStencilMask(0xFF);
     glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glEnable(GL_CULL_FACE);
-    glCullFace(GL_BACK);
-    glFrontFace(GL_CCW);
+    depthTestSurfaces();
     glEnable(GL_STENCIL_TEST);
     glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
     const GLuint sp = *surfaces;
@@ -373,12 +387,9 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     if (!empty_vertex_array_) empty_vertex_array_ = VertexArray::create();
     glBindVertexArray(empty_vertex_array_.get());
     for (const auto& [features, members] : by_variant) {
-      auto program = shaders_->program(deferredProgram(), features);
+      auto program = useVariant(deferredProgram(), features);
       if (!program) return program.error();
       const GLuint p = *program;
-      stats.variants.push_back(features);
-      glUseProgram(p);
-      setFrameUniforms(p, features);
       for (std::uint32_t m : members) {
         if (rect[m].empty()) continue;
         setMaterialUniforms(p, features, m);
@@ -397,18 +408,11 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
                  1.0f);
     glClearDepth(1.0);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glEnable(GL_CULL_FACE);
-    glCullFace(GL_BACK);
-    glFrontFace(GL_CCW);
+    depthTestSurfaces();
     for (const auto& [features, members] : by_variant) {
-      auto program = shaders_->program(surfaceProgram(), features);
+      auto program = useVariant(surfaceProgram(), features);
       if (!program) return program.error();
       const GLuint p = *program;
-      stats.variants.push_back(features);
-      glUseProgram(p);
-      setFrameUniforms(p, features);
       std::vector<bool> in_variant(materials.materials().size(), false);
       for (std::uint32_t m : members) in_variant[m] = true;
       std::uint32_t bound_material = ~0u;
