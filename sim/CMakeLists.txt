@@ -31,6 +31,7 @@ add_library(dextwin_sim STATIC
   src/revolved_cut.cpp
   src/revolved_profile.cpp
   src/roughness.cpp
+  src/local_roughness.cpp
   src/scene_load.cpp
   src/simulation.cpp
   src/stock.cpp

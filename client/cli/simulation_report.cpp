@@ -1,5 +1,6 @@
 #include "simulation_report.h"
 
+#include <algorithm>
 #include <string_view>
 
 #include "dextwin/sim/cluster_lod.h"
@@ -211,6 +212,14 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
                             {"patch_samples_per_feed", a.sampling.samples_per_feed},
                             {"patch_aliases_feed_marks", a.sampling.aliased}};
       e["per_profile"] = perProfile(a.profile_traces, a.profile_roughness);
+      if (!a.ra_map.ra_um.empty()) {
+        // Where the face is rough: the local Ra map's size and range (the roughness view shows
+        // it region by region).
+        const auto [lo, hi] = std::minmax_element(a.ra_map.ra_um.begin(), a.ra_map.ra_um.end());
+        e["local_ra"] = boost::json::object{{"rows", a.ra_map.rows},   {"cols", a.ra_map.cols},
+                                            {"u0_mm", a.ra_map.u0_mm}, {"u1_mm", a.ra_map.u1_mm},
+                                            {"min_um", *lo},           {"max_um", *hi}};
+      }
       if (a.chatter) {
         e["chatter_frequency_hz"] = a.chatter->frequency;
         e["chatter_amplitude_um"] = a.chatter->amplitude;

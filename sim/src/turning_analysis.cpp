@@ -156,6 +156,30 @@ Result<TurningAnalysis> analyzeRevolvedPass(const TurningCut& cut, const Turning
     a.profile_roughness.push_back(*r);
   }
   a.roughness = meanOverProfiles(a.profile_roughness);
+  {
+    RoughnessMap& m = a.ra_map;
+    m.rows = 16;
+    m.u0_mm = a.patch.u0_mm;
+    m.u1_mm = a.patch.u1_mm;
+    m.cutoff_mm = a.cutoff_mm;
+    const double span = m.u1_mm - m.u0_mm;
+    m.cols = std::clamp(static_cast<int>(std::ceil(span / (0.25 * a.cutoff_mm))) + 1, 2, 2048);
+    const double spacing = std::min(20 * a.profile_spacing_mm, a.cutoff_mm / 50);
+    const int samples = static_cast<int>(std::floor(span / spacing)) + 1;
+    std::vector<double> at(static_cast<std::size_t>(m.cols));
+    for (int c = 0; c < m.cols; ++c)
+      at[static_cast<std::size_t>(c)] = m.u0_mm + span * c / (m.cols - 1);
+    m.ra_um.reserve(static_cast<std::size_t>(m.rows) * static_cast<std::size_t>(m.cols));
+    for (int r = 0; r < m.rows; ++r) {
+      const double theta = 2 * std::numbers::pi * r / m.rows;
+      const std::vector<double> heights = topo.axialProfileUm(theta, m.u0_mm, spacing, samples);
+      auto ra = localRa(heights, m.u0_mm, spacing, a.cutoff_mm, at);
+      if (!ra)
+        return Error{"the roughness map at angle " + std::to_string(theta) +
+                     " rad: " + ra.error().message};
+      for (double v : *ra) m.ra_um.push_back(static_cast<float>(v));
+    }
+  }
   // Areal: a patch as long as the profiles, as wide along the circumference, 1/50 of the feed
   // axially (peaks within 0.3 % of the scallop) and a fifth of a cut-off around.
   {

@@ -503,6 +503,15 @@ TEST_F(CliSimulate, TurningReportsRoughnessChatterAndTheRevolvedCut) {
   ASSERT_TRUE(hasNumbers(r, {"Ra_um", "Rq_um", "Rz_um", "Rt_um", "Sa_um", "Sz_um", "cutoff_mm",
                              "chatter_frequency_hz", "chatter_wavelength_mm"}));
   EXPECT_NEAR(number(r, "Ra_um"), 0.787, 0.01 * 0.787);
+  // The local Ra map: 16 angles over the pass, its range around the face's Ra (the largest
+  // where the nose enters and leaves the pass).
+  ASSERT_TRUE(r.contains("local_ra")) << boost::json::serialize(r);
+  const boost::json::object& local = r.at("local_ra").as_object();
+  EXPECT_EQ(number(local, "rows"), 16.0);
+  EXPECT_GT(number(local, "cols"), 100.0);
+  EXPECT_LT(number(local, "min_um"), number(r, "Ra_um"));
+  EXPECT_GT(number(local, "max_um"), number(r, "Ra_um"));
+  EXPECT_GT(number(local, "min_um"), 0.0);
   const boost::json::array& profiles = r.at("per_profile").as_array();
   ASSERT_EQ(profiles.size(), 8u);  // one per traced angle, each with the scallop's Ra
   for (const auto& p : profiles) EXPECT_NEAR(number(p.as_object(), "Ra_um"), 0.787, 0.02 * 0.787);

@@ -49,5 +49,6 @@ dextwin_sim_test(sim_topography_tests
   patch_export_test.cpp
   revolved_cut_test.cpp
   roughness_test.cpp
+  local_roughness_test.cpp
   turning_topography_test.cpp
   vibration_test.cpp)

@@ -6,6 +6,7 @@
 
 #include "dextwin/sim/error.h"
 #include "dextwin/sim/height_patch.h"
+#include "dextwin/sim/local_roughness.h"
 #include "dextwin/sim/profile_trace.h"
 #include "dextwin/sim/roughness.h"
 #include "dextwin/sim/scene.h"
@@ -32,6 +33,11 @@ struct TurningAnalysis {
   // The profiles themselves (µm from the nominal radius), labelled axial_0, axial_1, ...
   std::vector<ProfileTrace> profile_traces;
   std::vector<ProfileRoughness> profile_roughness;  // each trace's figures
+  // Where on the face it is rough: the local Ra (one cut-off around each point) over the
+  // display patch's axial range, 16 angles, a column every quarter cut-off (at most 2048), from
+  // axial profiles sampled every 20 profile spacings (25 samples a feed mark in turning) or 50
+  // samples a cut-off, whichever is finer.
+  RoughnessMap ra_map;
   // Along the tool's path (the groove bottoms): the strongest component between 1 Hz and the
   // Nyquist frequency of 359 samples a revolution; the wavelength it leaves along the surface.
   std::optional<SpectralPeak> chatter;
