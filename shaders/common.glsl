@@ -3,7 +3,7 @@
 // Texture units, fixed so that each part of the renderer binds its own without asking the others:
 //   0 environment radiance (prefiltered mips by roughness)   1 DFG table (split-sum)
 //   2 height field (R32F, um)                                 3 height-field slope moments (mips)
-//   4-6 the deferred pass's surface buffers (gbuffer.frag)
+//   4-6 the deferred pass's surface buffers (gbuffer.frag)   7 local Ra map (roughness view)
 // Units: positions in mm (workpiece frame), heights in um, angles in radians.
 #ifndef DEXTWIN_COMMON_GLSL
 #define DEXTWIN_COMMON_GLSL
@@ -18,5 +18,6 @@ const float kTwoPi = 6.28318530717959;
 #define UNIT_GBUFFER_POSITION 4
 #define UNIT_GBUFFER_NORMAL 5
 #define UNIT_GBUFFER_PATCH 6
+#define UNIT_RA_MAP 7
 
 #endif

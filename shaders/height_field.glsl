@@ -56,6 +56,11 @@
 //                                                   one cell per pixel up, blended between
 //   vec3 hfPerturb(vec3 n, vec3 t, vec3 b, vec2 slopes)
 //                                                   normal of height slopes (along t, along b)
+//   float heightFieldRa(vec3 world_pos_mm, float footprint_mm)
+//                                                   the local Ra (um) of a cylindrical patch's
+//                                                   roughness map (HeightTexture::setRoughnessMap)
+//                                                   averaged over the pixel (its mip levels);
+//                                                   -1 where the patch has no map
 #ifndef DEXTWIN_HEIGHT_FIELD_GLSL
 #define DEXTWIN_HEIGHT_FIELD_GLSL
 
@@ -82,6 +87,12 @@ layout(binding = UNIT_HEIGHT) uniform sampler2D u_hf_heights;
 // RGBA32F (E[s_col], E[s_row], E[s_col^2], E[s_row^2]) of the dimensionless slopes along columns
 // and rows, with a full box-filtered mip chain (trilinear).
 layout(binding = UNIT_SLOPE_MOMENTS) uniform sampler2D u_hf_slope_moments;
+// The local Ra map: (cols, rows) over the axial range u_ra_map_u_range_mm (both ends sampled)
+// and all angles (row r at r * 2 pi / rows, as the patch's rows); R32F um with box mips.
+uniform int u_ra_map_present;
+uniform ivec2 u_ra_map_size;
+uniform vec2 u_ra_map_u_range_mm;
+layout(binding = UNIT_RA_MAP) uniform sampler2D u_ra_map;
 
 vec2 hfCylindricalCoords(vec3 world_pos_mm) {
   const vec3 r = world_pos_mm - u_hf_axis_point_mm;
@@ -174,6 +185,18 @@ float heightFieldHeight(vec3 world_pos_mm, vec2 planar_uv_mm, float footprint_mm
     h = mix(h, filtered, blend);
   }
   return h;
+}
+
+float heightFieldRa(vec3 world_pos_mm, float footprint_mm) {
+  if (u_hf_kind != HF_KIND_CYLINDRICAL || u_ra_map_present == 0) return -1.0;
+  const vec2 angle_u = hfCylindricalCoords(world_pos_mm);
+  const vec2 size = vec2(u_ra_map_size);
+  const float span = u_ra_map_u_range_mm.y - u_ra_map_u_range_mm.x;
+  const float col = (angle_u.y - u_ra_map_u_range_mm.x) / span * (size.x - 1.0);
+  const float row = angle_u.x / kTwoPi * size.y;
+  const vec2 cell_mm = vec2(span / (size.x - 1.0), kTwoPi * u_hf_radius_mm / size.y);
+  const float lod = max(log2(max(footprint_mm / cell_mm.x, footprint_mm / cell_mm.y)), 0.0);
+  return textureLod(u_ra_map, (vec2(col, row) + 0.5) / size, lod).r;
 }
 
 vec3 heightFieldNormal(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_mm,

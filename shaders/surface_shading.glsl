@@ -8,7 +8,8 @@
 //   VIEW_TOOL       each (tool, tooth) in its own colour, simply lit
 //   VIEW_HEIGHT     the micro-topography height as colour (the paper's red map)
 //   VIEW_NORMALS    the shading normal as RGB (world axes, n * 0.5 + 0.5)
-//   VIEW_ROUGHNESS  Ra of the surface as a heat map over a legend range
+//   VIEW_ROUGHNESS  Ra of the surface as a heat map over a legend range: the local Ra of the
+//                   patch's roughness map where it has one, else the material's Ra
 // and optional features, compiled in only where a scene needs them:
 //   ENVIRONMENT     a prefiltered environment map (environment.glsl); else a built-in sky
 //   NOISE           gradient-noise normal perturbation (noise.glsl)
@@ -154,8 +155,16 @@ vec4 shadeSurface(SurfaceSample s) {
 #elif defined(VIEW_ROUGHNESS)
   {
     float lit = 0.45 + 0.55 * max(dot(n, normalize(vec3(0.3, -0.5, 0.8))), 0.0);
-    float t = (u_ra_um - u_ra_range_um.x) / max(u_ra_range_um.y - u_ra_range_um.x, 1e-6);
-    color = (u_ra_um > 0.0 ? heatRamp(t) : vec3(0.12)) * lit;
+    // The local Ra where the patch has a map, else the material's one figure.
+    float ra = u_ra_um;
+#ifdef HEIGHT_FIELD
+    if (u_hf_kind != HF_KIND_NONE) {
+      float local_ra = heightFieldRa(world_mm, footprint_mm);
+      if (local_ra >= 0.0) ra = local_ra;
+    }
+#endif
+    float t = (ra - u_ra_range_um.x) / max(u_ra_range_um.y - u_ra_range_um.x, 1e-6);
+    color = (ra > 0.0 ? heatRamp(t) : vec3(0.12)) * lit;
     return vec4(linearToSrgb(color), 1.0);
   }
 #elif defined(VIEW_TOOL)

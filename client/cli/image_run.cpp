@@ -102,8 +102,8 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
 
   std::vector<render::PatchSource> patches;
   for (const TurningRun& tr : analyses.revolving)
-    patches.push_back(
-        {tr.process, &tr.analysis.patch, static_cast<float>(tr.analysis.roughness.Ra_um)});
+    patches.push_back({tr.process, &tr.analysis.patch,
+                       static_cast<float>(tr.analysis.roughness.Ra_um), &tr.analysis.ra_map});
   for (const BroachingRun& br : analyses.broaching)
     patches.push_back(
         {br.process, &br.analysis.patch,

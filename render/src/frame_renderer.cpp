@@ -107,7 +107,9 @@ FeatureSet FrameRenderer::featuresFor(ViewMode mode, const Material& material,
   const bool shaded = mode == ViewMode::Metal || mode == ViewMode::Pbr;
   if (shaded && has_environment) f.insert("ENVIRONMENT");
   if ((shaded || mode == ViewMode::Normals) && material.noisy()) f.insert("NOISE");
-  if ((shaded || mode == ViewMode::Normals || mode == ViewMode::Height) && material.patch >= 0)
+  if ((shaded || mode == ViewMode::Normals || mode == ViewMode::Height ||
+       mode == ViewMode::Roughness) &&
+      material.patch >= 0)
     f.insert("HEIGHT_FIELD");
   return f;
 }

@@ -274,10 +274,63 @@ Result<HeightTexture> HeightTexture::create(const sim::HeightPatch& patch) {
   return t;
 }
 
+Status HeightTexture::setRoughnessMap(const sim::RoughnessMap& map) {
+  const std::string who =
+      "roughness map " + std::to_string(map.rows) + "x" + std::to_string(map.cols) + ": ";
+  if (kind_ != 1) return Error{who + "the patch is planar; a roughness map is cylindrical"};
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (map.rows < 1 || map.rows > max_size)
+    return Error{who + "rows: " + std::to_string(map.rows) + " must be in [1, " +
+                 std::to_string(max_size) + "]"};
+  if (map.cols < 2 || map.cols > max_size)
+    return Error{who + "cols: " + std::to_string(map.cols) + " must be in [2, " +
+                 std::to_string(max_size) + "]"};
+  const std::size_t cells = static_cast<std::size_t>(map.rows) * static_cast<std::size_t>(map.cols);
+  if (map.ra_um.size() != cells)
+    return Error{who + "ra_um: " + std::to_string(map.ra_um.size()) + " values, rows x cols is " +
+                 std::to_string(cells)};
+  if (!(std::isfinite(map.u0_mm) && std::isfinite(map.u1_mm) && map.u1_mm > map.u0_mm))
+    return Error{who + "u0_mm / u1_mm: " + std::to_string(map.u0_mm) + " / " +
+                 std::to_string(map.u1_mm) + " must be finite and increasing"};
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (!(std::isfinite(map.ra_um[i]) && map.ra_um[i] >= 0.0f))
+      return Error{who + "ra_um[" + std::to_string(i) + "]: " + std::to_string(map.ra_um[i]) +
+                   " must be finite and >= 0"};
+  }
+  std::vector<float> sorted = map.ra_um;
+  const auto high =
+      sorted.begin() + static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(cells - 1));
+  std::nth_element(sorted.begin(), high, sorted.end());
+  const UnpackState unpack;
+  const int levels =
+      1 +
+      static_cast<int>(std::floor(std::log2(static_cast<double>(std::max(map.cols, map.rows)))));
+  Texture t = Texture::create(GL_TEXTURE_2D);
+  glTextureStorage2D(t.get(), levels, GL_R32F, map.cols, map.rows);
+  glTextureSubImage2D(t.get(), 0, 0, 0, map.cols, map.rows, GL_RED, GL_FLOAT, map.ra_um.data());
+  glGenerateTextureMipmap(t.get());
+  glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(t.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t.get(), GL_TEXTURE_WRAP_T, GL_REPEAT);  // rows go round the axis
+  ra_map_ = std::move(t);
+  ra_map_rows_ = map.rows;
+  ra_map_cols_ = map.cols;
+  ra_map_u_range_mm_[0] = static_cast<float>(map.u0_mm);
+  ra_map_u_range_mm_[1] = static_cast<float>(map.u1_mm);
+  ra_map_high_um_ = *high;
+  return {};
+}
+
 void HeightTexture::bind(GLuint program) const {
   glBindTextureUnit(kHeightUnit, heights_.get());
   glBindTextureUnit(kSlopeMomentsUnit, moments_.get());
+  if (ra_map_) glBindTextureUnit(kRoughnessMapUnit, ra_map_.get());
   const auto at = [program](const char* name) { return glGetUniformLocation(program, name); };
+  glProgramUniform1i(program, at("u_ra_map_present"), ra_map_ ? 1 : 0);
+  glProgramUniform2i(program, at("u_ra_map_size"), ra_map_cols_, ra_map_rows_);
+  glProgramUniform2fv(program, at("u_ra_map_u_range_mm"), 1, ra_map_u_range_mm_);
   glProgramUniform1i(program, at("u_hf_kind"), kind_);
   glProgramUniform2i(program, at("u_hf_size"), cols_, rows_);
   glProgramUniform2fv(program, at("u_hf_u_range_mm"), 1, u_range_mm_);

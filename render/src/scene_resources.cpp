@@ -43,6 +43,12 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim
       return Error{"processes[" + std::to_string(p.process) + "] patch \"" + p.patch->name +
                    "\": " + texture.error().message};
     texture->setExaggeration(options.height_exaggeration);
+    if (p.ra_map) {
+      if (Status s = texture->setRoughnessMap(*p.ra_map); !s)
+        return Error{"processes[" + std::to_string(p.process) + "] patch \"" + p.patch->name +
+                     "\": " + s.error().message};
+      ra_max = std::max(ra_max, texture->roughnessMapHighUm());
+    }
     patch_of_process[p.process] = static_cast<int>(textures.size());
     ra_of_process[p.process] = p.ra_um;
     ra_max = std::max(ra_max, p.ra_um);

@@ -75,7 +75,8 @@ inline RenderScene loadRenderScene(const std::string& name, double h_mm,
   }
   for (std::size_t k = 0; k < r.revolving.size(); ++k)
     r.patches.push_back({revolving_process[k], &r.revolving[k].patch,
-                         static_cast<float>(r.revolving[k].roughness.Ra_um)});
+                         static_cast<float>(r.revolving[k].roughness.Ra_um),
+                         &r.revolving[k].ra_map});
   for (std::size_t k = 0; k < r.broaching.size(); ++k)
     r.patches.push_back(
         {broaching_process[k], &r.broaching[k].patch,

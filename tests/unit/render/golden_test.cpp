@@ -218,5 +218,77 @@ TEST_F(Golden, ASmallChangeOfLightOrMaterialFailsTheTolerance) {
       << "shininess 30 instead of 60 passes: " << material->psnr_db << " dB";
 }
 
+// The roughness view shows the local Ra of the patch's map, region by region: the turned part
+// drawn with a map of 0.4 um below mid pass and 1.6 um above matches, pixel for pixel, the part
+// drawn with a uniform 0.4 um map below and with a uniform 1.6 um map above, except for a band
+// at the change (the map's linear filtering and its mips).
+TEST_F(Golden, RoughnessViewShowsTheLocalRaOfEachRegion) {
+  if (updating()) GTEST_SKIP() << "updating the golden images";
+  dextwin::test::RenderScene scene = dextwin::test::loadRenderScene("turning", 0.5, {0.5});
+  ASSERT_EQ(scene.revolving.size(), 1u);
+  const sim::RoughnessMap measured = scene.revolving[0].ra_map;
+  const double mid = 0.5 * (measured.u0_mm + measured.u1_mm);
+  const auto withMap = [&](auto ra_at_u) {
+    sim::RoughnessMap m = measured;
+    for (int r = 0; r < m.rows; ++r)
+      for (int c = 0; c < m.cols; ++c)
+        m.ra_um[static_cast<std::size_t>(r * m.cols + c)] =
+            ra_at_u(m.u0_mm + (m.u1_mm - m.u0_mm) * c / (m.cols - 1));
+    return m;
+  };
+  const sim::RoughnessMap split = withMap([&](double u) { return u < mid ? 0.4f : 1.6f; });
+  const sim::RoughnessMap low = withMap([](double) { return 0.4f; });
+  const sim::RoughnessMap high = withMap([](double) { return 1.6f; });
+  const Camera camera = frameBox(scene.bounds, ViewPreset::Front, kWidth, kHeight);
+  const auto drawWith = [&](const sim::RoughnessMap& map) {
+    std::vector<PatchSource> patches = scene.patches;
+    patches[0].ra_map = &map;
+    auto resources = SceneResources::create(scene.scene, scene.run->model, patches);
+    EXPECT_TRUE(resources.ok()) << resources.error().message;
+    Frame frame{kWidth, kHeight, PixelType::Rgba8, {}, {}};
+    if (!resources.ok()) return frame;
+    FrameRenderer renderer(library());
+    auto target = OffscreenTarget::create({kWidth, kHeight, 1, ColorFormat::Rgba8});
+    EXPECT_TRUE(target.ok());
+    FrameSettings settings;
+    settings.mode = ViewMode::Roughness;
+    settings.ra_range_um = {0.0f, 2.0f};  // one legend for all three frames
+    auto stats = renderer.render(*scene.snapshot, resources->look(), camera, settings, *target,
+                                 resources->patchCoordinates());
+    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message);
+    target->readRgba8(frame.rgba8);
+    return frame;
+  };
+  const Frame a = drawWith(split), lo = drawWith(low), hi = drawWith(high);
+  ASSERT_EQ(a.rgba8.size(), lo.rgba8.size());
+  const auto near = [](const Frame& x, const Frame& y, std::size_t p) {
+    for (std::size_t c = 0; c < 3; ++c)
+      if (std::abs(int(x.rgba8[p * 4 + c]) - int(y.rgba8[p * 4 + c])) > 2) return false;
+    return true;
+  };
+  std::size_t differing = 0, as_low = 0, as_high = 0, neither = 0;
+  double low_row = 0, high_row = 0;
+  for (std::size_t p = 0; p < a.pixelCount(); ++p) {
+    if (near(lo, hi, p)) continue;  // background, the end face: no patch there
+    ++differing;
+    const double row = static_cast<double>(p / kWidth);
+    if (near(a, lo, p)) {
+      ++as_low;
+      low_row += row;
+    } else if (near(a, hi, p)) {
+      ++as_high;
+      high_row += row;
+    } else {
+      ++neither;
+    }
+  }
+  ASSERT_GT(differing, 5000u) << "the turned face should cover much of the frame";
+  EXPECT_GT(as_low, differing / 3);
+  EXPECT_GT(as_high, differing / 3);
+  EXPECT_LT(neither, differing / 20) << "pixels like neither uniform map (the band at mid pass)";
+  // Rows count from the top: the low-Ra half (small u, low z) lies below the high-Ra half.
+  EXPECT_GT(low_row / static_cast<double>(as_low), high_row / static_cast<double>(as_high));
+}
+
 }  // namespace
 }  // namespace dextwin::render

@@ -21,6 +21,8 @@
 //   Mips are square-box: cells much longer along one direction (a 359-row cylinder of 25 mm
 //   radius has 0.44 mm arcs against 0.014 mm axial steps) are averaged at the level of the finer
 //   direction's footprint in both, so detail along the coarse one is folded into variance early.
+// - Roughness map (optional, setRoughnessMap): a cylindrical patch's local Ra (sim::RoughnessMap)
+//   as an R32F texture with box mips, for the roughness view: the mean local Ra a pixel covers.
 //
 // Needs the context current (egl_context.h); the textures belong to it (gl_object.h).
 #pragma once
@@ -28,6 +30,7 @@
 #include "dextwin/render/error.h"
 #include "dextwin/render/gl_object.h"
 #include "dextwin/sim/height_patch.h"
+#include "dextwin/sim/local_roughness.h"
 
 namespace dextwin::render {
 
@@ -54,6 +57,7 @@ class HeightTexture {
   // Texture units, as fixed in shaders/common.glsl.
   static constexpr GLuint kHeightUnit = 2;        // UNIT_HEIGHT
   static constexpr GLuint kSlopeMomentsUnit = 3;  // UNIT_SLOPE_MOMENTS
+  static constexpr GLuint kRoughnessMapUnit = 7;  // UNIT_RA_MAP
 
   // Uploads `patch`. Errors name the field and value: rows / cols (too few, beyond the context's
   // texture size), offsets_um (size mismatch, a non-finite value and its index), u0_mm / u1_mm,
@@ -66,6 +70,17 @@ class HeightTexture {
   // Binds the textures to kHeightUnit / kSlopeMomentsUnit and sets the u_hf_* uniforms of
   // height_field.glsl on `program` (glProgramUniform*; uniforms the program lacks are skipped).
   void bind(GLuint program) const;
+
+  // Uploads the local Ra over this (cylindrical) patch, which the roughness view then shows per
+  // region instead of the material's one figure. Errors name the field and value: a planar
+  // patch, rows / cols (fewer than 2 columns or 1 row, beyond the texture size, a size mismatch
+  // with ra_um), u0_mm / u1_mm (not finite, not increasing), a negative or non-finite value and
+  // its index.
+  Status setRoughnessMap(const sim::RoughnessMap& map);
+  bool hasRoughnessMap() const { return static_cast<bool>(ra_map_); }
+  // The 98th percentile of the map's values, um: what the roughness legend is scaled by (the
+  // largest values sit where the tool enters and leaves the pass).
+  float roughnessMapHighUm() const { return ra_map_high_um_; }
 
   // The display factor on every slope (and on slope variance, squared). Default 1.
   void setExaggeration(float factor) { exaggeration_ = factor; }
@@ -83,6 +98,10 @@ class HeightTexture {
 
   Texture heights_;
   Texture moments_;
+  Texture ra_map_;
+  int ra_map_rows_ = 0, ra_map_cols_ = 0;
+  float ra_map_u_range_mm_[2] = {0, 0};
+  float ra_map_high_um_ = 0;
   int rows_ = 0, cols_ = 0, levels_ = 0;
   float exaggeration_ = 1.0f;
   // Uniform values (float, as the shader takes them).

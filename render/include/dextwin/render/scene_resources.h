@@ -22,6 +22,8 @@ struct PatchSource {
   std::size_t process = 0;  // index in the scene's processes
   const sim::HeightPatch* patch = nullptr;
   float ra_um = 0;  // 0: not measured
+  // Local Ra over a cylindrical patch (the roughness view shows it per region); null: none.
+  const sim::RoughnessMap* ra_map = nullptr;
 };
 
 struct SceneResourcesOptions {
