@@ -223,7 +223,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
       break;
     case ShadingPath::Auto: {
       // Where the look is costly: the lit looks, and any view that samples a height field or
-      // noise. The tool and roughness views (a colour and one light) are faster forward.
+      // noise. The tool view, and the others without a patch or noise, are faster forward.
       bool costly = settings.mode == ViewMode::Metal || settings.mode == ViewMode::Pbr;
       for (const auto& [features, members] : by_variant)
         costly = costly || features.count("HEIGHT_FIELD") > 0 || features.count("NOISE") > 0;

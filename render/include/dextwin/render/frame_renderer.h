@@ -56,9 +56,10 @@ struct SceneLook {
 //             (gbuffer.h), then every covered pixel runs the look once. Single-sample targets
 //             only: a multisampled frame is shaded forward.
 //   Auto      deferred where it measured faster here: on a 1-sample target, the metal and PBR
-//             looks, and any view that samples a height field or noise (height, normals); the
-//             tool and roughness views forward (bench_render: the turning scene at 720p, whole
-//             part, metal 59 -> 36 ms, tool 24 -> 32 ms).
+//             looks, and any view that samples a height field or noise (height, normals,
+//             roughness on a patch); the tool view, and the others without a patch or noise,
+//             forward (bench_render: the turning scene at 720p, whole part, metal 59 -> 36 ms,
+//             tool 24 -> 32 ms).
 // Both give the same image within rounding (FrameRenderer tests compare them).
 enum class ShadingPath { Auto, Forward, Deferred };
 std::string_view shadingPathName(ShadingPath path);
