@@ -343,7 +343,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
       for (std::uint32_t m = 0; m < materials.materials().size(); ++m)
         if (used[m]) slot[m] = next++;
     }
-    gbuffer_->bindForSurfaces(planar_in_view);
+    if (Status s = gbuffer_->bindForSurfaces(planar_in_view); !s) return s.error();
     glClearDepth(1.0);
     glClearStencil(0);
     glStencilMask(0xFF);

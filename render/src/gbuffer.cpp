@@ -15,18 +15,17 @@ Result<GBuffer> GBuffer::create(int width_px, int height_px) {
   GBuffer g;
   g.width_px_ = width_px;
   g.height_px_ = height_px;
-  const auto makeTexture = [&]() {
+  const auto makeTexture = [](int w, int h) {
     Texture t = Texture::create(GL_TEXTURE_2D);
-    glTextureStorage2D(t.get(), 1, GL_RGBA32F, width_px, height_px);
+    glTextureStorage2D(t.get(), 1, GL_RGBA32F, w, h);
     glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glTextureParameteri(t.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     glTextureParameteri(t.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     return t;
   };
-  g.position_ = makeTexture();
-  g.normal_ = makeTexture();
-  g.patch_ = makeTexture();
+  g.position_ = makeTexture(width_px, height_px);
+  g.normal_ = makeTexture(width_px, height_px);
   g.depth_stencil_ = Renderbuffer::create();
   glNamedRenderbufferStorage(g.depth_stencil_.get(), GL_DEPTH32F_STENCIL8, width_px, height_px);
 
@@ -34,7 +33,6 @@ Result<GBuffer> GBuffer::create(int width_px, int height_px) {
   const GLuint fbo = g.surfaces_fbo_.get();
   glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT0, g.position_.get(), 0);
   glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT1, g.normal_.get(), 0);
-  glNamedFramebufferTexture(fbo, GL_COLOR_ATTACHMENT2, g.patch_.get(), 0);
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
   glNamedFramebufferDrawBuffers(fbo, 2, buffers);
   glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER,
@@ -53,11 +51,26 @@ Result<GBuffer> GBuffer::create(int width_px, int height_px) {
   return g;
 }
 
-void GBuffer::bindForSurfaces(bool patch_coordinates) const {
+Status GBuffer::bindForSurfaces(bool patch_coordinates) {
+  if (patch_coordinates && !patch_) {
+    // Made the first time a frame has a planar patch in view.
+    patch_ = Texture::create(GL_TEXTURE_2D);
+    glTextureStorage2D(patch_.get(), 1, GL_RGBA32F, width_px_, height_px_);
+    glTextureParameteri(patch_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(patch_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glNamedFramebufferTexture(surfaces_fbo_.get(), GL_COLOR_ATTACHMENT2, patch_.get(), 0);
+    if (const GLenum status = glCheckNamedFramebufferStatus(surfaces_fbo_.get(), GL_FRAMEBUFFER);
+        status != GL_FRAMEBUFFER_COMPLETE) {
+      return Error{"surface buffers " + std::to_string(width_px_) + "x" +
+                   std::to_string(height_px_) + ": with the patch buffer the framebuffer is " +
+                   "incomplete: " + framebufferStatusName(status)};
+    }
+  }
   const GLenum buffers[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
   glNamedFramebufferDrawBuffers(surfaces_fbo_.get(), patch_coordinates ? 3 : 2, buffers);
   glBindFramebuffer(GL_FRAMEBUFFER, surfaces_fbo_.get());
   glViewport(0, 0, width_px_, height_px_);
+  return {};
 }
 
 Status GBuffer::bindForShading(GLuint color_texture) {

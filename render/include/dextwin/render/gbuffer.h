@@ -11,7 +11,8 @@
 //   0  RGBA32F  position (mm, relative to the camera target), footprint (mm)
 //   1  RGBA32F  normal (towards the viewer's side, not unit), planar patch u (mm)
 //   2  RGBA32F  planar patch v (mm), planar patch tangent; written only where the frame asks for
-//               patch coordinates (a planar height patch in view)
+//               patch coordinates (a planar height patch in view), and made the first time
+//   So 40 bytes a pixel, 56 with buffer 2: 37 MB at 1280x720, 52 MB with buffer 2.
 //   depth and stencil: DEPTH32F_STENCIL8; the stencil holds the material slot (1...255) of each
 //   pixel, 0 where nothing was drawn.
 //
@@ -35,13 +36,15 @@ class GBuffer {
   int height() const { return height_px_; }
 
   // Binds the first pass's framebuffer (buffers 0 and 1, buffer 2 too with `patch_coordinates`,
-  // and the depth-stencil buffer) to GL_FRAMEBUFFER and sets the viewport to the whole buffer.
-  void bindForSurfaces(bool patch_coordinates) const;
+  // made then if it does not exist yet, and the depth-stencil buffer) to GL_FRAMEBUFFER and sets
+  // the viewport to the whole buffer. Errors: the framebuffer with buffer 2 is incomplete.
+  Status bindForSurfaces(bool patch_coordinates);
   // Binds a framebuffer of `color_texture` (a single-sample texture of this size: the target's
   // resolved colour) with this depth-stencil buffer, for the second pass, and sets the viewport.
   // Errors: the framebuffer is incomplete (a texture of another size or format).
   Status bindForShading(GLuint color_texture);
-  // Binds the three buffers as textures to units UNIT_GBUFFER_POSITION ... (shaders/common.glsl).
+  // Binds the buffers as textures to units UNIT_GBUFFER_POSITION ... (shaders/common.glsl);
+  // buffer 2's unit gets 0 until it exists.
   void bindTextures() const;
 
   static constexpr GLuint kPositionUnit = 4;  // UNIT_GBUFFER_POSITION
