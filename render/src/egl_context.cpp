@@ -140,16 +140,6 @@ GlInfo readGlInfo() {
   return info;
 }
 
-bool hasGlExtension(std::string_view name) {
-  GLint count = 0;
-  glGetIntegerv(GL_NUM_EXTENSIONS, &count);
-  for (GLint i = 0; i < count; ++i) {
-    const GLubyte* e = glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i));
-    if (e != nullptr && name == reinterpret_cast<const char*>(e)) return true;
-  }
-  return false;
-}
-
 // One platform + device to try, and whether it is what ContextOptions::device asked for.
 struct Candidate {
   enum class Match { Yes, No, CheckGl };  // CheckGl: decided by GL_RENDERER/GL_VENDOR
@@ -317,6 +307,16 @@ std::vector<Candidate> enumerateDevices(spdlog::logger& log, std::vector<std::st
 
 const char* eglPlatformName(EglPlatform platform) {
   return platform == EglPlatform::Device ? "device" : "surfaceless";
+}
+
+bool hasGlExtension(std::string_view name) {
+  GLint count = 0;
+  glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+  for (GLint i = 0; i < count; ++i) {
+    const GLubyte* e = glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i));
+    if (e != nullptr && name == reinterpret_cast<const char*>(e)) return true;
+  }
+  return false;
 }
 
 std::string eglErrorName(int code) {

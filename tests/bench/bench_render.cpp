@@ -37,7 +37,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <optional>
 
@@ -87,17 +86,6 @@ struct Drawn {
   FrameStats stats;
   Frame frame;
 };
-
-bool hasExtension(const char* name) {
-  GLint count = 0;
-  glGetIntegerv(GL_NUM_EXTENSIONS, &count);
-  for (GLint i = 0; i < count; ++i) {
-    const auto* e =
-        reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, static_cast<GLuint>(i)));
-    if (e && std::strcmp(e, name) == 0) return true;
-  }
-  return false;
-}
 
 Drawn draw(const sim::MeshSnapshot& snapshot, ViewMode mode, const Camera& camera, int samples,
            double max_error_px) {
@@ -183,7 +171,8 @@ void BM_Frame(benchmark::State& state) {
     stats = *s;
   }
   // Fragment shader invocations per covered pixel (one more frame, outside the timing).
-  if (static const bool statistics = hasExtension("GL_ARB_pipeline_statistics_query"); statistics) {
+  if (static const bool statistics = hasGlExtension("GL_ARB_pipeline_statistics_query");
+      statistics) {
     // glGenQueries, not glCreateQueries: Mesa 22.3's DSA creation refuses the statistics target.
     GLuint names[2] = {0, 0};
     glGenQueries(2, names);

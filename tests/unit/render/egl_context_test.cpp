@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <future>
+#include <string>
 #include <thread>
 
 namespace dextwin::render {
@@ -69,6 +70,21 @@ TEST(EglContext, AskingFor46StepsDownAndSaysWhy) {
     // llvmpipe (OpenGL 4.5) refuses 4.6: the log names the call and the EGL error.
     EXPECT_TRUE(log.contains("eglCreateContext(OpenGL 4.6 core) failed: EGL_")) << log.text();
   }
+}
+
+// hasGlExtension matches whole names of the current context's list: the first one listed, not
+// a prefix of it, not a name no driver has.
+TEST(EglContext, HasGlExtensionMatchesWholeNames) {
+  const CapturedLog log;
+  Result<EglContext> context = make(log, {});
+  ASSERT_TRUE(context.ok()) << context.error().message;
+  GLint count = 0;
+  glGetIntegerv(GL_NUM_EXTENSIONS, &count);
+  ASSERT_GT(count, 0);
+  const std::string first = reinterpret_cast<const char*>(glGetStringi(GL_EXTENSIONS, 0));
+  EXPECT_TRUE(hasGlExtension(first));
+  EXPECT_FALSE(hasGlExtension(first.substr(0, first.size() - 1)));
+  EXPECT_FALSE(hasGlExtension("GL_DEXTWIN_no_such_extension"));
 }
 
 TEST(EglContext, RefusesAVersionBelowTheMinimum) {

@@ -45,6 +45,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 
 namespace spdlog {
 class logger;
@@ -68,6 +69,10 @@ const char* eglPlatformName(EglPlatform platform);
 
 // The name of an EGL error code ("EGL_BAD_MATCH"), or "EGL error 0x...." for an unknown one.
 std::string eglErrorName(int code);
+
+// Whether the context current on this thread lists the OpenGL extension `name`
+// ("GL_ARB_pipeline_statistics_query"), by glGetStringi over GL_NUM_EXTENSIONS.
+bool hasGlExtension(std::string_view name);
 
 // What the context runs on.
 struct DeviceInfo {
