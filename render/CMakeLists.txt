@@ -43,5 +43,5 @@ target_include_directories(dextwin_render PUBLIC include)
 target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL_NO_X11
                            DEXTWIN_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(dextwin_render
-  PUBLIC dextwin_sim OpenGL::OpenGL spdlog::spdlog
+  PUBLIC dextwin_sim_process OpenGL::OpenGL spdlog::spdlog
   PRIVATE OpenGL::EGL PkgConfig::OpenImageIO ${CMAKE_DL_LIBS} dextwin_warnings)

@@ -1,52 +1,71 @@
-# dextwin_sim: geometry, tools, the tri-dexel kernel and scenes. Knows no GL, sockets or server
-# threads; only scene_load.cpp knows protobuf.
-add_library(dextwin_sim STATIC
-  src/broach_topography.cpp
-  src/broaching_analysis.cpp
-  src/chunk_flags.cpp
-  src/cluster_lod.cpp
-  src/convex_part.cpp
-  src/cutter.cpp
-  src/dexel_grid.cpp
-  src/dual_contouring.cpp
-  src/fft.cpp
-  src/grid_frame.cpp
-  src/grit_field.cpp
-  src/math.cpp
-  src/mesh_deviation.cpp
-  src/mesh_export.cpp
-  src/mesh_simplify.cpp
-  src/mesh_topology.cpp
-  src/interval_arena.cpp
-  src/live_turning.cpp
-  src/motion_plan.cpp
-  src/normal_codec.cpp
-  src/page_buffer.cpp
-  src/part_distance.cpp
-  src/part_sweep.cpp
-  src/patch_export.cpp
-  src/point_query.cpp
-  src/polygon.cpp
-  src/qef.cpp
-  src/revolved_cut.cpp
-  src/revolved_profile.cpp
-  src/roughness.cpp
-  src/local_roughness.cpp
-  src/scene_load.cpp
-  src/simulation.cpp
-  src/stock.cpp
-  src/surface_mesher.cpp
-  src/surface_area.cpp
-  src/sweep_root_finding.cpp
-  src/tool.cpp
-  src/tri_dexel.cpp
-  src/triangle_mesh.cpp
-  src/turning_analysis.cpp
-  src/turning_topography.cpp
-  src/vibration.cpp
-  src/volume.cpp)
-target_include_directories(dextwin_sim PUBLIC include)
-target_link_libraries(dextwin_sim
-  PUBLIC glm::glm
-  PRIVATE dextwin_proto TBB::tbb meshoptimizer::meshoptimizer PkgConfig::OpenImageIO
-          Boost::headers dextwin_warnings)
+# sim: the engine, in rooms by responsibility (ARCHITECTURE.md, "The rooms of sim/"). Each room is
+# a static library with its public headers under <room>/include/dextwin/sim/<room>/ and its
+# internals under <room>/src/ (included by the room's own sources, and by white-box tests through
+# dextwin_sim_<room>_internals). Dependencies point one way:
+#
+#   core <- kernel <- surface
+#             ^  ^
+#             |  topography
+#             |  ^
+#           process (on kernel, surface, topography) <- scene (the only room that sees protobuf)
+#
+# No room knows GL, sockets or the server's threads. tests/structure checks the include lines.
+
+# Declares room `name` from its src/*.cpp, with its public include directory; the internals target
+# gives tests the room's src/.
+function(dextwin_sim_room name)
+  cmake_parse_arguments(ROOM "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  list(TRANSFORM ROOM_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/)
+  add_library(dextwin_sim_${name} STATIC ${ROOM_SOURCES})
+  target_include_directories(dextwin_sim_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include)
+  target_link_libraries(dextwin_sim_${name} PUBLIC ${ROOM_PUBLIC}
+                        PRIVATE ${ROOM_PRIVATE} dextwin_warnings)
+  add_library(dextwin_sim_${name}_internals INTERFACE)
+  target_include_directories(dextwin_sim_${name}_internals INTERFACE
+                             ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src)
+  target_link_libraries(dextwin_sim_${name}_internals INTERFACE dextwin_sim_${name})
+endfunction()
+
+# What every room uses: Error/Result, GLM vectors and boxes, number formatting, the stopwatch.
+dextwin_sim_room(core
+  SOURCES format.cpp math.cpp
+  PUBLIC glm::glm)
+
+# The tri-dexel kernel: lattice, dexel storage, stock, tools, ray/sweep intersection, cutting
+# (linear moves and the revolved cut), and the queries on the model.
+dextwin_sim_room(kernel
+  SOURCES chunk_flags.cpp convex_part.cpp cutter.cpp dexel_grid.cpp grid_frame.cpp
+          interval_arena.cpp normal_codec.cpp page_buffer.cpp part_distance.cpp part_sweep.cpp
+          point_query.cpp polygon.cpp revolved_cut.cpp revolved_profile.cpp stock.cpp
+          surface_area.cpp sweep_root_finding.cpp tool.cpp tri_dexel.cpp volume.cpp
+  PUBLIC dextwin_sim_core
+  PRIVATE TBB::tbb)
+
+# The surface: dual contouring of the dexels per chunk, snapshots, levels of detail, clusters,
+# topology, deviation and export.
+dextwin_sim_room(surface
+  SOURCES cluster_lod.cpp dual_contouring.cpp mesh_deviation.cpp mesh_export.cpp
+          mesh_simplify.cpp mesh_topology.cpp qef.cpp surface_mesher.cpp triangle_mesh.cpp
+  PUBLIC dextwin_sim_kernel
+  PRIVATE TBB::tbb meshoptimizer::meshoptimizer)
+
+# The micro-topography: vibration, grit, turning and broaching height fields, roughness, patch and
+# profile export.
+dextwin_sim_room(topography
+  SOURCES broach_topography.cpp fft.cpp grit_field.cpp local_roughness.cpp patch_export.cpp
+          roughness.cpp turning_topography.cpp vibration.cpp
+  PUBLIC dextwin_sim_kernel
+  PRIVATE Boost::headers PkgConfig::OpenImageIO)
+
+# Processes: the scene's description, the motion plan, the simulation of a scene, live turning and
+# the analyses of each process.
+dextwin_sim_room(process
+  SOURCES broaching_analysis.cpp live_turning.cpp motion_plan.cpp patch_source.cpp
+          revolving_pass.cpp simulation.cpp turning_analysis.cpp
+  PUBLIC dextwin_sim_kernel dextwin_sim_surface dextwin_sim_topography)
+
+# Scene loading: dextwin.v1.Scene (protobuf JSON) to the engine's Scene, validated.
+dextwin_sim_room(scene
+  SOURCES scene_load.cpp
+  PUBLIC dextwin_sim_process
+  PRIVATE dextwin_proto)

@@ -8,7 +8,7 @@
 #include "dextwin/render/offscreen_target.h"
 #include "dextwin/render/scene_resources.h"
 #include "dextwin/render/shader_library.h"
-#include "dextwin/sim/stopwatch.h"
+#include "dextwin/sim/core/stopwatch.h"
 
 #include <spdlog/logger.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -100,14 +100,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
 
   render::ShaderLibrary shaders({shaderDirectory(args)}, logger);
 
-  std::vector<render::PatchSource> patches;
-  for (const TurningRun& tr : analyses.revolving)
-    patches.push_back({tr.process, &tr.analysis.patch,
-                       static_cast<float>(tr.analysis.roughness.Ra_um), &tr.analysis.ra_map});
-  for (const BroachingRun& br : analyses.broaching)
-    patches.push_back(
-        {br.process, &br.analysis.patch,
-         br.analysis.roughness ? static_cast<float>(br.analysis.roughness->Ra_um) : 0.0f});
+  const std::vector<sim::PatchSource> patches = patchSources(analyses);
   render::SceneResourcesOptions resource_options;
   resource_options.height_exaggeration = args.height_exaggeration;
   resource_options.environment = *mode == render::ViewMode::Metal || *mode == render::ViewMode::Pbr;

@@ -6,9 +6,9 @@
 #include "simulation_report.h"
 
 #include "dextwin/render/error.h"
-#include "dextwin/sim/chunk_mesh.h"
-#include "dextwin/sim/scene.h"
-#include "dextwin/sim/tri_dexel.h"
+#include "dextwin/sim/kernel/tri_dexel.h"
+#include "dextwin/sim/process/scene.h"
+#include "dextwin/sim/surface/chunk_mesh.h"
 
 #include <boost/json/object.hpp>
 

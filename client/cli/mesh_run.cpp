@@ -1,6 +1,6 @@
 #include "mesh_run.h"
 
-#include "dextwin/sim/stopwatch.h"
+#include "dextwin/sim/core/stopwatch.h"
 
 #include <algorithm>
 #include <chrono>

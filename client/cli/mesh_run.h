@@ -3,9 +3,9 @@
 // report and for `--mesh` export.
 #pragma once
 
-#include "dextwin/sim/mesh_topology.h"
-#include "dextwin/sim/surface_mesher.h"
-#include "dextwin/sim/triangle_mesh.h"
+#include "dextwin/sim/surface/mesh_topology.h"
+#include "dextwin/sim/surface/surface_mesher.h"
+#include "dextwin/sim/surface/triangle_mesh.h"
 
 #include <map>
 #include <memory>

@@ -31,7 +31,7 @@ std::string patchFileStem(const std::string& patch_name, std::vector<std::string
   return name;
 }
 
-sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<PatchSource>& sources,
+sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<sim::PatchSource>& sources,
                                                      const std::string& dir,
                                                      sim::PatchImageFormat format) {
   namespace fs = std::filesystem;
@@ -43,7 +43,7 @@ sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<PatchSour
   }
   std::vector<PatchFiles> written;
   std::vector<std::string> taken;
-  for (const PatchSource& s : sources) {
+  for (const sim::PatchSource& s : sources) {
     PatchFiles f;
     f.process = s.process;
     f.patch_name = s.patch->name;

@@ -1,12 +1,13 @@
 // Patch output (`dextwin simulate --patches DIR`): each analysed surface's height patch as an
 // image, DIR/<patch name>.exr or .tif, and its roughness profiles as DIR/<patch name>_profiles.csv.
-// Any process kind that makes a HeightPatch (and profiles) adds a PatchSource.
+// Any process kind that makes a HeightPatch (and profiles) adds a sim::PatchSource.
 #pragma once
 
-#include "dextwin/sim/error.h"
-#include "dextwin/sim/height_patch.h"
-#include "dextwin/sim/patch_export.h"
-#include "dextwin/sim/profile_trace.h"
+#include "dextwin/sim/core/error.h"
+#include "dextwin/sim/process/patch_source.h"
+#include "dextwin/sim/topography/height_patch.h"
+#include "dextwin/sim/topography/patch_export.h"
+#include "dextwin/sim/topography/profile_trace.h"
 
 #include <cstddef>
 #include <string>
@@ -14,18 +15,12 @@
 
 namespace dextwin::cli {
 
-struct PatchSource {
-  std::size_t process = 0;  // the process's index in the scene
-  const sim::HeightPatch* patch = nullptr;
-  const std::vector<sim::ProfileTrace>* profiles = nullptr;  // null or empty: no CSV
-};
-
 // What was written for one source.
 struct PatchFiles {
   std::size_t process = 0;
   std::string patch_name;
   std::string image_path;
-  sim::PatchImageFormat format = sim::PatchImageFormat::kExr;
+  sim::PatchImageFormat format = sim::PatchImageFormat::Exr;
   std::string profiles_path;  // empty when the source has no profiles
   std::size_t profile_rows = 0;
 };
@@ -38,7 +33,7 @@ std::string patchFileStem(const std::string& patch_name, std::vector<std::string
 
 // Creates `dir` if it is missing and writes every source's files; the first failure is an error
 // naming the path.
-sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<PatchSource>& sources,
+sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<sim::PatchSource>& sources,
                                                      const std::string& dir,
                                                      sim::PatchImageFormat format);
 

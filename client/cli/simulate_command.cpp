@@ -4,10 +4,10 @@
 #include "patch_output.h"
 #include "simulation_report.h"
 
-#include "dextwin/sim/mesh_export.h"
+#include "dextwin/sim/surface/mesh_export.h"
 
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/scene/scene_load.h"
 
 #include <boost/json/serialize.hpp>
 
@@ -146,18 +146,13 @@ int runSimulate(const SimulateArgs& args) {
     }
     broaching.push_back({i, std::move(analysis).value()});
   }
+  const ProcessAnalyses analyses{std::move(turning), std::move(broaching)};
   std::vector<PatchFiles> patch_files;
   if (!args.patches_dir.empty()) {
     const auto tp = Clock::now();
-    std::vector<PatchSource> sources;
-    for (const TurningRun& tr : turning) {
-      sources.push_back({tr.process, &tr.analysis.patch, &tr.analysis.profile_traces});
-    }
-    for (const BroachingRun& br : broaching) {
-      sources.push_back({br.process, &br.analysis.patch, &br.analysis.profile_traces});
-    }
+    const std::vector<sim::PatchSource> sources = patchSources(analyses);
     const sim::PatchImageFormat format =
-        args.patch_format == "tiff" ? sim::PatchImageFormat::kTiff : sim::PatchImageFormat::kExr;
+        args.patch_format == "tiff" ? sim::PatchImageFormat::Tiff : sim::PatchImageFormat::Exr;
     auto files = writePatchFiles(sources, args.patches_dir, format);
     if (!files) {
       std::cerr << "dextwin simulate: --patches: " << files.error().message << "\n";
@@ -176,7 +171,6 @@ int runSimulate(const SimulateArgs& args) {
     }
     timings.export_ms = std::chrono::duration<double, std::milli>(Clock::now() - te).count();
   }
-  ProcessAnalyses analyses{std::move(turning), std::move(broaching)};
   std::optional<ImageRun> image;
   if (!args.image.path.empty()) {
     auto rendered = renderImage(args.image, *scene, run->model, *mesh.snapshot, analyses);

@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <string_view>
 
-#include "dextwin/sim/cluster_lod.h"
-#include "dextwin/sim/surface_area.h"
-#include "dextwin/sim/surface_mesher.h"
-#include "dextwin/sim/volume.h"
+#include "dextwin/sim/kernel/surface_area.h"
+#include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/surface/cluster_lod.h"
+#include "dextwin/sim/surface/surface_mesher.h"
 
 #include <boost/json/array.hpp>
 
@@ -113,6 +113,15 @@ boost::json::array perProfile(const std::vector<sim::ProfileTrace>& traces,
 }
 
 }  // namespace
+
+std::vector<sim::PatchSource> patchSources(const ProcessAnalyses& analyses) {
+  std::vector<sim::PatchSource> sources;
+  for (const TurningRun& tr : analyses.revolving)
+    sources.push_back(sim::patchSource(tr.process, tr.analysis));
+  for (const BroachingRun& br : analyses.broaching)
+    sources.push_back(sim::patchSource(br.process, br.analysis));
+  return sources;
+}
 
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
                                      const MeshRun* mesh, const ProcessAnalyses& analyses,
@@ -296,7 +305,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
       boost::json::object e{{"process", f.process},
                             {"patch", f.patch_name},
                             {"image", f.image_path},
-                            {"format", f.format == sim::PatchImageFormat::kExr ? "exr" : "tiff"}};
+                            {"format", f.format == sim::PatchImageFormat::Exr ? "exr" : "tiff"}};
       if (!f.profiles_path.empty()) {
         e["profiles"] = f.profiles_path;
         e["profile_rows"] = f.profile_rows;

@@ -2,10 +2,11 @@
 // later versions add keys, never rename them.
 #pragma once
 
-#include "dextwin/sim/broaching_analysis.h"
-#include "dextwin/sim/scene.h"
-#include "dextwin/sim/simulation.h"
-#include "dextwin/sim/turning_analysis.h"
+#include "dextwin/sim/process/broaching_analysis.h"
+#include "dextwin/sim/process/patch_source.h"
+#include "dextwin/sim/process/scene.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/process/turning_analysis.h"
 
 #include "mesh_run.h"
 #include "patch_output.h"
@@ -42,6 +43,9 @@ struct ProcessAnalyses {
   std::vector<TurningRun> revolving;  // turning and grinding
   std::vector<BroachingRun> broaching;
 };
+
+// Every analysed surface, turning and grinding first, pointing into `analyses`.
+std::vector<sim::PatchSource> patchSources(const ProcessAnalyses& analyses);
 
 // `mesh` may be null (no surface was made); `patch_files` lists what --patches wrote.
 boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,

@@ -1,6 +1,6 @@
 #include "dextwin/render/chunk_buffers.h"
 
-#include "dextwin/sim/stopwatch.h"
+#include "dextwin/sim/core/stopwatch.h"
 
 #include <algorithm>
 #include <cstring>

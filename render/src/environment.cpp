@@ -3,6 +3,7 @@
 #include "dextwin/render/pixel_store.h"
 #include "dextwin/render/shader_compile.h"
 #include "dextwin/render/shader_library.h"
+#include "dextwin/sim/core/format.h"
 
 #include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>
@@ -15,6 +16,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 
 namespace dextwin::render {
@@ -72,8 +74,13 @@ Texture makeSource(int width, int height) {
 
 Status checkFilter(const FilterSettings& f) {
   auto bad = [](const char* field, auto value, const char* why) {
-    return Error{std::string("FilterSettings.") + field + " = " + std::to_string(value) + ": " +
-                 why};
+    std::string text;
+    if constexpr (std::is_floating_point_v<decltype(value)>) {
+      text = sim::formatNumber(value);
+    } else {
+      text = std::to_string(value);
+    }
+    return Error{std::string("FilterSettings.") + field + " = " + text + ": " + why};
   };
   if (f.max_width_px < 8) return bad("max_width_px", f.max_width_px, "must be at least 8");
   if (f.levels < 1 || f.levels > 12) return bad("levels", f.levels, "must be in [1, 12]");
@@ -187,10 +194,10 @@ Result<Environment> Environment::studio(const StudioSettings& s) {
     return Error{"StudioSettings.softboxes: " + std::to_string(s.softboxes.size()) +
                  " boxes, at most " + std::to_string(kMaxSoftboxes)};
   if (!(s.edge_softness > 0.0f && s.edge_softness <= 1.0f))
-    return Error{"StudioSettings.edge_softness = " + std::to_string(s.edge_softness) +
+    return Error{"StudioSettings.edge_softness = " + sim::formatNumber(s.edge_softness) +
                  ": must be in (0, 1]"};
   if (!(s.horizon_blend_deg > 0.0f && s.horizon_blend_deg < 90.0f))
-    return Error{"StudioSettings.horizon_blend_deg = " + std::to_string(s.horizon_blend_deg) +
+    return Error{"StudioSettings.horizon_blend_deg = " + sim::formatNumber(s.horizon_blend_deg) +
                  ": must be in (0, 90)"};
 
   std::vector<glm::vec3> centre, right, up, radiance;
@@ -199,12 +206,13 @@ Result<Environment> Environment::studio(const StudioSettings& s) {
     const Softbox& b = s.softboxes[i];
     const std::string field = "StudioSettings.softboxes[" + std::to_string(i) + "].";
     if (!(b.width_deg > 0.0f && b.width_deg < 170.0f))
-      return Error{field + "width_deg = " + std::to_string(b.width_deg) + ": must be in (0, 170)"};
+      return Error{field + "width_deg = " + sim::formatNumber(b.width_deg) +
+                   ": must be in (0, 170)"};
     if (!(b.height_deg > 0.0f && b.height_deg < 170.0f))
-      return Error{field + "height_deg = " + std::to_string(b.height_deg) +
+      return Error{field + "height_deg = " + sim::formatNumber(b.height_deg) +
                    ": must be in (0, 170)"};
     if (!(b.elevation_deg >= -90.0f && b.elevation_deg <= 90.0f))
-      return Error{field + "elevation_deg = " + std::to_string(b.elevation_deg) +
+      return Error{field + "elevation_deg = " + sim::formatNumber(b.elevation_deg) +
                    ": must be in [-90, 90]"};
     const double az = b.azimuth_deg * kPi / 180.0;
     const double el = b.elevation_deg * kPi / 180.0;

@@ -1,6 +1,7 @@
 #include "dextwin/render/height_texture.h"
 
 #include "dextwin/render/pixel_store.h"
+#include "dextwin/sim/core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,17 +17,6 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(9);
-  s << v;
-  return s.str();
-}
-
-std::string vec(const sim::Vec3& v) {
-  return "(" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + ")";
-}
-
 bool finite(double v) {
   return std::isfinite(v);
 }
@@ -37,7 +27,7 @@ std::string patchName(const sim::HeightPatch& p) {
 
 // Empty when the patch can be drawn; else the field, its value and what is wrong.
 std::string problem(const sim::HeightPatch& p, GLint max_size) {
-  const bool cylindrical = p.kind == sim::PatchParametrisation::kCylindrical;
+  const bool cylindrical = p.kind == sim::PatchParametrisation::Cylindrical;
   if (p.cols < 2) return "cols: " + std::to_string(p.cols) + " (at least 2 are needed)";
   const int min_rows = cylindrical ? 1 : 2;
   if (p.rows < min_rows) {
@@ -62,25 +52,27 @@ std::string problem(const sim::HeightPatch& p, GLint max_size) {
     if (!std::isfinite(p.offsets_um[i])) {
       return "offsets_um[" + std::to_string(i) + "] (row " + std::to_string(i / p.cols) + ", col " +
              std::to_string(i % static_cast<std::size_t>(p.cols)) +
-             "): " + num(static_cast<double>(p.offsets_um[i])) + " is not finite";
+             "): " + sim::formatNumber(static_cast<double>(p.offsets_um[i])) + " is not finite";
     }
   }
   if (!finite(p.u0_mm) || !finite(p.u1_mm) || !(p.u1_mm > p.u0_mm)) {
-    return "u0_mm, u1_mm: " + num(p.u0_mm) + ", " + num(p.u1_mm) +
+    return "u0_mm, u1_mm: " + sim::formatNumber(p.u0_mm) + ", " + sim::formatNumber(p.u1_mm) +
            " (must be finite with u1_mm > u0_mm)";
   }
   if (cylindrical) {
     if (!finite(p.nominal_radius_mm) || !(p.nominal_radius_mm > 0)) {
-      return "nominal_radius_mm: " + num(p.nominal_radius_mm) + " (must be finite and > 0)";
+      return "nominal_radius_mm: " + sim::formatNumber(p.nominal_radius_mm) +
+             " (must be finite and > 0)";
     }
     if (!sim::isFinite(p.axis) || std::abs(glm::length(p.axis) - 1.0) > 1e-6) {
-      return "axis: " + vec(p.axis) + " (must be a unit vector)";
+      return "axis: " + sim::formatVector(p.axis) + " (must be a unit vector)";
     }
-    if (!sim::isFinite(p.axis_point_mm)) return "axis_point_mm: " + vec(p.axis_point_mm);
+    if (!sim::isFinite(p.axis_point_mm))
+      return "axis_point_mm: " + sim::formatVector(p.axis_point_mm);
     return {};
   }
   if (!finite(p.v0_mm) || !finite(p.v1_mm) || !(p.v1_mm > p.v0_mm)) {
-    return "v0_mm, v1_mm: " + num(p.v0_mm) + ", " + num(p.v1_mm) +
+    return "v0_mm, v1_mm: " + sim::formatNumber(p.v0_mm) + ", " + sim::formatNumber(p.v1_mm) +
            " (must be finite with v1_mm > v0_mm)";
   }
   if (p.contour_mm.size() < 2) {
@@ -89,22 +81,24 @@ std::string problem(const sim::HeightPatch& p, GLint max_size) {
   for (std::size_t i = 0; i < p.contour_mm.size(); ++i) {
     const sim::Vec2& c = p.contour_mm[i];
     if (!finite(c.x) || !finite(c.y)) {
-      return "contour_mm[" + std::to_string(i) + "]: (" + num(c.x) + ", " + num(c.y) +
-             ") is not finite";
+      return "contour_mm[" + std::to_string(i) + "]: (" + sim::formatNumber(c.x) + ", " +
+             sim::formatNumber(c.y) + ") is not finite";
     }
   }
-  if (!sim::isFinite(p.origin_mm)) return "origin_mm: " + vec(p.origin_mm) + " is not finite";
+  if (!sim::isFinite(p.origin_mm))
+    return "origin_mm: " + sim::formatVector(p.origin_mm) + " is not finite";
   for (const auto& [name, v] : {std::pair<const char*, const sim::Vec3&>{"profile_x", p.profile_x},
                                 {"profile_y", p.profile_y},
                                 {"sweep_dir", p.sweep_dir}}) {
     if (!sim::isFinite(v) || std::abs(glm::length(v) - 1.0) > 1e-6) {
-      return std::string(name) + ": " + vec(v) + " (must be a unit vector)";
+      return std::string(name) + ": " + sim::formatVector(v) + " (must be a unit vector)";
     }
   }
   const double volume = glm::dot(glm::cross(p.profile_x, p.profile_y), p.sweep_dir);
   if (std::abs(volume) < 1e-6) {
-    return "profile_x, profile_y, sweep_dir: " + vec(p.profile_x) + ", " + vec(p.profile_y) + ", " +
-           vec(p.sweep_dir) + " do not span space";
+    return "profile_x, profile_y, sweep_dir: " + sim::formatVector(p.profile_x) + ", " +
+           sim::formatVector(p.profile_y) + ", " + sim::formatVector(p.sweep_dir) +
+           " do not span space";
   }
   return {};
 }
@@ -220,7 +214,7 @@ Result<HeightTexture> HeightTexture::create(const sim::HeightPatch& patch) {
   if (const std::string p = problem(patch, max_size); !p.empty()) {
     return Error{patchName(patch) + ": " + p};
   }
-  const bool cylindrical = patch.kind == sim::PatchParametrisation::kCylindrical;
+  const bool cylindrical = patch.kind == sim::PatchParametrisation::Cylindrical;
   HeightTexture t;
   t.rows_ = patch.rows;
   t.cols_ = patch.cols;
@@ -291,8 +285,8 @@ Status HeightTexture::setRoughnessMap(const sim::RoughnessMap& map) {
     return Error{who + "ra_um: " + std::to_string(map.ra_um.size()) + " values, rows x cols is " +
                  std::to_string(cells)};
   if (!(std::isfinite(map.u0_mm) && std::isfinite(map.u1_mm) && map.u1_mm > map.u0_mm))
-    return Error{who + "u0_mm / u1_mm: " + std::to_string(map.u0_mm) + " / " +
-                 std::to_string(map.u1_mm) + " must be finite and increasing"};
+    return Error{who + "u0_mm / u1_mm: " + sim::formatNumber(map.u0_mm) + " / " +
+                 sim::formatNumber(map.u1_mm) + " must be finite and increasing"};
   for (std::size_t i = 0; i < cells; ++i) {
     if (!(std::isfinite(map.ra_um[i]) && map.ra_um[i] >= 0.0f))
       return Error{who + "ra_um[" + std::to_string(i) + "]: " + std::to_string(map.ra_um[i]) +

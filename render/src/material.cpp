@@ -6,18 +6,6 @@
 
 namespace dextwin::render {
 
-const char* metalName(Metal metal) {
-  switch (metal) {
-    case Metal::Steel:
-      return "steel";
-    case Metal::Aluminium:
-      return "aluminium";
-    case Metal::Titanium:
-      return "titanium";
-  }
-  return "?";
-}
-
 glm::vec3 metalF0(Metal metal) {
   // Linear RGB reflectance at normal incidence (Hoffman, "Physics and Math of Shading", 2015).
   switch (metal) {

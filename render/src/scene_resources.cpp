@@ -1,6 +1,6 @@
 #include "dextwin/render/scene_resources.h"
 
-#include "dextwin/sim/stopwatch.h"
+#include "dextwin/sim/core/stopwatch.h"
 
 #include <algorithm>
 #include <chrono>
@@ -26,7 +26,7 @@ StudioSettings SceneResourcesOptions::productStudio() {
 }
 
 Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim::TriDexel& model,
-                                              std::span<const PatchSource> patches,
+                                              std::span<const sim::PatchSource> patches,
                                               const SceneResourcesOptions& options) {
   PatchOfProcess patch_of_process(scene.processes.size(), -1);
   std::vector<float> ra_of_process(scene.processes.size(), 0.0f);
@@ -34,7 +34,7 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim
   std::vector<const sim::HeightPatch*> sources;
   float lo = 0.0f, hi = 0.0f, ra_max = 0.0f;
   bool any = false;
-  for (const PatchSource& p : patches) {
+  for (const sim::PatchSource& p : patches) {
     if (!p.patch || p.process >= scene.processes.size())
       return Error{"patch source for processes[" + std::to_string(p.process) +
                    "]: no such process or no patch"};
@@ -98,13 +98,13 @@ SceneLook SceneResources::look() const {
 PatchCoordinatesFn SceneResources::patchCoordinates() const {
   bool any_planar = false;
   for (const sim::HeightPatch* p : sources_)
-    any_planar = any_planar || p->kind == sim::PatchParametrisation::kPlanar;
+    any_planar = any_planar || p->kind == sim::PatchParametrisation::Planar;
   if (!any_planar) return {};
   return [this](std::uint32_t tag, const sim::Vec3& world) -> std::optional<PatchCoordinates> {
     const int p = materials_.material(materials_.materialOf(tag)).patch;
     if (p < 0) return std::nullopt;
     const sim::HeightPatch& patch = *sources_[static_cast<std::size_t>(p)];
-    if (patch.kind != sim::PatchParametrisation::kPlanar) return std::nullopt;
+    if (patch.kind != sim::PatchParametrisation::Planar) return std::nullopt;
     const PlanarCoordinates pc = planarCoordinates(patch, world);
     return PatchCoordinates{glm::vec2(pc.u_mm, pc.v_mm), glm::vec3(pc.tangent)};
   };

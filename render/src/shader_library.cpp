@@ -3,6 +3,7 @@
 #include "dextwin/render/builtin_shaders.h"
 #include "dextwin/render/gl_object.h"
 #include "dextwin/render/shader_compile.h"
+#include "dextwin/sim/core/format.h"
 
 #include <algorithm>
 #include <array>
@@ -285,8 +286,9 @@ void parseAnnotations(const std::string& file, int line_no, std::string_view lin
     }
   }
   if (a.min && a.max && *a.min > *a.max) {
-    warnings.push_back(where + "annotations of " + a.uniform + ": min " + std::to_string(*a.min) +
-                       " is greater than max " + std::to_string(*a.max) + "; range ignored");
+    warnings.push_back(where + "annotations of " + a.uniform + ": min " +
+                       sim::formatNumber(*a.min) + " is greater than max " +
+                       sim::formatNumber(*a.max) + "; range ignored");
     a.min.reset();
     a.max.reset();
   }

@@ -8,12 +8,12 @@
 // tangents that the stored normals give at the two rays beside each cusp.
 //
 //   build/release/tests/bench/bench_cut [--benchmark_filter=Pocket]
-#include "dextwin/sim/cutter.h"
-#include "dextwin/sim/motion_plan.h"
-#include "dextwin/sim/normal_codec.h"
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
-#include "dextwin/sim/volume.h"
+#include "dextwin/sim/kernel/cutter.h"
+#include "dextwin/sim/kernel/normal_codec.h"
+#include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/process/motion_plan.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/scene/scene_load.h"
 #include "exact_solid.h"
 
 #include <benchmark/benchmark.h>

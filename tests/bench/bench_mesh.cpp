@@ -12,13 +12,13 @@
 //             after each move and after every 33 (a 30 Hz frame at 1 kHz samples), per move.
 //
 //   build/release/tests/bench/bench_mesh [--benchmark_filter=Full]
-#include "dextwin/sim/cutter.h"
-#include "dextwin/sim/mesh_deviation.h"
-#include "dextwin/sim/mesh_topology.h"
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
-#include "dextwin/sim/surface_mesher.h"
-#include "dextwin/sim/triangle_mesh.h"
+#include "dextwin/sim/kernel/cutter.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/scene/scene_load.h"
+#include "dextwin/sim/surface/mesh_deviation.h"
+#include "dextwin/sim/surface/mesh_topology.h"
+#include "dextwin/sim/surface/surface_mesher.h"
+#include "dextwin/sim/surface/triangle_mesh.h"
 #include "exact_solid.h"
 #include "mesh_probe.h"
 
@@ -69,8 +69,8 @@ Simulation simulated(const std::string& name, double h, double offset = 0.0) {
 }
 
 ExactSolid exactSolid(const std::string& name) {
-  return name == "pocket" ? ExactSolid(scene(name), ExactSolid::Kind::kFlat, 5.0, 25.0)
-                          : ExactSolid(scene(name), ExactSolid::Kind::kBall, 5.0, 20.0);
+  return name == "pocket" ? ExactSolid(scene(name), ExactSolid::Kind::Flat, 5.0, 25.0)
+                          : ExactSolid(scene(name), ExactSolid::Kind::Ball, 5.0, 20.0);
 }
 
 double exactRemainingMm3(const std::string& name) {

@@ -17,14 +17,14 @@
 //              against samples per feed mark: time, and the Rt and Ra errors reached.
 //
 //   build/release/tests/bench/bench_topography
-#include "dextwin/sim/broach_topography.h"
-#include "dextwin/sim/live_turning.h"
-#include "dextwin/sim/roughness.h"
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
-#include "dextwin/sim/turning_analysis.h"
-#include "dextwin/sim/turning_topography.h"
-#include "dextwin/sim/volume.h"
+#include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/process/live_turning.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/process/turning_analysis.h"
+#include "dextwin/sim/scene/scene_load.h"
+#include "dextwin/sim/topography/broach_topography.h"
+#include "dextwin/sim/topography/roughness.h"
+#include "dextwin/sim/topography/turning_topography.h"
 #include "standard_turning.h"
 
 #include <benchmark/benchmark.h>
@@ -144,8 +144,8 @@ void BM_LiveTurning(benchmark::State& state) {
   const auto reference = simulate(*scene, o);
   const TurningProcess& t = *scene->processes[0].turning;
   TurningCut cut = standardTurningCut();
-  cut.z_start_mm = t.start_mm;
-  cut.z_end_mm = t.end_mm;
+  cut.z_start_mm = t.pass.start_mm;
+  cut.z_end_mm = t.pass.end_mm;
   const std::vector<TurningSample> samples = turningSamples(cut, Vibration(), 1000.0);
   double total_ms = 0, worst_batch_ms = 0, deviation_mm = 0;
   std::size_t batches = 0;
@@ -243,7 +243,8 @@ void BM_BroachPatch(benchmark::State& state) {
     return;
   }
   const BroachingProcess& b = *scene->processes[0].broaching;
-  auto topo = BroachTopography::create(b.teeth, b, broachStockSection(scene->stock, b.start));
+  auto topo =
+      BroachTopography::create(b.teeth, b.motion, broachStockSection(scene->stock, b.motion.start));
   if (!topo) {
     state.SkipWithError(topo.error().message.c_str());
     return;
@@ -262,7 +263,7 @@ void BM_BroachPatch(benchmark::State& state) {
     benchmark::DoNotOptimize(p->patch.offsets_um.data());
   }
   // The 180 Hz mode at the cutting speed leaves marks speed / 180 apart along the stroke.
-  state.counters["samples_per_mark"] = b.speed_mm_per_s / 180.0 / spacing;
+  state.counters["samples_per_mark"] = b.motion.speed_mm_per_s / 180.0 / spacing;
   state.counters["uncut_cells"] = static_cast<double>(uncut);
   state.counters["Mcells_per_s"] = benchmark::Counter(
       static_cast<double>(rows) * cols * static_cast<double>(state.iterations()) / 1e6,

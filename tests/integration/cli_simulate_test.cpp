@@ -1,7 +1,7 @@
 // The dextwin CLI run as a program: `dextwin simulate` on the standard scenes writes a JSON report
 // with the right numbers, is deterministic across thread counts, and refuses bad input with a
 // message and a non-zero exit status.
-#include "dextwin/sim/patch_export.h"
+#include "dextwin/sim/topography/patch_export.h"
 
 #include <gtest/gtest.h>
 
@@ -632,7 +632,7 @@ TEST_F(CliSimulate, TurningPatchesAreWrittenAsImagesAndProfiles) {
     auto patch = sim::readPatchImage(image.string());
     ASSERT_TRUE(patch.ok()) << patch.error().message;
     EXPECT_EQ(patch->name, "turned surface");
-    EXPECT_EQ(patch->kind, sim::PatchParametrisation::kCylindrical);
+    EXPECT_EQ(patch->kind, sim::PatchParametrisation::Cylindrical);
     ASSERT_EQ(patch->rows, 359);
     ASSERT_EQ(patch->cols, 1000);
     EXPECT_EQ(number(r, "patch_rows"), 359.0);

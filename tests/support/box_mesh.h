@@ -1,7 +1,7 @@
 // A box as a TriangleMesh for tests: 8 corners, two outward triangles per face.
 #pragma once
 
-#include "dextwin/sim/triangle_mesh.h"
+#include "dextwin/sim/surface/triangle_mesh.h"
 
 #include <array>
 #include <cstdint>

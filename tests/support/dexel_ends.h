@@ -2,7 +2,7 @@
 // itself (tag, normal) and the lattice axis of its ray.
 #pragma once
 
-#include "dextwin/sim/tri_dexel.h"
+#include "dextwin/sim/kernel/tri_dexel.h"
 
 namespace dextwin::sim {
 

@@ -3,7 +3,7 @@
 // and the removed volumes and scallop height.
 #pragma once
 
-#include "dextwin/sim/scene.h"
+#include "dextwin/sim/process/scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,7 +36,7 @@ inline double segmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
 // mill moving horizontally, or a ball end mill), as a signed distance (negative inside).
 class ExactSolid {
  public:
-  enum class Kind { kFlat, kBall };
+  enum class Kind { Flat, Ball };
 
   // radius_mm, length_mm: the tool's (the scene files' values); moves: the scene's poses.
   ExactSolid(const Scene& scene, Kind kind, double radius_mm, double length_mm)
@@ -47,7 +47,7 @@ class ExactSolid {
     const auto& poses = scene.processes.at(0).toolpath.poses;
     for (std::size_t i = 1; i < poses.size(); ++i) {
       Vec3 a = poses[i - 1].position_mm, b = poses[i].position_mm;
-      if (kind_ == Kind::kBall) {  // the poses are the tip; the ball's centre is R above it
+      if (kind_ == Kind::Ball) {  // the poses are the tip; the ball's centre is R above it
         a.z += radius_;
         b.z += radius_;
       }
@@ -67,7 +67,7 @@ class ExactSolid {
   double cutSdf(const Vec3& p) const {
     double d = std::numeric_limits<double>::infinity();
     for (const auto& [a, b] : moves_) {
-      if (kind_ == Kind::kBall) {
+      if (kind_ == Kind::Ball) {
         d = std::min(d, segmentDistance(p, a, b) - radius_);
       } else {
         // A flat end mill swept along a horizontal segment at its tip height a.z: the 2D capsule

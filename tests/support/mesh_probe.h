@@ -1,7 +1,7 @@
 // Probes of a merged mesh for tests and benchmarks: vertical rays onto its top surface.
 #pragma once
 
-#include "dextwin/sim/triangle_mesh.h"
+#include "dextwin/sim/surface/triangle_mesh.h"
 
 #include <algorithm>
 #include <array>

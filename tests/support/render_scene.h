@@ -4,11 +4,11 @@
 #pragma once
 
 #include "dextwin/render/scene_resources.h"
-#include "dextwin/sim/broaching_analysis.h"
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
-#include "dextwin/sim/surface_mesher.h"
-#include "dextwin/sim/turning_analysis.h"
+#include "dextwin/sim/process/broaching_analysis.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/process/turning_analysis.h"
+#include "dextwin/sim/scene/scene_load.h"
+#include "dextwin/sim/surface/surface_mesher.h"
 
 #include <memory>
 #include <stdexcept>
@@ -23,8 +23,8 @@ struct RenderScene {
   std::shared_ptr<const sim::MeshSnapshot> snapshot;
   std::vector<sim::TurningAnalysis> revolving;  // turning and grinding, in process order
   std::vector<sim::BroachingAnalysis> broaching;
-  std::vector<render::PatchSource> patches;  // into the analyses above
-  sim::Aabb bounds;                          // of the mesh, mm
+  std::vector<sim::PatchSource> patches;  // into the analyses above
+  sim::Aabb bounds;                       // of the mesh, mm
 
   RenderScene() = default;
   RenderScene(RenderScene&&) = default;  // vectors keep their buffers, so patches stay valid
@@ -74,13 +74,9 @@ inline RenderScene loadRenderScene(const std::string& name, double h_mm,
     }
   }
   for (std::size_t k = 0; k < r.revolving.size(); ++k)
-    r.patches.push_back({revolving_process[k], &r.revolving[k].patch,
-                         static_cast<float>(r.revolving[k].roughness.Ra_um),
-                         &r.revolving[k].ra_map});
+    r.patches.push_back(sim::patchSource(revolving_process[k], r.revolving[k]));
   for (std::size_t k = 0; k < r.broaching.size(); ++k)
-    r.patches.push_back(
-        {broaching_process[k], &r.broaching[k].patch,
-         r.broaching[k].roughness ? static_cast<float>(r.broaching[k].roughness->Ra_um) : 0.0f});
+    r.patches.push_back(sim::patchSource(broaching_process[k], r.broaching[k]));
   return r;
 }
 

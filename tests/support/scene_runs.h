@@ -1,8 +1,8 @@
 // Loading and simulating the standard scenes in GoogleTest tests (failures are test failures).
 #pragma once
 
-#include "dextwin/sim/scene_load.h"
-#include "dextwin/sim/simulation.h"
+#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/scene/scene_load.h"
 
 #include <gtest/gtest.h>
 

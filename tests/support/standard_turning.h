@@ -1,7 +1,7 @@
 // The standard `turning` scene's cut (DESIGN.md) and its exact answers, for tests and benchmarks.
 #pragma once
 
-#include "dextwin/sim/turning_topography.h"
+#include "dextwin/sim/topography/turning_topography.h"
 
 #include <algorithm>
 #include <cmath>

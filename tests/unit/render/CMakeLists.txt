@@ -41,3 +41,4 @@ dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp
 # (simulates the scenes, so it links sim's analyses too; the fixtures are in
 # tests/support/render_scene.h).
 dextwin_render_test(render_golden_tests golden_test.cpp deferred_test.cpp)
+target_link_libraries(render_golden_tests PRIVATE dextwin_sim_scene)

@@ -241,7 +241,7 @@ TEST_F(Golden, RoughnessViewShowsTheLocalRaOfEachRegion) {
   const sim::RoughnessMap high = withMap([](double) { return 1.6f; });
   const Camera camera = frameBox(scene.bounds, ViewPreset::Front, kWidth, kHeight);
   const auto drawWith = [&](const sim::RoughnessMap& map) {
-    std::vector<PatchSource> patches = scene.patches;
+    std::vector<sim::PatchSource> patches = scene.patches;
     patches[0].ra_map = &map;
     auto resources = SceneResources::create(scene.scene, scene.run->model, patches);
     EXPECT_TRUE(resources.ok()) << resources.error().message;

@@ -417,7 +417,7 @@ template <class F>
 sim::HeightPatch planarPatch(const PlanarFrame& fr, int cols, int rows, double du, double dv, F f) {
   sim::HeightPatch p;
   p.name = "planar sine";
-  p.kind = sim::PatchParametrisation::kPlanar;
+  p.kind = sim::PatchParametrisation::Planar;
   p.cols = cols;
   p.rows = rows;
   p.u0_mm = 0;
@@ -550,7 +550,7 @@ TEST_F(HeightFieldGl, CylindricalSineNormalsWithinHalfADegree) {
   const sim::Vec3 axis_point(0.0, 0.5, -0.25);
   sim::HeightPatch patch;
   patch.name = "cylinder sine";
-  patch.kind = sim::PatchParametrisation::kCylindrical;
+  patch.kind = sim::PatchParametrisation::Cylindrical;
   patch.rows = 480;
   patch.cols = 101;
   patch.u0_mm = -0.35;
@@ -709,7 +709,7 @@ TEST_F(HeightFieldGl, MeanSquareSlopeIsKeptAtEveryFraming) {
 TEST_F(HeightFieldGl, EndFacesKeepTheirNormal) {
   // A cylindrical patch applied to a fragment whose normal is along the axis (an end face).
   sim::HeightPatch patch;
-  patch.kind = sim::PatchParametrisation::kCylindrical;
+  patch.kind = sim::PatchParametrisation::Cylindrical;
   patch.rows = 16;
   patch.cols = 8;
   patch.u0_mm = -1;
@@ -748,7 +748,7 @@ void main() {
 sim::HeightPatch goodCylinder(int rows, int cols) {
   sim::HeightPatch p;
   p.name = "turned";
-  p.kind = sim::PatchParametrisation::kCylindrical;
+  p.kind = sim::PatchParametrisation::Cylindrical;
   p.rows = rows;
   p.cols = cols;
   p.u0_mm = 0;
@@ -809,7 +809,7 @@ TEST_F(HeightPatchGl, BadPatchesGiveErrorsNamingTheField) {
 
 TEST(PlanarCoordinates, ClosestPointOnTheContourPolyline) {
   sim::HeightPatch p;
-  p.kind = sim::PatchParametrisation::kPlanar;
+  p.kind = sim::PatchParametrisation::Planar;
   p.contour_mm = {{0, 0}, {1, 0}, {1, 2}};  // an L: lengths 1 and 2
   p.origin_mm = {10, 0, 0};
   p.profile_x = {1, 0, 0};

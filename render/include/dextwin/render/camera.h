@@ -6,7 +6,7 @@
 #pragma once
 
 #include "dextwin/render/error.h"
-#include "dextwin/sim/math.h"
+#include "dextwin/sim/core/math.h"
 
 #include <glm/mat4x4.hpp>
 #include <glm/vec4.hpp>

@@ -13,8 +13,8 @@
 
 #include "dextwin/render/gl_object.h"
 #include "dextwin/render/lod_select.h"
-#include "dextwin/sim/chunk_mesh.h"
-#include "dextwin/sim/cluster_lod.h"
+#include "dextwin/sim/surface/chunk_mesh.h"
+#include "dextwin/sim/surface/cluster_lod.h"
 
 #include <glm/vec2.hpp>
 

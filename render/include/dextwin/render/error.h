@@ -2,7 +2,7 @@
 // for its mesh and height-field types anyway.
 #pragma once
 
-#include "dextwin/sim/error.h"
+#include "dextwin/sim/core/error.h"
 
 namespace dextwin::render {
 

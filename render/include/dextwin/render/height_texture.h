@@ -29,8 +29,8 @@
 
 #include "dextwin/render/error.h"
 #include "dextwin/render/gl_object.h"
-#include "dextwin/sim/height_patch.h"
-#include "dextwin/sim/local_roughness.h"
+#include "dextwin/sim/topography/height_patch.h"
+#include "dextwin/sim/topography/local_roughness.h"
 
 namespace dextwin::render {
 

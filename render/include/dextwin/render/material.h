@@ -3,8 +3,8 @@
 // MaterialTable, the material of every surface tag (stock face, or the tool and tooth of a cut).
 #pragma once
 
-#include "dextwin/sim/scene.h"
-#include "dextwin/sim/tri_dexel.h"
+#include "dextwin/sim/kernel/tri_dexel.h"
+#include "dextwin/sim/process/scene.h"
 
 #include <glm/vec3.hpp>
 
@@ -17,7 +17,6 @@ namespace dextwin::render {
 
 // Metals with measured normal-incidence reflectance (linear RGB F0).
 enum class Metal { Steel, Aluminium, Titanium };
-const char* metalName(Metal metal);
 glm::vec3 metalF0(Metal metal);
 
 struct Material {

@@ -10,21 +10,13 @@
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/height_texture.h"
 #include "dextwin/render/material.h"
+#include "dextwin/sim/process/patch_source.h"
 
 #include <optional>
 #include <span>
 #include <vector>
 
 namespace dextwin::render {
-
-// A process's micro-topography and its measured roughness.
-struct PatchSource {
-  std::size_t process = 0;  // index in the scene's processes
-  const sim::HeightPatch* patch = nullptr;
-  float ra_um = 0;  // 0: not measured
-  // Local Ra over a cylindrical patch (the roughness view shows it per region); null: none.
-  const sim::RoughnessMap* ra_map = nullptr;
-};
 
 struct SceneResourcesOptions {
   Metal metal = Metal::Steel;
@@ -41,7 +33,7 @@ class SceneResources {
  public:
   // Errors name the patch (its process) or the environment setting at fault.
   static Result<SceneResources> create(const sim::Scene& scene, const sim::TriDexel& model,
-                                       std::span<const PatchSource> patches,
+                                       std::span<const sim::PatchSource> patches,
                                        const SceneResourcesOptions& options = {});
 
   SceneResources(SceneResources&&) noexcept = default;

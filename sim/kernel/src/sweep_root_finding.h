@@ -1,0 +1,38 @@
+// The general ray/sweep method: convex root finding on the part's distance function.
+//
+// For a convex part with convex distance function phi (part_distance.h) swept along m, the sweep is
+// where G(x) = min over s in [0, 1] of phi(x - s m) <= 0, and G is convex. Along a ray G is a
+// convex function of t, so Newton's method started outside the sweep approaches each end
+// monotonically without overshooting; the inner minimum over s is found by bisection on the sign
+// of its derivative. The envelope theorem gives G's gradient: phi's gradient at the minimising s,
+// which is also the sweep's outward normal at the end found.
+#pragma once
+
+#include "dextwin/sim/kernel/convex_part.h"
+#include "sweep_hit.h"
+
+namespace dextwin::sim {
+
+class SweepRootFinder {
+ public:
+  // `rotation` turns the tool frame into the frame of `from`, `move` and the rays.
+  SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& move);
+
+  // G at x and its gradient (in the rays' frame).
+  double value(const Vec3& x, Vec3& gradient) const;
+
+  // The span of the ray through `point` along axis k inside the sweep, searched within [lo, hi],
+  // both outside the sweep.
+  bool intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit) const;
+
+ private:
+  bool end(Vec3 point, int k, double start, double stop, double dir, double& t, Vec3& n) const;
+
+  const ConvexPart* part_;
+  Mat3 rotation_;
+  Mat3 inverse_;
+  Vec3 from_;
+  Vec3 move_tool_;  // the move in the tool frame
+};
+
+}  // namespace dextwin::sim

@@ -1,0 +1,221 @@
+// PartSweep against the independent reference (reference_sweep.h): every tool kind, tool axes
+// along and oblique to the grid, moves along, across and oblique to the rays, plunges, zero-length
+// moves, and rays exactly tangent to the tool.
+#include "part_sweep.h"
+
+#include "dextwin/sim/kernel/tool.h"
+#include "reference_sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <random>
+
+namespace dextwin::sim {
+namespace {
+
+using testing::ReferenceSweep;
+
+constexpr double kTolMm = 1e-6;
+
+std::vector<Tool> allToolKinds() {
+  std::vector<Tool> tools;
+  tools.push_back(makeFlatEndMill(1, 5, 20));
+  tools.push_back(makeBallEndMill(2, 5, 20));
+  tools.push_back(makeBullNoseEndMill(3, 5, 1.5, 20));
+  tools.push_back(makeTaperedEndMill(4, 1, 0.2, 20));
+  tools.push_back(makeTurningInsert(5, 0.8, 80 * std::numbers::pi / 180, 6, 4, 0.3));
+  tools.push_back(makeGrindingWheel(6, 30, 12, 2));
+  // A tree-shaped (non-convex) tooth profile.
+  tools.push_back(makeBroach(
+      7, {{11, {{-4, 0}, {4, 0}, {4, 2}, {1.5, 2}, {3, 4}, {-3, 4}, {-1.5, 2}, {-4, 2}}, 0, 3},
+          {12, {{-5, -1}, {5, -1}, {5, 1}, {-5, 1}}, 5, 2}}));
+  return tools;
+}
+
+struct Case {
+  const char* name;
+  Vec3 axis;
+  Vec3 move;
+};
+
+// Counts rays compared and the largest end error; records every disagreement beyond tolerance.
+struct Tally {
+  int compared = 0;
+  int hits = 0;
+  double max_err = 0;
+};
+
+void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rng, Tally& tally) {
+  const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
+  const Vec3 from(1.25, -2.5, 3.75);
+  const Vec3 to = from + c.move;
+  for (const ConvexPart& part : tool.parts) {
+    const PartSweep sweep(part, rot, from, to, ray_axis);
+    const ReferenceSweep ref{&part, rot, from, to - from};
+    const Aabb box = sweep.bounds().inflated(0.5);
+    const int u = axisU(ray_axis), v = axisV(ray_axis);
+    std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
+    for (int r = 0; r < 16; ++r) {
+      Vec3 p(0.0);
+      p[u] = du(rng);
+      p[v] = dv(rng);
+      SweepHit hit;
+      const bool got = sweep.intersect(p, hit);
+      const auto want = ref.ray(p, ray_axis, box.lo[ray_axis] - 1, box.hi[ray_axis] + 1);
+      ++tally.compared;
+      char at[96];
+      std::snprintf(at, sizeof at, " at (%.17g, %.17g)", p[u], p[v]);
+      const std::string what =
+          std::string(toolKindName(tool.kind)) + " / " + c.name + " / ray " + "xyz"[ray_axis] + at;
+      if (!want) {
+        // A miss, or a graze the reference cannot see (zero-length span).
+        if (got) {
+          EXPECT_LT(hit.t1 - hit.t0, 1e-5) << what;
+        }
+        continue;
+      }
+      if (!got) {
+        EXPECT_LT(want->second - want->first, 1e-5)
+            << what << ": missed a span of " << want->second - want->first << " mm";
+        continue;
+      }
+      ++tally.hits;
+      const double err = std::max(std::abs(hit.t0 - want->first), std::abs(hit.t1 - want->second));
+      tally.max_err = std::max(tally.max_err, err);
+      EXPECT_LT(err, kTolMm) << what << ": got [" << hit.t0 << ", " << hit.t1 << "], want ["
+                             << want->first << ", " << want->second << "]";
+      // Normals are unit and face away from the span.
+      EXPECT_NEAR(glm::length(hit.n0), 1.0, 1e-9) << what;
+      EXPECT_NEAR(glm::length(hit.n1), 1.0, 1e-9) << what;
+      EXPECT_LE(hit.n0[ray_axis], 1e-9) << what;
+      EXPECT_GE(hit.n1[ray_axis], -1e-9) << what;
+    }
+  }
+}
+
+TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
+  const std::vector<Case> cases = {
+      {"axis z, move along x", {0, 0, 1}, {12, 0, 0}},
+      {"axis z, move along y", {0, 0, 1}, {0, -9, 0}},
+      {"axis z, planar oblique", {0, 0, 1}, {7, 5, 0}},
+      {"axis z, plunge", {0, 0, 1}, {0, 0, -6}},
+      {"axis z, ramp", {0, 0, 1}, {8, 3, -2}},
+      {"axis z, zero length", {0, 0, 1}, {0, 0, 0}},
+      {"axis z, 1e-9 mm", {0, 0, 1}, {1e-9, 0, 0}},
+      {"axis x, move along y", {1, 0, 0}, {0, 10, 0}},
+      {"axis -y, move along x", {0, -1, 0}, {10, 0, 0}},
+      {"axis tilted, oblique", {0.3, -0.2, 0.93}, {6, 4, -3}},
+      {"axis tilted, along x", {0.5, 0.0, 0.86}, {9, 0, 0}},
+  };
+  std::mt19937 rng(20261212);
+  for (const Tool& tool : allToolKinds()) {
+    Tally tally;
+    for (const Case& c : cases) {
+      for (int k = 0; k < 3; ++k) compareRays(tool, c, k, rng, tally);
+    }
+    EXPECT_GT(tally.hits, tally.compared / 5) << toolKindName(tool.kind) << ": too few rays hit";
+    std::printf("%-20s %5d rays, %5d hits, max end error %.3g mm\n", toolKindName(tool.kind),
+                tally.compared, tally.hits, tally.max_err);
+  }
+}
+
+// The cutter works row by row (intersectRow, with per-row invariants and reused spans); every ray
+// must get exactly what intersect() gives it, and no ray that intersect() hits may be skipped.
+TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
+  const std::vector<Case> cases = {
+      {"planar", {0, 0, 1}, {12, 5, 0}},         {"plunge", {0, 0, 1}, {0, 0, -6}},
+      {"axis x", {1, 0, 0}, {0, 10, 3}},         {"axis -y plunge", {0, -1, 0}, {0, 4, 0}},
+      {"tilted", {0.3, -0.2, 0.93}, {6, 4, -3}},
+  };
+  auto frame = GridFrame::fit({Vec3(-20), Vec3(40)}, 0.37, Vec3(0.21, 0.5, 0.77), 1u << 30);
+  ASSERT_TRUE(frame.ok());
+  int rays = 0, hits = 0;
+  for (const Tool& tool : allToolKinds()) {
+    for (const Case& c : cases) {
+      const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
+      const Vec3 from(1.25, -2.5, 3.75);
+      for (const ConvexPart& part : tool.parts) {
+        for (int k = 0; k < 3; ++k) {
+          const PartSweep sweep(part, rot, from, from + c.move, k);
+          const int u = axisU(k), v = axisV(k);
+          std::vector<RowHit> row(static_cast<std::size_t>(frame->cells[u]));
+          for (int iv = 0; iv < frame->cells[v]; iv += 3) {
+            const int n = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, row.data());
+            int next = 0;
+            for (int iu = 0; iu < frame->cells[u]; ++iu) {
+              Vec3 p(0.0);
+              p[u] = frame->node(iu);
+              p[v] = frame->node(iv);
+              SweepHit one;
+              const bool got = sweep.intersect(p, one);
+              ++rays;
+              if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
+                const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
+                ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
+                EXPECT_EQ(h.t0, one.t0);
+                EXPECT_EQ(h.t1, one.t1);
+                EXPECT_EQ(h.n0, one.n0);
+                EXPECT_EQ(h.n1, one.n1);
+                ++hits;
+              } else {
+                EXPECT_FALSE(got) << toolKindName(tool.kind) << " " << c.name << " grid " << k
+                                  << " ray " << iu << "," << iv << " skipped by the row";
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(hits, rays / 50);
+}
+
+TEST(PartSweep, RayTangentToBallTouchesAtOnePoint) {
+  const Tool ball = makeBallEndMill(1, 5, 20);
+  const ConvexPart& sphere = ball.parts[0];  // ball centre at z = 5 above the tip
+  for (const Vec3& axis : {Vec3(0, 0, 1), Vec3(0.3, 0.4, 0.866)}) {
+    const Mat3 rot = rotationFromZ(glm::normalize(axis));
+    const Vec3 tip(10, 20, 30);
+    const Vec3 centre = tip + rot * Vec3(0, 0, 5);
+    // A ray along x passing exactly R from the centre, in +y.
+    Vec3 p = centre + Vec3(0, 5, 0);
+    const PartSweep sweep(sphere, rot, tip, tip, 0);
+    SweepHit hit;
+    if (sweep.intersect(p, hit)) {
+      EXPECT_LT(hit.t1 - hit.t0, 2e-6);
+      EXPECT_NEAR(0.5 * (hit.t0 + hit.t1), centre.x, 1e-6);
+    }
+    // Just inside: a chord of length 2 sqrt(R^2 - d^2).
+    const double d = 5 - 1e-4;
+    p = centre + Vec3(0, d, 0);
+    ASSERT_TRUE(sweep.intersect(p, hit));
+    EXPECT_NEAR(hit.t1 - hit.t0, 2 * std::sqrt(25 - d * d), 1e-6);
+    // Just outside: nothing.
+    p = centre + Vec3(0, 5 + 1e-7, 0);
+    EXPECT_FALSE(sweep.intersect(p, hit) && hit.t1 - hit.t0 > 1e-6);
+  }
+}
+
+TEST(PartSweep, FlatEndMillPlanarMoveIsExact) {
+  // Closed form: a Z ray under the swept disk runs from the tip plane to the tool top.
+  const Tool mill = makeFlatEndMill(1, 5, 20);
+  const PartSweep sweep(mill.parts[0], Mat3(1.0), {0, 0, 40}, {60, 0, 40}, 2);
+  SweepHit hit;
+  ASSERT_TRUE(sweep.intersect({30, 4.999, 0}, hit));
+  EXPECT_EQ(hit.t0, 40.0);
+  EXPECT_EQ(hit.t1, 60.0);
+  EXPECT_EQ(hit.n0, Vec3(0, 0, -1));
+  EXPECT_FALSE(sweep.intersect({30, 5.001, 0}, hit));
+  EXPECT_EQ(sweep.method(), PartSweep::Method::AxialPlanar);
+  // An X ray at the tool's side: from the start circle to the end circle.
+  const PartSweep side(mill.parts[0], Mat3(1.0), {0, 0, 40}, {60, 0, 40}, 0);
+  ASSERT_TRUE(side.intersect({0, 3, 45}, hit));
+  EXPECT_NEAR(hit.t0, -4.0, 1e-12);
+  EXPECT_NEAR(hit.t1, 64.0, 1e-12);
+  EXPECT_NEAR(hit.n0.x, -0.8, 1e-12);
+  EXPECT_NEAR(hit.n0.y, 0.6, 1e-12);
+}
+
+}  // namespace
+}  // namespace dextwin::sim
