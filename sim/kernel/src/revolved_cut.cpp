@@ -207,11 +207,12 @@ std::uint32_t faceNormal(int axis, const Vec2& n2) {
   return encodeNormal(n);
 }
 
-// Everything one grid's rays share.
+// The geometry of one grid's rays: the pieces the cut removes from a ray across the axis, with
+// their ends' normals.
 struct GridCut {
-  const Local* c = nullptr;
+  const Local* cut = nullptr;
   const Wedge* wedge = nullptr;  // null: the full turn
-  const GridFrame* f = nullptr;
+  const GridFrame* frame = nullptr;
   int k = 0;
   double length = 0;
   std::uint32_t q_end = 0;
@@ -222,7 +223,7 @@ struct GridCut {
   // from the axis across both.
   LineInWedge lineInWedge(double w) const {
     Vec2 p0(0.0), dir(0.0);  // the line in (U, V): p0 at t = tc, unit direction
-    if (k == axisU(c->axis)) {
+    if (k == axisU(cut->axis)) {
       p0 = Vec2(0.0, w);
       dir = Vec2(1.0, 0.0);
     } else {
@@ -230,7 +231,7 @@ struct GridCut {
       dir = Vec2(0.0, 1.0);
     }
     LineInWedge l;
-    l.n = wedgeOnLine(*wedge, p0, dir, c->point[k], l.range);
+    l.n = wedgeOnLine(*wedge, p0, dir, cut->point[k], l.range);
     return l;
   }
 
@@ -238,7 +239,7 @@ struct GridCut {
   // (finite), its line's part in the wedge `in` (a partial turn; else null): its pieces
   // quantised, their ends in `ends` for encode().
   void acrossPieces(double g, double w, const LineInWedge* in, RayCut& r, PieceEnds ends[3]) const {
-    const double tc = c->point[k];
+    const double tc = cut->point[k];
     const double s2 = g * g - w * w;
     const double s = s2 > 0 ? std::sqrt(s2) : 0.0;
     r.count = 0;
@@ -253,11 +254,11 @@ struct GridCut {
       } else {
         if (below > 0) {
           ends[r.count] = {0, below, Bound::None, Bound::Radial};
-          r.piece[r.count++] = {0, f->quantize(k, below), 0, 0};
+          r.piece[r.count++] = {0, frame->quantize(k, below), 0, 0};
         }
         if (above < length) {
           ends[r.count] = {above, 0, Bound::Radial, Bound::None};
-          r.piece[r.count++] = {f->quantize(k, above), q_end, 0, 0};
+          r.piece[r.count++] = {frame->quantize(k, above), q_end, 0, 0};
         }
         r.lo = below > 0 ? 0 : above;
         r.hi = above < length ? length : below;
@@ -295,7 +296,7 @@ struct GridCut {
           x.lo = 0;
           p.q0 = 0;
         } else {
-          p.q0 = f->quantize(k, x.lo);
+          p.q0 = frame->quantize(k, x.lo);
           e.t0 = x.lo;
           e.b0 = x.blo;
         }
@@ -303,7 +304,7 @@ struct GridCut {
           x.hi = length;
           p.q1 = q_end;
         } else {
-          p.q1 = f->quantize(k, x.hi);
+          p.q1 = frame->quantize(k, x.hi);
           e.t1 = x.hi;
           e.b1 = x.bhi;
         }
@@ -318,8 +319,8 @@ struct GridCut {
   // The encoded normals of acrossPieces' pieces (the same a, g and w) in `mask`; the others are
   // dropped (emptied).
   void encode(double a, double w, unsigned mask, RayCut& r, const PieceEnds ends[3]) const {
-    const int w_axis = 3 - k - c->axis;
-    const double tc = c->point[k];
+    const int w_axis = 3 - k - cut->axis;
+    const double tc = cut->point[k];
     const auto encodeAt = [&](Bound b, double t) {
       switch (b) {
         case Bound::Radial: {
@@ -327,7 +328,7 @@ struct GridCut {
           d[k] = t - tc;
           d[w_axis] = w;
           const double rho = glm::length(d);
-          return encodeNormal(c->normal(a, rho, rho > 0 ? d / rho : Vec3(0.0)));
+          return encodeNormal(cut->normal(a, rho, rho > 0 ? d / rho : Vec3(0.0)));
         }
         case Bound::Face0:
           return enc_face0;
@@ -372,6 +373,409 @@ double stockReach(const Stock& stock, int axis, const Vec3& point) {
   return std::hypot(du, dv);
 }
 
+// Nodes along lattice axis j with coordinates in [lo, hi], clamped first (no overflow).
+void nodesWithin(const GridFrame& frame, int j, double lo, double hi, int& i0, int& i1) {
+  const double top = frame.rayLength(j) + frame.h_mm;
+  frame.nodeRange(j, std::clamp(lo, -frame.h_mm, top), std::clamp(hi, -frame.h_mm, top), i0, i1);
+}
+
+// Step 1, for the whole cut: the cut in lattice-local coordinates, its wedge, how far it reaches
+// along and away from the spindle axis, and the encoded normals of its flat faces.
+struct CutSetup {
+  const GridFrame* frame = nullptr;
+  Local cut;
+  Wedge wedge;  // a partial turn's (full_turn: unused)
+  bool full_turn = true;
+  std::uint32_t tag = 0;
+  // Where the cut reaches along the axis at all: the pass widened by the nose.
+  double axial_reach0 = 0, axial_reach1 = 0;
+  // No ray farther than radial_reach from the axis holds material; margin (far above rounding,
+  // far below a cell) is added to every such bound.
+  double margin = 0;
+  double radial_reach = 0;
+  std::uint32_t enc_zero = 0;                  // at a ray's ends, where no material stays
+  std::uint32_t enc_face0 = 0, enc_face1 = 0;  // the wedge's side faces
+  bool pass_has_nodes = false;                 // some node along the axis lies in the pass
+
+  void nodes(int j, double lo, double hi, int& i0, int& i1) const {
+    nodesWithin(*frame, j, lo, hi, i0, i1);
+  }
+};
+
+CutSetup setUpCut(const TriDexel& model, const RevolvedCut& cut) {
+  const GridFrame& frame = model.frame();
+  CutSetup s;
+  s.frame = &frame;
+  s.tag = cut.tag;
+  Local& local = s.cut;
+  local.axis = cut.axis;
+  local.point = model.toLocal(cut.axis_point_mm);
+  local.radius = cut.radius_mm;
+  local.nose = cut.nose_radius_mm;
+  const double axis_origin = frame.origin_mm[cut.axis];
+  local.a0 = std::min(cut.start_mm, cut.end_mm) - axis_origin;
+  local.a1 = std::max(cut.start_mm, cut.end_mm) - axis_origin;
+  s.full_turn = cut.fullTurn();
+  if (!s.full_turn) {
+    s.wedge.b0 = Vec2(std::cos(cut.angle0_rad), std::sin(cut.angle0_rad));
+    s.wedge.b1 = Vec2(std::cos(cut.angle1_rad), std::sin(cut.angle1_rad));
+    s.wedge.convex = cut.angle1_rad - cut.angle0_rad <= std::numbers::pi;
+  }
+  s.axial_reach0 = local.a0 - local.nose;
+  s.axial_reach1 = local.a1 + local.nose;
+  s.margin = 1e-3 * frame.h_mm;
+  s.radial_reach = stockReach(model.localStock(), local.axis, local.point) + s.margin;
+  s.enc_zero = encodeNormal(Vec3(0.0));
+  s.enc_face0 = s.full_turn ? 0 : faceNormal(local.axis, s.wedge.normal0());
+  s.enc_face1 = s.full_turn ? 0 : faceNormal(local.axis, s.wedge.normal1());
+  int i0 = 0, i1 = -1;
+  s.nodes(local.axis, local.a0, local.a1, i0, i1);
+  for (int i = std::max(0, i0 - 1); i <= std::min(frame.cells[local.axis] - 1, i1 + 1); ++i) {
+    s.pass_has_nodes = s.pass_has_nodes || local.inPass(frame.node(i));
+  }
+  return s;
+}
+
+// How a grid's rays lie against the spindle axis, which decides how a row is cut.
+enum class RowKind {
+  AlongAxis,            // rays along the spindle axis
+  AcrossAxialAlongRow,  // rays across it, the axial position changing along a row
+  AcrossAxialPerRow,    // rays across it, one axial position per row
+};
+
+// Step 2, per grid: which rows and offsets the cut can reach, and what many of its rays share,
+// computed once before the rows.
+struct GridPlan {
+  GridCut rays;
+  RowKind kind = RowKind::AlongAxis;
+  int u = 0, v = 0;                   // the lattice axes of the grid's rows (u along a row)
+  int offset_axis = 0;                // across the axis: the lattice axis of a ray's offset from it
+  int row_lo = 0, row_hi = -1;        // the rows the cut can reach
+  int offset_lo = 0, offset_hi = -1;  // across: the offsets within the stock's reach
+  // Across, a partial turn: the part of each offset's line in the wedge (by node index).
+  std::vector<LineInWedge> lines;
+  // Across: every ray in the pass at the same offset loses the same pieces (by node index).
+  std::vector<RayCut> pass_cuts;
+  // AcrossAxialAlongRow: the axial nodes the pass reaches, each one's limit radius (infinite:
+  // none removed) and whether it lies in the pass.
+  int axial_lo = 0, axial_hi = -1;
+  std::vector<double> limits;
+  std::vector<std::uint8_t> in_pass;
+  // AlongAxis: the normals of the flat ends of rays beyond the nose centre's radius.
+  std::uint32_t enc_end_plus = 0, enc_end_minus = 0;
+
+  const LineInWedge* lineAt(int i) const {
+    return lines.empty() ? nullptr : &lines[static_cast<std::size_t>(i)];
+  }
+};
+
+GridPlan planGrid(const CutSetup& s, const DexelGrid& grid, int k) {
+  const GridFrame& frame = *s.frame;
+  const Local& cut = s.cut;
+  GridPlan plan;
+  GridCut& rays = plan.rays;
+  rays.cut = &cut;
+  rays.wedge = s.full_turn ? nullptr : &s.wedge;
+  rays.frame = &frame;
+  rays.k = k;
+  rays.length = frame.rayLength(k);
+  rays.q_end = frame.quantize(k, rays.length);
+  rays.enc_zero = s.enc_zero;
+  rays.enc_face0 = s.enc_face0;
+  rays.enc_face1 = s.enc_face1;
+  plan.u = axisU(k);
+  plan.v = axisV(k);
+  plan.offset_axis = 3 - k - cut.axis;
+  plan.kind = k == cut.axis        ? RowKind::AlongAxis
+              : plan.u == cut.axis ? RowKind::AcrossAxialAlongRow
+                                   : RowKind::AcrossAxialPerRow;
+  const int v = plan.v, w_axis = plan.offset_axis;
+
+  // The rows the cut can reach: within the stock's reach of the axis, or (one axial position a
+  // row) the pass widened by the nose, a node more each side for rounding.
+  if (plan.kind != RowKind::AcrossAxialPerRow) {
+    s.nodes(v, cut.point[v] - s.radial_reach, cut.point[v] + s.radial_reach, plan.row_lo,
+            plan.row_hi);
+  } else {
+    s.nodes(v, s.axial_reach0, s.axial_reach1, plan.row_lo, plan.row_hi);
+    plan.row_lo = std::max(0, plan.row_lo - 1);
+    plan.row_hi = std::min(grid.countV() - 1, plan.row_hi + 1);
+  }
+  if (plan.row_lo > plan.row_hi) return plan;
+  if (plan.kind != RowKind::AlongAxis) {
+    s.nodes(w_axis, cut.point[w_axis] - s.radial_reach, cut.point[w_axis] + s.radial_reach,
+            plan.offset_lo, plan.offset_hi);
+  }
+
+  if (plan.kind != RowKind::AlongAxis && rays.wedge != nullptr) {
+    plan.lines.resize(static_cast<std::size_t>(frame.cells[w_axis]));
+    for (int i = plan.offset_lo; i <= plan.offset_hi; ++i) {
+      plan.lines[static_cast<std::size_t>(i)] = rays.lineInWedge(frame.node(i) - cut.point[w_axis]);
+    }
+  }
+  if (plan.kind != RowKind::AlongAxis && s.pass_has_nodes) {
+    plan.pass_cuts.resize(static_cast<std::size_t>(frame.cells[w_axis]));
+    const double a_in = cut.nose > 0 ? cut.a0 : 0.5 * (cut.a0 + cut.a1);  // in the pass if any is
+    if (cut.inPass(a_in)) {
+      for (int i = plan.offset_lo; i <= plan.offset_hi; ++i) {
+        const double w = frame.node(i) - cut.point[w_axis];
+        plan.pass_cuts[static_cast<std::size_t>(i)] =
+            rays.across(a_in, cut.radius, w, plan.lineAt(i));
+      }
+    }
+  }
+  if (plan.kind == RowKind::AcrossAxialAlongRow) {
+    s.nodes(plan.u, s.axial_reach0, s.axial_reach1, plan.axial_lo, plan.axial_hi);
+    plan.axial_lo = std::max(0, plan.axial_lo - 1);
+    plan.axial_hi = std::min(grid.countU() - 1, plan.axial_hi + 1);
+    for (int iu = plan.axial_lo; iu <= plan.axial_hi; ++iu) {
+      const double a = frame.node(iu);
+      plan.in_pass.push_back(cut.inPass(a) ? 1 : 0);
+      plan.limits.push_back(plan.in_pass.back() ? cut.radius : cut.limit(a));
+    }
+  }
+  Vec3 e(0.0);
+  e[k] = 1.0;
+  plan.enc_end_plus = encodeNormal(e);
+  plan.enc_end_minus = encodeNormal(-e);
+  return plan;
+}
+
+// Step 3, per row: subtracts the pieces the cut removes from each ray of row iv that can meet
+// material, and marks the chunks the changed rays reach. Rows of different pool blocks may be
+// cut from different threads.
+class RowCutter {
+ public:
+  RowCutter(const CutSetup& setup, const GridPlan& plan, DexelGrid& grid, ChunkFlags& chunks,
+            int iv)
+      : s_(setup), plan_(plan), grid_(grid), chunks_(chunks), iv_(iv) {}
+
+  // Cuts the row; returns how many rays changed.
+  std::uint64_t cut() {
+    switch (plan_.kind) {
+      case RowKind::AlongAxis:
+        cutAlongAxis();
+        break;
+      case RowKind::AcrossAxialAlongRow:
+        cutAcrossAxialAlongRow();
+        break;
+      case RowKind::AcrossAxialPerRow:
+        cutAcrossAxialPerRow();
+        break;
+    }
+    if (changed_hi_ >= 0) {
+      chunks_.markSpan(plan_.rays.k, changed_lo_, changed_hi_, iv_, t_lo_, t_hi_, s_.frame->h_mm);
+    }
+    return updates_;
+  }
+
+ private:
+  // Subtracts r's pieces from ray iu, noting the ray and span when it changed.
+  void apply(int iu, const RayCut& r) {
+    bool changed = false;
+    for (int i = 0; i < r.count; ++i) {
+      const Piece& p = r.piece[i];
+      if (p.q0 < p.q1) changed |= grid_.subtract(iu, iv_, p.q0, p.q1, p.n0, p.n1, s_.tag);
+    }
+    if (changed) {
+      ++updates_;
+      changed_lo_ = std::min(changed_lo_, iu);
+      changed_hi_ = std::max(changed_hi_, iu);
+      t_lo_ = std::min(t_lo_, std::max(r.lo, 0.0));
+      t_hi_ = std::max(t_hi_, std::min(r.hi, plan_.rays.length));
+    }
+  }
+
+  // Across the axis, off the pass: ray iu at axial position a with limit radius g and offset w
+  // from the axis; only the pieces that can meet material get normals (the others change
+  // nothing: dropped).
+  void cutAcrossRay(int iu, double a, double g, double w, const LineInWedge* in) {
+    RayCut r;
+    PieceEnds ends[3];
+    plan_.rays.acrossPieces(g, w, in, r, ends);
+    if (r.count == 0) return;
+    const unsigned mask = materialPieces(grid_, iu, iv_, r);
+    if (mask == 0) return;
+    plan_.rays.encode(a, w, mask, r, ends);
+    apply(iu, r);
+  }
+
+  // Rays along the axis: the radius is constant along each; the removed span is the pass widened
+  // by the nose at that radius.
+  void cutAlongAxis() {
+    const GridFrame& frame = *s_.frame;
+    const Local& cut = s_.cut;
+    const int u = plan_.u, v = plan_.v;
+    const double dv = frame.node(iv_) - cut.point[v];
+    const IndexRanges ranges = alongAxisCandidates(dv);
+    for (int i = 0; i < ranges.n; ++i) {
+      for (int iu = ranges.lo[i]; iu <= ranges.hi[i]; ++iu) {
+        Vec3 d(0.0);
+        d[u] = frame.node(iu) - cut.point[u];
+        d[v] = dv;
+        const double rho = glm::length(d);
+        if (!(rho > cut.radius)) continue;
+        if (plan_.rays.wedge != nullptr && !s_.wedge.contains(Vec2(d[u], d[v]))) continue;
+        cutAlongAxisRay(iu, d, rho);
+      }
+    }
+  }
+
+  // The rays of the row that can be cut: within the stock's reach, not well inside the finished
+  // radius, and in the wedge (a cell's margin each); dv is the row's offset from the axis.
+  IndexRanges alongAxisCandidates(double dv) const {
+    const GridFrame& frame = *s_.frame;
+    const Local& cut = s_.cut;
+    const int u = plan_.u;
+    IndexRanges out;
+    const double out2 = s_.radial_reach * s_.radial_reach - dv * dv;
+    if (!(out2 >= 0.0)) return out;
+    const double reach = std::sqrt(out2) + s_.margin;
+    int o_lo = 0, o_hi = -1;
+    s_.nodes(u, cut.point[u] - reach, cut.point[u] + reach, o_lo, o_hi);
+    int skip_lo = 0, skip_hi = -1;
+    if (dv * dv < cut.radius * cut.radius) {
+      const double chord = std::sqrt(cut.radius * cut.radius - dv * dv) - frame.h_mm;
+      if (chord > frame.h_mm) {
+        s_.nodes(u, cut.point[u] - chord, cut.point[u] + chord, skip_lo, skip_hi);
+        ++skip_lo;
+        --skip_hi;
+      }
+    }
+    IndexRanges ring, in_wedge;
+    if (skip_lo <= skip_hi) {
+      ring.add(o_lo, std::min(o_hi, skip_lo - 1));
+      ring.add(std::max(o_lo, skip_hi + 1), o_hi);
+    } else {
+      ring.add(o_lo, o_hi);
+    }
+    if (plan_.rays.wedge == nullptr) {
+      in_wedge.add(0, grid_.countU() - 1);
+    } else {
+      Range w[2];
+      const int wn = wedgeOnLine(s_.wedge, Vec2(0.0, dv), Vec2(1.0, 0.0), cut.point[u], w);
+      for (int i = 0; i < wn; ++i) {
+        int lo = 0, hi = -1;
+        s_.nodes(u, w[i].lo - frame.h_mm, w[i].hi + frame.h_mm, lo, hi);
+        if (in_wedge.n > 0 && lo <= in_wedge.hi[in_wedge.n - 1]) {  // widened into one
+          in_wedge.hi[in_wedge.n - 1] = std::max(in_wedge.hi[in_wedge.n - 1], hi);
+        } else {
+          in_wedge.add(lo, hi);
+        }
+      }
+    }
+    for (int i = 0; i < ring.n; ++i) {
+      for (int j = 0; j < in_wedge.n; ++j) {
+        out.add(std::max(ring.lo[i], in_wedge.lo[j]), std::min(ring.hi[i], in_wedge.hi[j]));
+      }
+    }
+    return out;
+  }
+
+  // One ray along the axis at offset d (distance rho) from it, beyond the finished radius.
+  void cutAlongAxisRay(int iu, const Vec3& d, double rho) {
+    const Local& cut = s_.cut;
+    const GridFrame& frame = *s_.frame;
+    const int k = plan_.rays.k;
+    const double off =
+        rho >= cut.centre()
+            ? cut.nose
+            : std::sqrt(cut.nose * cut.nose - (cut.centre() - rho) * (cut.centre() - rho));
+    const double t0 = std::max(cut.a0 - off, 0.0);
+    const double t1 = std::min(cut.a1 + off, plan_.rays.length);
+    if (!(t0 < t1)) return;
+    RayCut r;
+    r.count = 1;
+    r.lo = t0;
+    r.hi = t1;
+    Piece& p = r.piece[0];
+    p.q0 = frame.quantize(k, t0);
+    p.q1 = frame.quantize(k, t1);
+    if (materialPieces(grid_, iu, iv_, r) == 0) return;  // changes nothing
+    if (rho >= cut.centre()) {
+      p.n0 = plan_.enc_end_plus;
+      p.n1 = plan_.enc_end_minus;
+    } else {
+      const Vec3 rho_hat = d / rho;
+      p.n0 = encodeNormal(cut.normal(cut.a0 - off, rho, rho_hat));
+      p.n1 = encodeNormal(cut.normal(cut.a1 + off, rho, rho_hat));
+    }
+    apply(iu, r);
+  }
+
+  // Rays across the axis, the axial position along the row: the rays the pass reaches.
+  void cutAcrossAxialAlongRow() {
+    const double w = s_.frame->node(iv_) - s_.cut.point[plan_.offset_axis];
+    const LineInWedge* in = plan_.lineAt(iv_);
+    if (in != nullptr && in->n == 0) return;  // the line misses the wedge
+    for (int iu = plan_.axial_lo; iu <= plan_.axial_hi; ++iu) {
+      const std::size_t i = static_cast<std::size_t>(iu - plan_.axial_lo);
+      if (plan_.in_pass[i]) {
+        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iv_)]);
+        continue;
+      }
+      const double g = plan_.limits[i];
+      if (!std::isfinite(g)) continue;
+      cutAcrossRay(iu, s_.frame->node(iu), g, w, in);
+    }
+  }
+
+  // Rays across the axis, one axial position for the row: the offsets within reach.
+  void cutAcrossAxialPerRow() {
+    const double a = s_.frame->node(iv_);
+    if (s_.cut.inPass(a)) {
+      for (int iu = plan_.offset_lo; iu <= plan_.offset_hi; ++iu) {
+        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iu)]);
+      }
+    } else if (const double g = s_.cut.limit(a); std::isfinite(g)) {
+      for (int iu = plan_.offset_lo; iu <= plan_.offset_hi; ++iu) {
+        cutAcrossRay(iu, a, g, s_.frame->node(iu) - s_.cut.point[plan_.offset_axis],
+                     plan_.lineAt(iu));
+      }
+    }
+  }
+
+  const CutSetup& s_;
+  const GridPlan& plan_;
+  DexelGrid& grid_;
+  ChunkFlags& chunks_;
+  const int iv_;
+  std::uint64_t updates_ = 0;
+  int changed_lo_ = std::numeric_limits<int>::max(), changed_hi_ = -1;
+  double t_lo_ = kInf, t_hi_ = -kInf;
+};
+
+// Step 4, per grid: the rows the plan reaches, block of pool rows by block, inline on one thread
+// or in parallel over blocks (in `arena` when given). Returns how many rays changed.
+std::uint64_t cutGrid(const CutSetup& setup, const GridPlan& plan, DexelGrid& grid,
+                      ChunkFlags& chunks, bool parallel, tbb::task_arena* arena) {
+  const int block = DexelGrid::kRowsPerPool;
+  // The rows of pool blocks [b0, b1) within [row_lo, row_hi].
+  const auto cutBlocks = [&](int b0, int b1) {
+    std::uint64_t updates = 0;
+    for (int b = b0; b < b1; ++b) {
+      const int iv1 = std::min(plan.row_hi, (b + 1) * block - 1);
+      for (int iv = std::max(plan.row_lo, b * block); iv <= iv1; ++iv) {
+        updates += RowCutter(setup, plan, grid, chunks, iv).cut();
+      }
+    }
+    return updates;
+  };
+  const int blocks0 = plan.row_lo / block, blocks1 = plan.row_hi / block + 1;
+  if (!parallel) return cutBlocks(blocks0, blocks1);
+  std::atomic<std::uint64_t> updates{0};
+  const auto run = [&] {
+    tbb::parallel_for(tbb::blocked_range<int>(blocks0, blocks1, 1),
+                      [&](const auto& r) { updates += cutBlocks(r.begin(), r.end()); });
+  };
+  if (arena != nullptr) {
+    arena->execute(run);
+  } else {
+    run();
+  }
+  return updates;
+}
+
 }  // namespace
 
 std::string RevolvedCut::problem() const {
@@ -395,49 +799,11 @@ std::string RevolvedCut::problem() const {
 
 Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut, int threads) {
   if (const std::string p = cut.problem(); !p.empty()) return Error{p};
-  const GridFrame& f = model.frame();
-  Local c;
-  c.axis = cut.axis;
-  c.point = model.toLocal(cut.axis_point_mm);
-  c.radius = cut.radius_mm;
-  c.nose = cut.nose_radius_mm;
-  const double o = f.origin_mm[cut.axis];
-  c.a0 = std::min(cut.start_mm, cut.end_mm) - o;
-  c.a1 = std::max(cut.start_mm, cut.end_mm) - o;
   RevolvedCutStats stats;
-  if (cut.angle1_rad == cut.angle0_rad) {  // an empty sector: nothing
-    for (int k = 0; k < 3; ++k) stats.ray_tests += f.rays(k);
-    return stats;
-  }
-  Wedge wedge;
-  if (!cut.fullTurn()) {
-    wedge.b0 = Vec2(std::cos(cut.angle0_rad), std::sin(cut.angle0_rad));
-    wedge.b1 = Vec2(std::cos(cut.angle1_rad), std::sin(cut.angle1_rad));
-    wedge.convex = cut.angle1_rad - cut.angle0_rad <= std::numbers::pi;
-  }
-  // Where the cut reaches along the axis at all (the pass widened by the nose).
-  const double reach0 = c.a0 - c.nose, reach1 = c.a1 + c.nose;
-  // No ray farther than this from the spindle axis holds material (with a margin far above
-  // rounding, far below a cell).
-  const double margin = 1e-3 * f.h_mm;
-  const double reach = stockReach(model.localStock(), c.axis, c.point) + margin;
-  const std::uint32_t enc_zero = encodeNormal(Vec3(0.0));
-  const std::uint32_t enc_face0 = cut.fullTurn() ? 0 : faceNormal(c.axis, wedge.normal0());
-  const std::uint32_t enc_face1 = cut.fullTurn() ? 0 : faceNormal(c.axis, wedge.normal1());
-  // Nodes along lattice axis j with coordinates in [lo, hi] (clamped first: no overflow).
-  const auto nodes = [&](int j, double lo, double hi, int& i0, int& i1) {
-    const double top = f.rayLength(j) + f.h_mm;
-    f.nodeRange(j, std::clamp(lo, -f.h_mm, top), std::clamp(hi, -f.h_mm, top), i0, i1);
-  };
-  // Whether any node along the axis lies in the pass (else no ray gets the pass' pieces).
-  bool pass_nodes = false;
-  {
-    int i0 = 0, i1 = -1;
-    nodes(c.axis, c.a0, c.a1, i0, i1);
-    for (int i = std::max(0, i0 - 1); i <= std::min(f.cells[c.axis] - 1, i1 + 1); ++i) {
-      pass_nodes = pass_nodes || c.inPass(f.node(i));
-    }
-  }
+  // Every ray is tested, most of them by their row's bounds.
+  for (int k = 0; k < 3; ++k) stats.ray_tests += model.frame().rays(k);
+  if (cut.angle1_rad == cut.angle0_rad) return stats;  // an empty sector: nothing
+  const CutSetup setup = setUpCut(model, cut);
   // One thread cuts inline; more in the caller's arena when it has that many (setting up an
   // arena costs about 0.1 ms), else in one arena for the three grids.
   const bool parallel = threads > 1;
@@ -446,255 +812,10 @@ Result<RevolvedCutStats> cutRevolved(TriDexel& model, const RevolvedCut& cut, in
   const DexelEditor edit(model);
   for (int k = 0; k < 3; ++k) {
     DexelGrid& grid = edit.grid(k);
-    GridCut gc;
-    gc.c = &c;
-    gc.wedge = cut.fullTurn() ? nullptr : &wedge;
-    gc.f = &f;
-    gc.k = k;
-    gc.length = f.rayLength(k);
-    gc.q_end = f.quantize(k, gc.length);
-    gc.enc_zero = enc_zero;
-    gc.enc_face0 = enc_face0;
-    gc.enc_face1 = enc_face1;
-    const double length = gc.length;
-    const int u = axisU(k), v = axisV(k);
-    const int nu = grid.countU(), rows = grid.countV();
-    stats.ray_tests += f.rays(k);  // every ray is tested, most of them by their row's bounds
-
-    const bool a_along_u = k != c.axis && u == c.axis;  // else along v (rows of one a)
-    const int w_lattice_axis = 3 - k - c.axis;
-    // The rows the cut can reach: within the stock's reach of the axis, or (rows of one a) the
-    // pass widened by the nose, a node more each side for rounding.
-    int row_lo = 0, row_hi = -1;
-    if (k == c.axis || a_along_u) {
-      nodes(v, c.point[v] - reach, c.point[v] + reach, row_lo, row_hi);
-    } else {
-      nodes(v, reach0, reach1, row_lo, row_hi);
-      row_lo = std::max(0, row_lo - 1);
-      row_hi = std::min(rows - 1, row_hi + 1);
-    }
-    if (row_lo > row_hi) continue;
-    // Across the axis, the offsets from it within the stock's reach.
-    int w_lo = 0, w_hi = -1;
-    if (k != c.axis) {
-      nodes(w_lattice_axis, c.point[w_lattice_axis] - reach, c.point[w_lattice_axis] + reach, w_lo,
-            w_hi);
-    }
-
-    // Across the axis, a partial turn: the part in the wedge of each offset's line.
-    std::vector<LineInWedge> lines;
-    if (k != c.axis && gc.wedge != nullptr) {
-      lines.resize(static_cast<std::size_t>(f.cells[w_lattice_axis]));
-      for (int i = w_lo; i <= w_hi; ++i) {
-        lines[static_cast<std::size_t>(i)] = gc.lineInWedge(f.node(i) - c.point[w_lattice_axis]);
-      }
-    }
-    const auto lineAt = [&](int i) {
-      return lines.empty() ? nullptr : &lines[static_cast<std::size_t>(i)];
-    };
-    // Across the axis, every ray in the pass at the same offset w from the axis loses the same
-    // pieces: those are computed once per offset, before the rows.
-    std::vector<RayCut> pass_cuts;
-    if (k != c.axis && pass_nodes) {
-      pass_cuts.resize(static_cast<std::size_t>(f.cells[w_lattice_axis]));
-      const double a_in = c.nose > 0 ? c.a0 : 0.5 * (c.a0 + c.a1);  // in the pass if any is
-      if (c.inPass(a_in)) {
-        for (int i = w_lo; i <= w_hi; ++i) {
-          const double w = f.node(i) - c.point[w_lattice_axis];
-          pass_cuts[static_cast<std::size_t>(i)] = gc.across(a_in, c.radius, w, lineAt(i));
-        }
-      }
-    }
-    // Rays along the axis within the pass' reach (a_along_u: the same for every row): each
-    // node's limit radius (infinite: none removed), and whether it lies in the pass.
-    int a_lo = 0, a_hi = -1;
-    std::vector<double> limits;
-    std::vector<std::uint8_t> in_pass;
-    if (a_along_u) {
-      nodes(u, reach0, reach1, a_lo, a_hi);
-      a_lo = std::max(0, a_lo - 1);
-      a_hi = std::min(nu - 1, a_hi + 1);
-      for (int iu = a_lo; iu <= a_hi; ++iu) {
-        const double a = f.node(iu);
-        in_pass.push_back(c.inPass(a) ? 1 : 0);
-        limits.push_back(in_pass.back() ? c.radius : c.limit(a));
-      }
-    }
-    // Along the axis: the normals of rays beyond the nose centre's radius (flat ends).
-    Vec3 e(0.0);
-    e[k] = 1.0;
-    const std::uint32_t enc_e = encodeNormal(e), enc_minus_e = encodeNormal(-e);
-
-    // One row of rays; rows of different pool blocks may be cut from different threads. Returns
-    // how many rays changed.
-    const auto cutRow = [&](int iv) {
-      std::uint64_t updates = 0;
-      int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
-      double t_lo = kInf, t_hi = -kInf;
-      const auto apply = [&](int iu, const RayCut& r) {
-        bool changed = false;
-        for (int i = 0; i < r.count; ++i) {
-          const Piece& p = r.piece[i];
-          if (p.q0 < p.q1) changed |= grid.subtract(iu, iv, p.q0, p.q1, p.n0, p.n1, cut.tag);
-        }
-        if (changed) {
-          ++updates;
-          changed_lo = std::min(changed_lo, iu);
-          changed_hi = std::max(changed_hi, iu);
-          t_lo = std::min(t_lo, std::max(r.lo, 0.0));
-          t_hi = std::max(t_hi, std::min(r.hi, length));
-        }
-      };
-      // Across the axis, off the pass: the pieces, with normals only those that can meet
-      // material (the others change nothing: dropped).
-      const auto acrossRay = [&](int iu, double a, double g, double w, const LineInWedge* in) {
-        RayCut r;
-        PieceEnds ends[3];
-        gc.acrossPieces(g, w, in, r, ends);
-        if (r.count == 0) return;
-        const unsigned mask = materialPieces(grid, iu, iv, r);
-        if (mask == 0) return;
-        gc.encode(a, w, mask, r, ends);
-        apply(iu, r);
-      };
-      if (k == c.axis) {
-        // Along the axis: the radius is constant; the removed span is the pass widened by the
-        // nose at this radius. The row's rays that can be cut: within the stock's reach, not
-        // well inside the finished radius, and in the wedge (a cell's margin each).
-        const double dv = f.node(iv) - c.point[v];
-        const double out2 = reach * reach - dv * dv;
-        if (!(out2 >= 0.0)) return updates;
-        const double out = std::sqrt(out2) + margin;
-        int o_lo = 0, o_hi = -1;
-        nodes(u, c.point[u] - out, c.point[u] + out, o_lo, o_hi);
-        int skip_lo = 0, skip_hi = -1;
-        if (dv * dv < c.radius * c.radius) {
-          const double chord = std::sqrt(c.radius * c.radius - dv * dv) - f.h_mm;
-          if (chord > f.h_mm) {
-            nodes(u, c.point[u] - chord, c.point[u] + chord, skip_lo, skip_hi);
-            ++skip_lo;
-            --skip_hi;
-          }
-        }
-        IndexRanges ring, in_wedge;
-        if (skip_lo <= skip_hi) {
-          ring.add(o_lo, std::min(o_hi, skip_lo - 1));
-          ring.add(std::max(o_lo, skip_hi + 1), o_hi);
-        } else {
-          ring.add(o_lo, o_hi);
-        }
-        if (gc.wedge == nullptr) {
-          in_wedge.add(0, nu - 1);
-        } else {
-          Range w[2];
-          const int wn = wedgeOnLine(wedge, Vec2(0.0, dv), Vec2(1.0, 0.0), c.point[u], w);
-          for (int i = 0; i < wn; ++i) {
-            int lo = 0, hi = -1;
-            nodes(u, w[i].lo - f.h_mm, w[i].hi + f.h_mm, lo, hi);
-            if (in_wedge.n > 0 && lo <= in_wedge.hi[in_wedge.n - 1]) {  // widened into one
-              in_wedge.hi[in_wedge.n - 1] = std::max(in_wedge.hi[in_wedge.n - 1], hi);
-            } else {
-              in_wedge.add(lo, hi);
-            }
-          }
-        }
-        for (int i = 0; i < ring.n; ++i) {
-          for (int j = 0; j < in_wedge.n; ++j) {
-            const int lo = std::max(ring.lo[i], in_wedge.lo[j]);
-            const int hi = std::min(ring.hi[i], in_wedge.hi[j]);
-            for (int iu = lo; iu <= hi; ++iu) {
-              Vec3 d(0.0);
-              d[u] = f.node(iu) - c.point[u];
-              d[v] = dv;
-              const double rho = glm::length(d);
-              if (!(rho > c.radius)) continue;
-              if (gc.wedge != nullptr && !wedge.contains(Vec2(d[u], d[v]))) continue;
-              const double off =
-                  rho >= c.centre()
-                      ? c.nose
-                      : std::sqrt(c.nose * c.nose - (c.centre() - rho) * (c.centre() - rho));
-              const double t0 = std::max(c.a0 - off, 0.0);
-              const double t1 = std::min(c.a1 + off, length);
-              if (!(t0 < t1)) continue;
-              RayCut r;
-              r.count = 1;
-              r.lo = t0;
-              r.hi = t1;
-              Piece& p = r.piece[0];
-              p.q0 = f.quantize(k, t0);
-              p.q1 = f.quantize(k, t1);
-              if (materialPieces(grid, iu, iv, r) == 0) continue;  // changes nothing
-              if (rho >= c.centre()) {
-                p.n0 = enc_e;
-                p.n1 = enc_minus_e;
-              } else {
-                const Vec3 rho_hat = d / rho;
-                p.n0 = encodeNormal(c.normal(c.a0 - off, rho, rho_hat));
-                p.n1 = encodeNormal(c.normal(c.a1 + off, rho, rho_hat));
-              }
-              apply(iu, r);
-            }
-          }
-        }
-      } else if (a_along_u) {
-        // Across the axis, the axial position along the row: the rays the pass reaches.
-        const double w = f.node(iv) - c.point[w_lattice_axis];
-        const LineInWedge* in = lineAt(iv);
-        if (in != nullptr && in->n == 0) return updates;  // the line misses the wedge
-        for (int iu = a_lo; iu <= a_hi; ++iu) {
-          const std::size_t i = static_cast<std::size_t>(iu - a_lo);
-          if (in_pass[i]) {
-            apply(iu, pass_cuts[static_cast<std::size_t>(iv)]);
-            continue;
-          }
-          const double g = limits[i];
-          if (!std::isfinite(g)) continue;
-          acrossRay(iu, f.node(iu), g, w, in);
-        }
-      } else {
-        // Across the axis, one axial position for the row: the offsets within reach.
-        const double a = f.node(iv);
-        if (c.inPass(a)) {
-          for (int iu = w_lo; iu <= w_hi; ++iu) {
-            apply(iu, pass_cuts[static_cast<std::size_t>(iu)]);
-          }
-        } else if (const double g = c.limit(a); std::isfinite(g)) {
-          for (int iu = w_lo; iu <= w_hi; ++iu) {
-            acrossRay(iu, a, g, f.node(iu) - c.point[w_lattice_axis], lineAt(iu));
-          }
-        }
-      }
-      if (changed_hi >= 0) {
-        edit.chunks().markSpan(k, changed_lo, changed_hi, iv, t_lo, t_hi, f.h_mm);
-      }
-      return updates;
-    };
-    const int block = DexelGrid::kRowsPerPool;
-    // The rows of pool blocks [b0, b1) within [row_lo, row_hi].
-    const auto cutBlocks = [&](int b0, int b1) {
-      std::uint64_t updates = 0;
-      for (int b = b0; b < b1; ++b) {
-        const int iv1 = std::min(row_hi, (b + 1) * block - 1);
-        for (int iv = std::max(row_lo, b * block); iv <= iv1; ++iv) updates += cutRow(iv);
-      }
-      return updates;
-    };
-    const int blocks0 = row_lo / block, blocks1 = row_hi / block + 1;
-    if (!parallel) {
-      stats.interval_updates += cutBlocks(blocks0, blocks1);
-      continue;
-    }
-    std::atomic<std::uint64_t> updates{0};
-    const auto run = [&] {
-      tbb::parallel_for(tbb::blocked_range<int>(blocks0, blocks1, 1),
-                        [&](const auto& r) { updates += cutBlocks(r.begin(), r.end()); });
-    };
-    if (arena) {
-      arena->execute(run);
-    } else {
-      run();
-    }
-    stats.interval_updates += updates;
+    const GridPlan plan = planGrid(setup, grid, k);
+    if (plan.row_lo > plan.row_hi) continue;
+    stats.interval_updates +=
+        cutGrid(setup, plan, grid, edit.chunks(), parallel, arena ? &*arena : nullptr);
   }
   return stats;
 }
