@@ -6,4 +6,4 @@ add_executable(dextwin
   cli/patch_output.cpp
   cli/simulate_command.cpp
   cli/simulation_report.cpp)
-target_link_libraries(dextwin PRIVATE dextwin_sim_scene dextwin_render spdlog::spdlog OpenGL::OpenGL Boost::json CLI11::CLI11 dextwin_warnings)
+target_link_libraries(dextwin PRIVATE dextwin_sim_scene dextwin_render spdlog::spdlog Boost::json CLI11::CLI11 dextwin_warnings)

@@ -33,15 +33,29 @@ add_library(dextwin_render STATIC
   src/lod_select.cpp
   src/chunk_buffers.cpp
   src/gbuffer.cpp
+  src/frame_settings.cpp
+  src/frame_plan.cpp
+  src/frame_passes.cpp
   src/frame_renderer.cpp
   src/scene_resources.cpp
   ${dextwin_builtin_shaders_cpp})
+# Public headers (include/) are free of GL and EGL, so a client (the server, the CLI) sees none;
+# the GL internals (gl.h, gl_object.h, the GL owners) live in src/ and are included by bare name.
+# GL is linked privately: a static library still hands libOpenGL to whatever links it, but not
+# the headers. gl.h defines GL_GLEXT_PROTOTYPES itself.
 target_include_directories(dextwin_render PUBLIC include)
 # EGL_NO_X11: the EGL headers must not pull in Xlib (and its macros) on any vendor's headers.
 # DEXTWIN_SHADER_DIR: the source tree's shaders/ (ShaderLibrary::sourceTreeDirectory()), which
 # the CLI and tests use when no directory is configured and it exists.
-target_compile_definitions(dextwin_render PUBLIC GL_GLEXT_PROTOTYPES PRIVATE EGL_NO_X11
+target_compile_definitions(dextwin_render PRIVATE EGL_NO_X11
                            DEXTWIN_SHADER_DIR="${PROJECT_SOURCE_DIR}/shaders")
 target_link_libraries(dextwin_render
-  PUBLIC dextwin_sim_process OpenGL::OpenGL spdlog::spdlog
-  PRIVATE OpenGL::EGL PkgConfig::OpenImageIO ${CMAKE_DL_LIBS} dextwin_warnings)
+  PUBLIC dextwin_sim_process spdlog::spdlog
+  PRIVATE OpenGL::OpenGL OpenGL::EGL PkgConfig::OpenImageIO ${CMAKE_DL_LIBS} dextwin_warnings)
+
+# White-box tests and benchmarks that call GL or use render's internals (gl.h, gl_object.h,
+# shader_compile.h, chunk_buffers.h, ...) link this: render's src/ as an include directory, and
+# OpenGL for the GL calls of their own.
+add_library(dextwin_render_internals INTERFACE)
+target_include_directories(dextwin_render_internals INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(dextwin_render_internals INTERFACE dextwin_render OpenGL::OpenGL)

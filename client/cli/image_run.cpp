@@ -132,7 +132,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   auto stats = renderer.render(snapshot, resources->look(), camera, settings, *target,
                                resources->patchCoordinates());
   if (!stats) return stats.error();
-  glFinish();
+  renderer.finish();
   run.render_ms = sim::msSince(tr);
   run.upload_ms = stats->upload.ms;
   run.triangles_drawn = stats->triangles_drawn;

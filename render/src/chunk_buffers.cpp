@@ -1,4 +1,4 @@
-#include "dextwin/render/chunk_buffers.h"
+#include "chunk_buffers.h"
 
 #include "dextwin/sim/core/stopwatch.h"
 
@@ -7,13 +7,6 @@
 #include <unordered_set>
 
 namespace dextwin::render {
-
-std::uint64_t ChunkBuffers::key(const glm::ivec3& c) {
-  const auto u = [](int v) {
-    return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v)) & 0x1FFFFFu;
-  };
-  return u(c.x) | (u(c.y) << 21) | (u(c.z) << 42);
-}
 
 GpuChunk ChunkBuffers::upload(const sim::ChunkMesh& mesh,
                               const PatchCoordinatesFn& patch_coordinates,
@@ -75,7 +68,7 @@ GpuChunk ChunkBuffers::upload(const sim::ChunkMesh& mesh,
     if (lod.attempts > sim::kLodAttempts) continue;  // full resolution kept: nothing to gain
     const auto base = static_cast<std::uint32_t>(idata.size());
     idata.insert(idata.end(), lod.indices.begin(), lod.indices.end());
-    GpuChunk::Level level{lod.groups};
+    ChunkGeometry::Level level{lod.groups};
     for (sim::TagRange& r : level.groups) r.first_index += base;
     g.levels.push_back(std::move(level));
     g.lod_levels.push_back({lod.target_error_mm, lod.triangleCount()});
@@ -178,6 +171,8 @@ ChunkSyncStats ChunkBuffers::sync(const sim::MeshSnapshot& snapshot,
   for (const auto& cluster : snapshot.clusters)
     if (cluster && !cluster->mesh.empty())
       cluster_order_.push_back(&resident_.at(clusterKey(*cluster)));
+  geometry_order_.assign(order_.begin(), order_.end());
+  cluster_geometry_order_.assign(cluster_order_.begin(), cluster_order_.end());
   snapshot_version_ = snapshot.version;
   stats.ms = sim::msSince(t0);
   return stats;

@@ -1,6 +1,6 @@
 #include "dextwin/render/egl_context.h"
 
-#include "dextwin/render/gl.h"
+#include "gl.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>

@@ -1,9 +1,9 @@
-#include "dextwin/render/environment.h"
+#include "environment.h"
 
-#include "dextwin/render/pixel_store.h"
-#include "dextwin/render/shader_compile.h"
 #include "dextwin/render/shader_library.h"
 #include "dextwin/sim/core/format.h"
+#include "pixel_store.h"
+#include "shader_compile.h"
 
 #include <OpenImageIO/imageio.h>
 #include <glm/common.hpp>

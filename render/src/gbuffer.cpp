@@ -1,4 +1,4 @@
-#include "dextwin/render/gbuffer.h"
+#include "gbuffer.h"
 
 #include "dextwin/render/offscreen_target.h"
 

@@ -1,7 +1,7 @@
-#include "dextwin/render/height_texture.h"
+#include "height_texture.h"
 
-#include "dextwin/render/pixel_store.h"
 #include "dextwin/sim/core/format.h"
+#include "pixel_store.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,14 +1,28 @@
 #include "dextwin/render/offscreen_target.h"
 
-#include "dextwin/render/pixel_store.h"
+#include "gl_object.h"
+#include "pixel_store.h"
 
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cstdio>
+#include <type_traits>
 #include <vector>
 
 namespace dextwin::render {
+
+// The public header names GL's codes and object names as unsigned int.
+static_assert(std::is_same_v<GLenum, unsigned int> && std::is_same_v<GLuint, unsigned int>);
+
+struct OffscreenTarget::Impl {
+  Renderbuffer msaa_color;  // 0 for 1 sample
+  Renderbuffer depth;       // multisampled with msaa_fbo, else attached to resolved_fbo
+  Texture resolved_color;
+  Framebuffer msaa_fbo;  // 0 for 1 sample
+  Framebuffer resolved_fbo;
+};
+
 namespace {
 
 GLenum internalFormat(ColorFormat format) {
@@ -132,38 +146,37 @@ Result<OffscreenTarget> OffscreenTarget::create(const TargetSettings& settings) 
 
   OffscreenTarget target;
   target.settings_ = settings;
+  target.impl_ = std::make_unique<Impl>();
+  Impl& t = *target.impl_;
   const GLsizei w = settings.width_px;
   const GLsizei h = settings.height_px;
 
-  target.resolved_color_ = Texture::create(GL_TEXTURE_2D);
-  glTextureStorage2D(target.resolved_color_.get(), 1, color_format, w, h);
-  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-  glTextureParameteri(target.resolved_color_.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  target.resolved_fbo_ = Framebuffer::create();
-  glNamedFramebufferTexture(target.resolved_fbo_.get(), GL_COLOR_ATTACHMENT0,
-                            target.resolved_color_.get(), 0);
+  t.resolved_color = Texture::create(GL_TEXTURE_2D);
+  glTextureStorage2D(t.resolved_color.get(), 1, color_format, w, h);
+  glTextureParameteri(t.resolved_color.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(t.resolved_color.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(t.resolved_color.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t.resolved_color.get(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  t.resolved_fbo = Framebuffer::create();
+  glNamedFramebufferTexture(t.resolved_fbo.get(), GL_COLOR_ATTACHMENT0, t.resolved_color.get(), 0);
 
-  target.depth_ = Renderbuffer::create();
+  t.depth = Renderbuffer::create();
   if (settings.samples > 1) {
-    target.msaa_color_ = Renderbuffer::create();
-    glNamedRenderbufferStorageMultisample(target.msaa_color_.get(), settings.samples, color_format,
-                                          w, h);
-    glNamedRenderbufferStorageMultisample(target.depth_.get(), settings.samples, kDepthFormat, w,
-                                          h);
+    t.msaa_color = Renderbuffer::create();
+    glNamedRenderbufferStorageMultisample(t.msaa_color.get(), settings.samples, color_format, w, h);
+    glNamedRenderbufferStorageMultisample(t.depth.get(), settings.samples, kDepthFormat, w, h);
     GLint granted = 0;
-    glGetNamedRenderbufferParameteriv(target.msaa_color_.get(), GL_RENDERBUFFER_SAMPLES, &granted);
+    glGetNamedRenderbufferParameteriv(t.msaa_color.get(), GL_RENDERBUFFER_SAMPLES, &granted);
     target.settings_.samples = granted > 0 ? granted : settings.samples;
-    target.msaa_fbo_ = Framebuffer::create();
-    glNamedFramebufferRenderbuffer(target.msaa_fbo_.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                   target.msaa_color_.get());
-    glNamedFramebufferRenderbuffer(target.msaa_fbo_.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
-                                   target.depth_.get());
+    t.msaa_fbo = Framebuffer::create();
+    glNamedFramebufferRenderbuffer(t.msaa_fbo.get(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                   t.msaa_color.get());
+    glNamedFramebufferRenderbuffer(t.msaa_fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                   t.depth.get());
   } else {
-    glNamedRenderbufferStorage(target.depth_.get(), kDepthFormat, w, h);
-    glNamedFramebufferRenderbuffer(target.resolved_fbo_.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
-                                   target.depth_.get());
+    glNamedRenderbufferStorage(t.depth.get(), kDepthFormat, w, h);
+    glNamedFramebufferRenderbuffer(t.resolved_fbo.get(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                   t.depth.get());
   }
 
   if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
@@ -176,13 +189,26 @@ Result<OffscreenTarget> OffscreenTarget::create(const TargetSettings& settings) 
     return Error{who + ": the " + which +
                  " framebuffer is incomplete: " + framebufferStatusName(status)};
   };
-  if (Status s = check(target.msaa_fbo_, "multisampled"); !s) return s.error();
-  if (Status s = check(target.resolved_fbo_, "resolved"); !s) return s.error();
+  if (Status s = check(t.msaa_fbo, "multisampled"); !s) return s.error();
+  if (Status s = check(t.resolved_fbo, "resolved"); !s) return s.error();
   return target;
 }
 
+OffscreenTarget::OffscreenTarget() = default;
+OffscreenTarget::OffscreenTarget(OffscreenTarget&&) noexcept = default;
+OffscreenTarget& OffscreenTarget::operator=(OffscreenTarget&&) noexcept = default;
+OffscreenTarget::~OffscreenTarget() = default;
+
 GLuint OffscreenTarget::drawFramebuffer() const {
-  return msaa_fbo_ ? msaa_fbo_.get() : resolved_fbo_.get();
+  return impl_->msaa_fbo ? impl_->msaa_fbo.get() : impl_->resolved_fbo.get();
+}
+
+GLuint OffscreenTarget::resolvedFramebuffer() const {
+  return impl_->resolved_fbo.get();
+}
+
+GLuint OffscreenTarget::resolvedColorTexture() const {
+  return impl_->resolved_color.get();
 }
 
 void OffscreenTarget::bindForDrawing() const {
@@ -191,13 +217,13 @@ void OffscreenTarget::bindForDrawing() const {
 }
 
 void OffscreenTarget::resolve() const {
-  if (!msaa_fbo_) return;
+  if (!impl_->msaa_fbo) return;
   // The scissor test clips blits too; a resolve is always of the whole frame.
   const bool scissor = glIsEnabled(GL_SCISSOR_TEST) == GL_TRUE;
   if (scissor) glDisable(GL_SCISSOR_TEST);
   const GLint w = settings_.width_px;
   const GLint h = settings_.height_px;
-  glBlitNamedFramebuffer(msaa_fbo_.get(), resolved_fbo_.get(), 0, 0, w, h, 0, 0, w, h,
+  glBlitNamedFramebuffer(impl_->msaa_fbo.get(), impl_->resolved_fbo.get(), 0, 0, w, h, 0, 0, w, h,
                          GL_COLOR_BUFFER_BIT, GL_NEAREST);
   if (scissor) glEnable(GL_SCISSOR_TEST);
 }
@@ -205,7 +231,7 @@ void OffscreenTarget::resolve() const {
 void OffscreenTarget::read(GLenum type, void* pixels, std::size_t pixel_bytes) const {
   resolve();
   {
-    const PackState pack(resolved_fbo_.get(), 0);
+    const PackState pack(impl_->resolved_fbo.get(), 0);
     glReadPixels(0, 0, settings_.width_px, settings_.height_px, GL_RGBA, type, pixels);
   }
   const std::size_t w = static_cast<std::size_t>(settings_.width_px);

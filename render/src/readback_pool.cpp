@@ -1,12 +1,15 @@
 #include "dextwin/render/readback_pool.h"
 
-#include "dextwin/render/pixel_store.h"
+#include "gl_object.h"
+#include "pixel_store.h"
 
 #include <algorithm>
 #include <cstring>
+#include <deque>
 #include <mutex>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace dextwin::render {
 namespace {
@@ -19,11 +22,9 @@ std::string ticketName(std::uint64_t id) {
   return "readback ticket " + std::to_string(id);
 }
 
-}  // namespace
-
 // Released frames, for reuse. Shared with the deleters of the frames handed out, which may run on
 // any thread (and after the pool is gone: they hold it weakly), hence the lock.
-class ReadbackPool::FreeList {
+class FreeList {
  public:
   explicit FreeList(std::size_t keep) : keep_(keep) {}
 
@@ -85,12 +86,48 @@ class ReadbackPool::FreeList {
   std::size_t allocated_ = 0;
 };
 
-struct ReadbackPool::Recycle {
+// A frame's deleter: hands its storage to the FreeList.
+struct Recycle {
   std::weak_ptr<FreeList> free_list;  // weak: a frame may outlive its pool
   void operator()(Frame* frame) const {
     std::unique_ptr<Frame> owned(frame);
     if (const std::shared_ptr<FreeList> list = free_list.lock()) list->recycle(std::move(*owned));
   }
+};
+
+}  // namespace
+
+struct ReadbackPool::Impl {
+  struct Slot {
+    Buffer pbo;
+    std::size_t capacity_bytes = 0;
+    Sync fence;
+    std::uint64_t ticket = 0;  // 0: free
+  };
+  struct Pending {
+    std::uint64_t ticket = 0;
+    int slot = -1;  // -1: already copied out into `frame`
+    int width_px = 0;
+    int height_px = 0;
+    PixelType type = PixelType::Rgba8;
+    PooledFrame frame;
+  };
+
+  explicit Impl(const ReadbackSettings& settings);
+  Result<ReadbackTicket> begin(const OffscreenTarget& target, PixelType type);
+  Result<std::optional<PooledFrame>> tryFinish(ReadbackTicket ticket);
+  Result<PooledFrame> finish(ReadbackTicket ticket);
+  std::deque<Pending>::iterator find(std::uint64_t ticket);
+  // Waits (up to timeout_ns; 0 polls) for the slot's fence: true when it signalled.
+  Result<bool> waitFence(Slot& slot, std::uint64_t timeout_ns);
+  // Maps the slot's PBO, copies it into a pooled frame flipping rows, unmaps and frees the slot.
+  Status copyOut(Pending& pending);
+
+  ReadbackSettings settings_;
+  std::vector<Slot> slots_;
+  std::deque<Pending> pending_;  // in begin() order
+  std::uint64_t next_ticket_ = 1;
+  std::shared_ptr<FreeList> free_;
 };
 
 Result<ReadbackPool> ReadbackPool::create(const ReadbackSettings& settings) {
@@ -109,6 +146,9 @@ Result<ReadbackPool> ReadbackPool::create(const ReadbackSettings& settings) {
 }
 
 ReadbackPool::ReadbackPool(const ReadbackSettings& settings)
+    : impl_(std::make_unique<Impl>(settings)) {}
+
+ReadbackPool::Impl::Impl(const ReadbackSettings& settings)
     : settings_(settings),
       slots_(static_cast<std::size_t>(settings.buffers)),
       free_(std::make_shared<FreeList>(static_cast<std::size_t>(settings.free_frames))) {}
@@ -117,24 +157,39 @@ ReadbackPool::ReadbackPool(ReadbackPool&&) noexcept = default;
 ReadbackPool& ReadbackPool::operator=(ReadbackPool&&) noexcept = default;
 ReadbackPool::~ReadbackPool() = default;
 
-std::size_t ReadbackPool::inFlight() const {
-  return static_cast<std::size_t>(
-      std::count_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.ticket != 0; }));
+std::size_t ReadbackPool::pending() const {
+  return impl_->pending_.size();
 }
-
+std::size_t ReadbackPool::inFlight() const {
+  return static_cast<std::size_t>(std::count_if(impl_->slots_.begin(), impl_->slots_.end(),
+                                                [](const Impl::Slot& s) { return s.ticket != 0; }));
+}
+int ReadbackPool::bufferCount() const {
+  return impl_->settings_.buffers;
+}
 std::size_t ReadbackPool::framesAllocated() const {
-  return free_->allocated();
+  return impl_->free_->allocated();
 }
 std::size_t ReadbackPool::framesFree() const {
-  return free_->free();
+  return impl_->free_->free();
 }
 
-std::deque<ReadbackPool::Pending>::iterator ReadbackPool::find(std::uint64_t ticket) {
+Result<ReadbackTicket> ReadbackPool::begin(const OffscreenTarget& target, PixelType type) {
+  return impl_->begin(target, type);
+}
+Result<std::optional<PooledFrame>> ReadbackPool::tryFinish(ReadbackTicket ticket) {
+  return impl_->tryFinish(ticket);
+}
+Result<PooledFrame> ReadbackPool::finish(ReadbackTicket ticket) {
+  return impl_->finish(ticket);
+}
+
+std::deque<ReadbackPool::Impl::Pending>::iterator ReadbackPool::Impl::find(std::uint64_t ticket) {
   return std::find_if(pending_.begin(), pending_.end(),
                       [&](const Pending& p) { return p.ticket == ticket; });
 }
 
-Result<bool> ReadbackPool::waitFence(Slot& slot, std::uint64_t timeout_ns) {
+Result<bool> ReadbackPool::Impl::waitFence(Slot& slot, std::uint64_t timeout_ns) {
   // The flush bit makes sure the fence reaches the GPU, so that a wait can end.
   const GLenum r = glClientWaitSync(slot.fence.get(), GL_SYNC_FLUSH_COMMANDS_BIT, timeout_ns);
   if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) return true;
@@ -142,7 +197,7 @@ Result<bool> ReadbackPool::waitFence(Slot& slot, std::uint64_t timeout_ns) {
   return Error{ticketName(slot.ticket) + ": glClientWaitSync failed (GL_WAIT_FAILED)"};
 }
 
-Status ReadbackPool::copyOut(Pending& pending) {
+Status ReadbackPool::Impl::copyOut(Pending& pending) {
   Slot& slot = slots_[static_cast<std::size_t>(pending.slot)];
   const std::size_t w = static_cast<std::size_t>(pending.width_px);
   const std::size_t h = static_cast<std::size_t>(pending.height_px);
@@ -171,7 +226,7 @@ Status ReadbackPool::copyOut(Pending& pending) {
   return {};
 }
 
-Result<ReadbackTicket> ReadbackPool::begin(const OffscreenTarget& target, PixelType type) {
+Result<ReadbackTicket> ReadbackPool::Impl::begin(const OffscreenTarget& target, PixelType type) {
   auto free_slot =
       std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return s.ticket == 0; });
   if (free_slot == slots_.end()) {
@@ -236,7 +291,7 @@ Result<ReadbackTicket> ReadbackPool::begin(const OffscreenTarget& target, PixelT
   return ReadbackTicket{slot.ticket};
 }
 
-Result<std::optional<PooledFrame>> ReadbackPool::tryFinish(ReadbackTicket ticket) {
+Result<std::optional<PooledFrame>> ReadbackPool::Impl::tryFinish(ReadbackTicket ticket) {
   const auto it = find(ticket.id);
   if (it == pending_.end()) {
     return Error{ticketName(ticket.id) +
@@ -253,7 +308,7 @@ Result<std::optional<PooledFrame>> ReadbackPool::tryFinish(ReadbackTicket ticket
   return std::optional<PooledFrame>{std::move(frame)};
 }
 
-Result<PooledFrame> ReadbackPool::finish(ReadbackTicket ticket) {
+Result<PooledFrame> ReadbackPool::Impl::finish(ReadbackTicket ticket) {
   const auto it = find(ticket.id);
   if (it == pending_.end()) {
     return Error{ticketName(ticket.id) +

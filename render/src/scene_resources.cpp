@@ -1,12 +1,30 @@
 #include "dextwin/render/scene_resources.h"
 
 #include "dextwin/sim/core/stopwatch.h"
+#include "environment.h"
+#include "height_texture.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace dextwin::render {
+
+struct SceneResources::Impl {
+  explicit Impl(MaterialTable m) : materials(std::move(m)) {}
+
+  MaterialTable materials;
+  std::vector<HeightTexture> textures;
+  std::vector<const HeightTexture*> texture_ptrs;
+  std::vector<const sim::HeightPatch*> sources;  // per texture
+  std::optional<Environment> environment;
+  std::vector<Light> lights;
+  glm::vec2 height_range_um{-3.0f, 3.0f};
+  glm::vec2 ra_range_um{0.0f, 2.0f};
+  double environment_ms = 0;
+};
 
 StudioSettings SceneResourcesOptions::productStudio() {
   StudioSettings s;
@@ -60,50 +78,69 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim
       any = true;
     }
   }
-  SceneResources r(defaultMaterials(scene, model, patch_of_process, options.metal));
+  auto r = std::make_unique<Impl>(defaultMaterials(scene, model, patch_of_process, options.metal));
   for (std::size_t i = 0; i < model.cutRecords().size(); ++i) {
     const std::uint32_t process = model.cutRecords()[i].process;
     const std::uint32_t m =
-        r.materials_.materialOf(sim::kFirstCutTag + static_cast<std::uint32_t>(i));
-    if (process < ra_of_process.size()) r.materials_.material(m).ra_um = ra_of_process[process];
+        r->materials.materialOf(sim::kFirstCutTag + static_cast<std::uint32_t>(i));
+    if (process < ra_of_process.size()) r->materials.material(m).ra_um = ra_of_process[process];
   }
-  r.textures_ = std::move(textures);
-  r.sources_ = std::move(sources);
-  for (const HeightTexture& t : r.textures_) r.texture_ptrs_.push_back(&t);
+  r->textures = std::move(textures);
+  r->sources = std::move(sources);
+  for (const HeightTexture& t : r->textures) r->texture_ptrs.push_back(&t);
   if (any) {
     const float pad = 0.02f * std::max(hi - lo, 1e-3f);
-    r.height_range_um_ = {lo - pad, hi + pad};
+    r->height_range_um = {lo - pad, hi + pad};
   }
-  if (ra_max > 0.0f) r.ra_range_um_ = {0.0f, 1.25f * ra_max};
+  if (ra_max > 0.0f) r->ra_range_um = {0.0f, 1.25f * ra_max};
   if (options.environment) {
     const auto t0 = std::chrono::steady_clock::now();
     auto env = Environment::studio(options.studio);
     if (!env) return Error{"environment: " + env.error().message};
-    r.environment_.emplace(std::move(env).value());
-    r.environment_ms_ = sim::msSince(t0);
+    r->environment.emplace(std::move(env).value());
+    r->environment_ms = sim::msSince(t0);
   }
-  r.lights_ = studioLights();
-  return r;
+  r->lights = studioLights();
+  return SceneResources(std::move(r));
+}
+
+SceneResources::SceneResources(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SceneResources::SceneResources(SceneResources&&) noexcept = default;
+SceneResources& SceneResources::operator=(SceneResources&&) noexcept = default;
+SceneResources::~SceneResources() = default;
+
+MaterialTable& SceneResources::materials() {
+  return impl_->materials;
+}
+const MaterialTable& SceneResources::materials() const {
+  return impl_->materials;
+}
+const Environment* SceneResources::environment() const {
+  return impl_->environment ? &*impl_->environment : nullptr;
+}
+double SceneResources::environmentMs() const {
+  return impl_->environment_ms;
 }
 
 SceneLook SceneResources::look() const {
   SceneLook look;
-  look.materials = &materials_;
-  look.patches = texture_ptrs_;
+  look.materials = &impl_->materials;
+  look.patches = impl_->texture_ptrs;
   look.environment = environment();
-  look.lights = lights_;
+  look.lights = impl_->lights;
   return look;
 }
 
 PatchCoordinatesFn SceneResources::patchCoordinates() const {
   bool any_planar = false;
-  for (const sim::HeightPatch* p : sources_)
+  for (const sim::HeightPatch* p : impl_->sources)
     any_planar = any_planar || p->kind == sim::PatchParametrisation::Planar;
   if (!any_planar) return {};
-  return [this](std::uint32_t tag, const sim::Vec3& world) -> std::optional<PatchCoordinates> {
-    const int p = materials_.material(materials_.materialOf(tag)).patch;
+  const Impl* impl = impl_.get();
+  return [impl](std::uint32_t tag, const sim::Vec3& world) -> std::optional<PatchCoordinates> {
+    const int p = impl->materials.material(impl->materials.materialOf(tag)).patch;
     if (p < 0) return std::nullopt;
-    const sim::HeightPatch& patch = *sources_[static_cast<std::size_t>(p)];
+    const sim::HeightPatch& patch = *impl->sources[static_cast<std::size_t>(p)];
     if (patch.kind != sim::PatchParametrisation::Planar) return std::nullopt;
     const PlanarCoordinates pc = planarCoordinates(patch, world);
     return PatchCoordinates{glm::vec2(pc.u_mm, pc.v_mm), glm::vec3(pc.tangent)};
@@ -111,8 +148,8 @@ PatchCoordinatesFn SceneResources::patchCoordinates() const {
 }
 
 void SceneResources::applyLegends(FrameSettings& settings) const {
-  settings.height_range_um = height_range_um_;
-  settings.ra_range_um = ra_range_um_;
+  settings.height_range_um = impl_->height_range_um;
+  settings.ra_range_um = impl_->ra_range_um;
 }
 
 }  // namespace dextwin::render

@@ -1,4 +1,4 @@
-#include "dextwin/render/shader_compile.h"
+#include "shader_compile.h"
 
 #include <algorithm>
 #include <array>

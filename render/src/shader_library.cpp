@@ -1,9 +1,9 @@
 #include "dextwin/render/shader_library.h"
 
 #include "dextwin/render/builtin_shaders.h"
-#include "dextwin/render/gl_object.h"
-#include "dextwin/render/shader_compile.h"
 #include "dextwin/sim/core/format.h"
+#include "gl_object.h"
+#include "shader_compile.h"
 
 #include <algorithm>
 #include <array>
@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 
 #ifndef DEXTWIN_SHADER_DIR
@@ -754,7 +755,10 @@ fs::path ShaderLibrary::sourceTreeDirectory() {
   return fs::path(DEXTWIN_SHADER_DIR);
 }
 
-Result<GLuint> ShaderLibrary::program(const ProgramSpec& spec, const FeatureSet& features) {
+// program() hands out GL names as unsigned int, so that its header includes no GL.
+static_assert(std::is_same_v<GLuint, unsigned int>);
+
+Result<unsigned int> ShaderLibrary::program(const ProgramSpec& spec, const FeatureSet& features) {
   Result<Variant*> v = impl_->variant(spec, features);
   if (!v.ok()) return v.error();
   return (*v)->program.get();

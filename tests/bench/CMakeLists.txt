@@ -16,10 +16,10 @@ target_include_directories(bench_topography PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 target_compile_definitions(bench_topography PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 
 add_executable(bench_render_io bench_render_io.cpp)
-target_link_libraries(bench_render_io PRIVATE dextwin_render benchmark::benchmark dextwin_warnings)
+target_link_libraries(bench_render_io PRIVATE dextwin_render_internals benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_render_io PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
 add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE dextwin_render dextwin_sim_scene benchmark::benchmark dextwin_warnings)
+target_link_libraries(bench_render PRIVATE dextwin_render_internals dextwin_sim_scene benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_render PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")

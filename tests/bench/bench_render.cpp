@@ -29,6 +29,7 @@
 #include "dextwin/render/frame_encode.h"
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/scene_resources.h"
+#include "gl_object.h"
 #include "image_compare.h"
 #include "render_scene.h"
 

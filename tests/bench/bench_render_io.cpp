@@ -16,8 +16,8 @@
 #include "dextwin/render/frame_encode.h"
 #include "dextwin/render/offscreen_target.h"
 #include "dextwin/render/readback_pool.h"
-#include "dextwin/render/shader_compile.h"
 #include "image_compare.h"
+#include "shader_compile.h"
 
 #include <benchmark/benchmark.h>
 

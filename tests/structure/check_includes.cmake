@@ -10,7 +10,8 @@
 #  2. sim knows no GL, EGL, sockets, server, renderer or (but for sim/scene/src) protobuf.
 #  3. Internals stay in their room: a quoted include that is not "dextwin/..." names a file in
 #     the including file's own directory, and public headers (include/) include no internals.
-#  4. render knows no protobuf (so not sim/scene either), no sockets.
+#  4. render knows no protobuf (so not sim/scene either), no sockets; render's public headers
+#     (render/include/) include no GL or EGL header (GL lives in render/src/).
 #  5. "dextwin/..." includes name headers that exist (a moved header leaves no stale include).
 # tests/ may include anything (white-box tests link a room's _internals target).
 cmake_minimum_required(VERSION 3.25)
@@ -145,6 +146,10 @@ foreach(file IN LISTS sources)
       endif()
       if(path MATCHES "^(boost/asio|boost/beast|grpc|grpcpp|sys/socket\\.h|netinet/)")
         violation("${file}" ${line_no} "${line}" "render knows no sockets")
+      endif()
+      if(public AND path MATCHES "^(GL|EGL|GLES[0-9]*|KHR)/")
+        violation("${file}" ${line_no} "${line}"
+                  "render's public headers include no GL or EGL (GL lives in render/src/)")
       endif()
     endif()
   endforeach()

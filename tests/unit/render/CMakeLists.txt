@@ -1,6 +1,10 @@
 # Unit tests of dextwin_render. Unlike the CPU-only suites they need an OpenGL 4.3+ core context
 # through EGL — Mesa's llvmpipe is enough, no GPU — and carry the label "render", so GL failures
-# point at GL (`ctest -L render` runs only them, `ctest -LE render` skips them).
+# point at GL (`ctest -L render` runs only them, `ctest -LE render` skips them). They are
+# white-box: they call GL and use render's internals (dextwin_render_internals).
+# render_plan_tests needs no context and carries the label "plan" (not matching `-L render` or
+# `-LE render`, which are regular expressions): the frame planner, and a translation unit that
+# includes every public header and fails to compile if GL or EGL leaks into them.
 #
 # One executable per area, so that each links only what it tests.
 
@@ -8,7 +12,7 @@
 add_library(render_test_support STATIC gl_test.cpp)
 target_include_directories(render_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(render_test_support PUBLIC dextwin_render GTest::gtest
+target_link_libraries(render_test_support PUBLIC dextwin_render_internals GTest::gtest
                       PRIVATE dextwin_warnings)
 
 function(dextwin_render_test name)
@@ -42,3 +46,9 @@ dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp
 # tests/support/render_scene.h).
 dextwin_render_test(render_golden_tests golden_test.cpp deferred_test.cpp)
 target_link_libraries(render_golden_tests PRIVATE dextwin_sim_scene)
+
+# The frame planner without GL, and the public headers without GL: links dextwin_render only
+# (not its internals), so render/src is not on its include path.
+add_executable(render_plan_tests frame_plan_test.cpp gl_free_api_test.cpp)
+target_link_libraries(render_plan_tests PRIVATE dextwin_render GTest::gtest_main dextwin_warnings)
+gtest_discover_tests(render_plan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "plan")

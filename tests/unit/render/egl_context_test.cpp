@@ -1,8 +1,8 @@
 // EglContext: device enumeration and selection, versions, fallback, threads, ownership.
 #include "dextwin/render/egl_context.h"
 
-#include "dextwin/render/gl.h"
-#include "dextwin/render/gl_object.h"
+#include "gl.h"
+#include "gl_object.h"
 #include "gl_test.h"
 
 #include <gtest/gtest.h>

@@ -2,11 +2,11 @@
 // a spot's lobe widens with roughness), a seam-free lookup across the azimuth wrap, SH9
 // irradiance against the analytic answer, the studio's known radiances, and files through
 // OpenImageIO (a written EXR read back; missing and non-image files named in the error).
-#include "dextwin/render/environment.h"
+#include "environment.h"
 
 #include "dextwin/render/offscreen_target.h"
-#include "dextwin/render/shader_compile.h"
 #include "gl_test.h"
+#include "shader_compile.h"
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>

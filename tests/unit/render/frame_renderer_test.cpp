@@ -2,7 +2,9 @@
 // incremental chunk upload, culling, and the metal view's Blinn-Phong against its closed form.
 #include "dextwin/render/frame_renderer.h"
 
+#include "chunk_buffers.h"
 #include "dextwin/render/builtin_shaders.h"
+#include "dextwin/render/lod_select.h"
 #include "gl_test.h"
 
 #include <unistd.h>

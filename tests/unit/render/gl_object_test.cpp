@@ -1,5 +1,5 @@
 // GlObject: each kind is made, moved, released, adopted and deleted as its owner says.
-#include "dextwin/render/gl_object.h"
+#include "gl_object.h"
 
 #include "gl_test.h"
 

@@ -2,8 +2,8 @@
 // row order, limits and the GL state a readback leaves.
 #include "dextwin/render/offscreen_target.h"
 
-#include "dextwin/render/shader_compile.h"
 #include "gl_test.h"
+#include "shader_compile.h"
 
 #include <gtest/gtest.h>
 

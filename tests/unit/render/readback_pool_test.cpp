@@ -4,8 +4,8 @@
 #include "dextwin/render/readback_pool.h"
 
 #include "dextwin/render/offscreen_target.h"
-#include "dextwin/render/shader_compile.h"
 #include "gl_test.h"
+#include "shader_compile.h"
 
 #include <gtest/gtest.h>
 

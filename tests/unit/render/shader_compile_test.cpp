@@ -1,5 +1,5 @@
 // shader_compile: a good program links; compile and link errors carry the driver's info log.
-#include "dextwin/render/shader_compile.h"
+#include "shader_compile.h"
 
 #include "gl_test.h"
 

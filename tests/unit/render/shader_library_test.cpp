@@ -3,8 +3,8 @@
 #include "dextwin/render/shader_library.h"
 
 #include "dextwin/render/builtin_shaders.h"
-#include "dextwin/render/gl_object.h"
 #include "dextwin/render/offscreen_target.h"
+#include "gl_object.h"
 #include "gl_test.h"
 
 #include <gtest/gtest.h>

@@ -1,9 +1,9 @@
 // surface_detail: gradient noise (analytic gradient, periodicity, range, filtering) and
 // height-field normals (sine patches on a plane and a cylinder against analytic normals; the
 // slope-moment filtering against the analytic slope variance), drawn into RGBA32F targets.
-#include "dextwin/render/height_texture.h"
 #include "dextwin/render/offscreen_target.h"
-#include "dextwin/render/shader_compile.h"
+#include "height_texture.h"
+#include "shader_compile.h"
 
 #include "gl_test.h"
 

@@ -7,13 +7,14 @@
 // Readback is synchronous (glReadPixels into client memory); reading through pooled pixel buffer
 // objects, so that encoding never waits on drawing, is left for a later step.
 //
-// Needs the context current (egl_context.h); the GL objects belong to it (gl_object.h).
+// Needs the context current (egl_context.h); the GL objects belong to it.
 #pragma once
 
 #include "dextwin/render/error.h"
-#include "dextwin/render/gl_object.h"
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -24,10 +25,11 @@ enum class ColorFormat { Rgba8, Rgba16F, Rgba32F };
 // "RGBA8", "RGBA16F", "RGBA32F".
 const char* colorFormatName(ColorFormat format);
 
-// The name of a glCheckFramebufferStatus result ("GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE").
-std::string framebufferStatusName(GLenum status);
+// The name of a glCheckFramebufferStatus result ("GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE"); the
+// code is a GLenum (unsigned int).
+std::string framebufferStatusName(unsigned int status);
 // The name of a glGetError code ("GL_INVALID_OPERATION").
-std::string glErrorName(GLenum error);
+std::string glErrorName(unsigned int error);
 
 struct TargetSettings {
   int width_px = 0;
@@ -42,8 +44,9 @@ class OffscreenTarget {
   // context allows, with its limit) or the framebuffer and its incomplete status.
   static Result<OffscreenTarget> create(const TargetSettings& settings);
 
-  OffscreenTarget(OffscreenTarget&&) noexcept = default;
-  OffscreenTarget& operator=(OffscreenTarget&&) noexcept = default;
+  OffscreenTarget(OffscreenTarget&&) noexcept;
+  OffscreenTarget& operator=(OffscreenTarget&&) noexcept;
+  ~OffscreenTarget();
 
   // Binds the drawing framebuffer (multisampled, or the resolved one for 1 sample) to
   // GL_FRAMEBUFFER and sets the viewport to the whole target.
@@ -62,20 +65,19 @@ class OffscreenTarget {
   int height() const { return settings_.height_px; }
   int samples() const { return settings_.samples; }
   ColorFormat colorFormat() const { return settings_.color; }
-  GLuint drawFramebuffer() const;
-  GLuint resolvedFramebuffer() const { return resolved_fbo_.get(); }
-  GLuint resolvedColorTexture() const { return resolved_color_.get(); }
+  // The GL names (GLuint) of its framebuffers and resolved colour texture, for code that draws
+  // or reads with GL itself.
+  unsigned int drawFramebuffer() const;
+  unsigned int resolvedFramebuffer() const;
+  unsigned int resolvedColorTexture() const;
 
  private:
-  OffscreenTarget() = default;
-  void read(GLenum type, void* pixels, std::size_t pixel_bytes) const;
+  struct Impl;  // offscreen_target.cpp: the renderbuffers, texture and framebuffers
+  OffscreenTarget();
+  void read(unsigned int type, void* pixels, std::size_t pixel_bytes) const;
 
   TargetSettings settings_;  // samples: what GL gave (it may round a count up)
-  Renderbuffer msaa_color_;  // 0 for 1 sample
-  Renderbuffer depth_;       // multisampled with msaa_fbo_, else attached to resolved_fbo_
-  Texture resolved_color_;
-  Framebuffer msaa_fbo_;  // 0 for 1 sample
-  Framebuffer resolved_fbo_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace dextwin::render

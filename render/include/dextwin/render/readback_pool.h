@@ -25,15 +25,12 @@
 
 #include "dextwin/render/error.h"
 #include "dextwin/render/frame_encode.h"
-#include "dextwin/render/gl_object.h"
 #include "dextwin/render/offscreen_target.h"
 
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <optional>
-#include <vector>
 
 namespace dextwin::render {
 
@@ -75,45 +72,21 @@ class ReadbackPool {
   Result<PooledFrame> finish(ReadbackTicket ticket);
 
   // Readbacks issued and not yet taken (in a PBO or copied out and held).
-  std::size_t pending() const { return pending_.size(); }
+  std::size_t pending() const;
   // Readbacks holding a PBO now.
   std::size_t inFlight() const;
-  int bufferCount() const { return settings_.buffers; }
+  int bufferCount() const;
   // CPU frames allocated so far (not reused): stays flat once the pool has warmed up.
   std::size_t framesAllocated() const;
   // Released frames waiting on the free list.
   std::size_t framesFree() const;
 
  private:
-  struct Slot {
-    Buffer pbo;
-    std::size_t capacity_bytes = 0;
-    Sync fence;
-    std::uint64_t ticket = 0;  // 0: free
-  };
-  struct Pending {
-    std::uint64_t ticket = 0;
-    int slot = -1;  // -1: already copied out into `frame`
-    int width_px = 0;
-    int height_px = 0;
-    PixelType type = PixelType::Rgba8;
-    PooledFrame frame;
-  };
-  class FreeList;  // released frames for reuse (readback_pool.cpp)
-  struct Recycle;  // a frame's deleter: hands its storage to the FreeList
+  struct Impl;  // readback_pool.cpp: the PBOs and fences, the pending readbacks, the free list
 
   explicit ReadbackPool(const ReadbackSettings& settings);
-  std::deque<Pending>::iterator find(std::uint64_t ticket);
-  // Waits (up to timeout_ns; 0 polls) for the slot's fence: true when it signalled.
-  Result<bool> waitFence(Slot& slot, std::uint64_t timeout_ns);
-  // Maps the slot's PBO, copies it into a pooled frame flipping rows, unmaps and frees the slot.
-  Status copyOut(Pending& pending);
 
-  ReadbackSettings settings_;
-  std::vector<Slot> slots_;
-  std::deque<Pending> pending_;  // in begin() order
-  std::uint64_t next_ticket_ = 1;
-  std::shared_ptr<FreeList> free_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace dextwin::render

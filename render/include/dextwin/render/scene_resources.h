@@ -2,19 +2,18 @@
 // its tags, its micro-topography patches as textures, the studio environment and lights, and the
 // legends of the analysis views — made once per scene and shared by every frame and viewer.
 //
-// Needs the context current; the textures belong to it. The scene's patches must outlive it
-// (planar patch coordinates read them when chunks upload).
+// Needs the context current; the textures belong to it (and are hidden here: render/src/'s
+// environment.h and height_texture.h). The scene's patches must outlive it (planar patch
+// coordinates read them when chunks upload).
 #pragma once
 
-#include "dextwin/render/environment.h"
+#include "dextwin/render/environment_settings.h"
 #include "dextwin/render/frame_renderer.h"
-#include "dextwin/render/height_texture.h"
 #include "dextwin/render/material.h"
 #include "dextwin/sim/process/patch_source.h"
 
-#include <optional>
+#include <memory>
 #include <span>
-#include <vector>
 
 namespace dextwin::render {
 
@@ -36,34 +35,29 @@ class SceneResources {
                                        std::span<const sim::PatchSource> patches,
                                        const SceneResourcesOptions& options = {});
 
-  SceneResources(SceneResources&&) noexcept = default;
-  SceneResources& operator=(SceneResources&&) noexcept = default;
+  SceneResources(SceneResources&&) noexcept;
+  SceneResources& operator=(SceneResources&&) noexcept;
+  ~SceneResources();
 
-  // What FrameRenderer::render takes; valid while this object lives and is not moved.
+  // What FrameRenderer::render takes; valid while this object lives.
   SceneLook look() const;
-  // Planar patch coordinates for the chunk upload (FrameRenderer::render's last argument).
+  // Planar patch coordinates for the chunk upload (FrameRenderer::render's last argument); valid
+  // while this object lives.
   PatchCoordinatesFn patchCoordinates() const;
   // Sets the height and roughness legends of `settings` from the patches and their Ra.
   void applyLegends(FrameSettings& settings) const;
 
-  MaterialTable& materials() { return materials_; }
-  const MaterialTable& materials() const { return materials_; }
-  const Environment* environment() const { return environment_ ? &*environment_ : nullptr; }
-  const std::vector<HeightTexture>& patches() const { return textures_; }
-  double environmentMs() const { return environment_ms_; }
+  MaterialTable& materials();
+  const MaterialTable& materials() const;
+  // The studio environment (null where SceneResourcesOptions::environment is false).
+  const Environment* environment() const;
+  double environmentMs() const;
 
  private:
-  explicit SceneResources(MaterialTable materials) : materials_(std::move(materials)) {}
+  struct Impl;  // scene_resources.cpp: the materials, the textures and the environment
+  explicit SceneResources(std::unique_ptr<Impl> impl);
 
-  MaterialTable materials_;
-  std::vector<HeightTexture> textures_;
-  std::vector<const HeightTexture*> texture_ptrs_;
-  std::vector<const sim::HeightPatch*> sources_;  // per texture
-  std::optional<Environment> environment_;
-  std::vector<Light> lights_;
-  glm::vec2 height_range_um_{-3.0f, 3.0f};
-  glm::vec2 ra_range_um_{0.0f, 2.0f};
-  double environment_ms_ = 0;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace dextwin::render

@@ -49,7 +49,6 @@
 #pragma once
 
 #include "dextwin/render/error.h"
-#include "dextwin/render/gl.h"
 
 #include <spdlog/logger.h>
 
@@ -134,12 +133,13 @@ class ShaderLibrary {
   static std::filesystem::path sourceTreeDirectory();
 
   // The program for a spec and feature set: compiled on first use, cached by (spec, features).
-  // The GL name stays valid until the library is destroyed or a reload replaces it (call this
-  // every frame; a cache hit is a map lookup). Error: the first compile failed (file and line in
-  // it). A failed first compile is cached too (returned again without recompiling, so a frame
-  // loop does not recompile or re-log it) and retried by reloadChanged() when a file it read
-  // changes. Bad feature names and spec fields are Errors that are not cached.
-  Result<GLuint> program(const ProgramSpec& spec, const FeatureSet& features);
+  // The value is the program's GL name (a GLuint). It stays valid until the library is destroyed or
+  // a reload replaces it (call this every frame; a cache hit is a map lookup). Error: the first
+  // compile failed (file and line in it). A failed first compile is cached too (returned again
+  // without recompiling, so a frame loop does not recompile or re-log it) and retried by
+  // reloadChanged() when a file it read changes. Bad feature names and spec fields are Errors that
+  // are not cached.
+  Result<unsigned int> program(const ProgramSpec& spec, const FeatureSet& features);
 
   // Checks the files every cached program read (modification time and size, via std::filesystem,
   // and whether the name now resolves to the directory or the built-in copy) and rebuilds the

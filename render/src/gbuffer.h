@@ -20,7 +20,7 @@
 #pragma once
 
 #include "dextwin/render/error.h"
-#include "dextwin/render/gl_object.h"
+#include "gl_object.h"
 
 namespace dextwin::render {
 

@@ -9,7 +9,7 @@
 // (every upload here is of floats), no row length, no skips.
 #pragma once
 
-#include "dextwin/render/gl.h"
+#include "gl.h"
 
 namespace dextwin::render {
 

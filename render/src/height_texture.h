@@ -28,9 +28,9 @@
 #pragma once
 
 #include "dextwin/render/error.h"
-#include "dextwin/render/gl_object.h"
 #include "dextwin/sim/topography/height_patch.h"
 #include "dextwin/sim/topography/local_roughness.h"
+#include "gl_object.h"
 
 namespace dextwin::render {
 

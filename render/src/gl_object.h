@@ -15,7 +15,7 @@
 // context (or one sharing its objects) is current; deleting 0 is never sent to GL.
 #pragma once
 
-#include "dextwin/render/gl.h"
+#include "gl.h"
 
 #include <utility>
 

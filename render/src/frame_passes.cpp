@@ -1,0 +1,259 @@
+#include "frame_passes.h"
+
+#include "environment.h"
+#include "height_texture.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+
+namespace dextwin::render {
+
+namespace {
+
+glm::mat4 toFloat(const glm::dmat4& m) {
+  return glm::mat4(m);
+}
+
+// The solid's surfaces: nearest wins, back faces culled (the mesh is closed and outward).
+void depthTestSurfaces() {
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glFrontFace(GL_CCW);
+}
+
+void drawElements(const sim::TagRange& g) {
+  glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(g.index_count), GL_UNSIGNED_INT,
+                 reinterpret_cast<const void*>(static_cast<std::uintptr_t>(g.first_index) *
+                                               sizeof(std::uint32_t)));
+}
+
+}  // namespace
+
+GLint UniformCache::location(GLuint program, const char* name) {
+  auto& cache = cache_[program];
+  auto it = cache.find(name);
+  if (it == cache.end()) it = cache.emplace(name, glGetUniformLocation(program, name)).first;
+  return it->second;
+}
+
+FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const FramePlan& plan,
+                         const ChunkBuffers& buffers, const SceneLook& look, const Camera& camera,
+                         const FrameSettings& settings, FrameStats& stats)
+    : shaders_(shaders),
+      uniforms_(uniforms),
+      plan_(plan),
+      look_(look),
+      materials_(*look.materials),
+      camera_(camera),
+      settings_(settings),
+      stats_(stats),
+      clip_from_target_(camera.projection() * camera.viewFromTarget()),
+      eye_rel_(camera.eye_mm - camera.target_mm),
+      light_count_(static_cast<int>(std::min<std::size_t>(look.lights.size(), 4))) {
+  chunks_.reserve(plan.visible.size());
+  for (const PlannedChunk& p : plan.visible)
+    chunks_.push_back((p.cluster ? buffers.clusters() : buffers.chunks())[p.index]);
+  for (int i = 0; i < light_count_; ++i) {
+    light_dirs_.push_back(glm::normalize(look.lights[static_cast<std::size_t>(i)].direction));
+    light_colors_.push_back(look.lights[static_cast<std::size_t>(i)].color);
+  }
+}
+
+const ChunkGeometry::Level& FramePasses::levelOf(std::size_t i) const {
+  return chunks_[i]->levels[static_cast<std::size_t>(plan_.visible[i].level)];
+}
+
+void FramePasses::setFrameUniforms(GLuint p, const FeatureSet& features) {
+  const auto u = [&](const char* name) { return uniforms_.location(p, name); };
+  glProgramUniform3fv(p, u("u_target_mm"), 1, glm::value_ptr(glm::vec3(camera_.target_mm)));
+  glProgramUniform3fv(p, u("u_eye_rel_mm"), 1, glm::value_ptr(eye_rel_));
+  glProgramUniform1f(p, u("u_exposure"), settings_.exposure);
+  glProgramUniform1i(p, u("u_light_count"), light_count_);
+  if (light_count_ > 0) {
+    glProgramUniform3fv(p, u("u_light_dir"), light_count_, glm::value_ptr(light_dirs_[0]));
+    glProgramUniform3fv(p, u("u_light_color"), light_count_, glm::value_ptr(light_colors_[0]));
+  }
+  glProgramUniform2fv(p, u("u_height_range_um"), 1, glm::value_ptr(settings_.height_range_um));
+  glProgramUniform2fv(p, u("u_ra_range_um"), 1, glm::value_ptr(settings_.ra_range_um));
+  if (look_.environment && features.count("ENVIRONMENT")) look_.environment->bind(p);
+}
+
+void FramePasses::setMaterialUniforms(GLuint p, const FeatureSet& features, std::uint32_t m) {
+  const auto u = [&](const char* name) { return uniforms_.location(p, name); };
+  const Material& mat = materials_.material(m);
+  glProgramUniform3fv(p, u("u_base_color"), 1, glm::value_ptr(mat.base_color));
+  glProgramUniform3fv(p, u("u_tag_color"), 1, glm::value_ptr(mat.tag_color));
+  glProgramUniform1f(p, u("u_ambient"), mat.ambient);
+  glProgramUniform1f(p, u("u_diffuse"), mat.diffuse);
+  glProgramUniform1f(p, u("u_specular"), mat.specular);
+  glProgramUniform1f(p, u("u_shininess"), mat.shininess);
+  glProgramUniform1f(p, u("u_reflection"), mat.reflection);
+  glProgramUniform3fv(p, u("u_f0"), 1, glm::value_ptr(mat.f0));
+  glProgramUniform1f(p, u("u_roughness"), mat.roughness);
+  glProgramUniform3fv(p, u("u_noise_wavelength_mm"), 1, glm::value_ptr(mat.noise_wavelength_mm));
+  glProgramUniform1f(p, u("u_noise_amplitude"), mat.noise_amplitude);
+  glProgramUniform1i(p, u("u_noise_octaves"), mat.noise_octaves);
+  glProgramUniform1i(p, u("u_noise_seed"), static_cast<GLint>(m));
+  glProgramUniform1f(p, u("u_ra_um"), mat.ra_um);
+  if (features.count("HEIGHT_FIELD")) look_.patches[static_cast<std::size_t>(mat.patch)]->bind(p);
+}
+
+void FramePasses::setChunk(GLuint p, const GpuChunk& c) {
+  const glm::dvec3 offset = c.origin_mm - camera_.target_mm;
+  const glm::mat4 clip = toFloat(clip_from_target_ * glm::translate(glm::dmat4(1.0), offset));
+  glProgramUniformMatrix4fv(p, uniforms_.location(p, "u_clip_from_chunk"), 1, GL_FALSE,
+                            glm::value_ptr(clip));
+  glProgramUniform3fv(p, uniforms_.location(p, "u_chunk_offset_mm"), 1,
+                      glm::value_ptr(glm::vec3(offset)));
+  glBindVertexArray(c.vertex_array.get());
+}
+
+void FramePasses::drawGroup(const sim::TagRange& g) {
+  drawElements(g);
+  stats_.triangles_drawn += g.index_count / 3;
+  ++stats_.draw_calls;
+}
+
+Result<GLuint> FramePasses::useVariant(const ProgramSpec& spec, const FeatureSet& features) {
+  auto program = shaders_.program(spec, features);
+  if (!program) return program.error();
+  stats_.variants.push_back(features);
+  glUseProgram(*program);
+  setFrameUniforms(*program, features);
+  return *program;
+}
+
+Status FramePasses::drawForward(const OffscreenTarget& target) {
+  target.bindForDrawing();
+  const glm::vec3& bg = settings_.background_srgb;
+  glClearColor(bg.r, bg.g, bg.b, 1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  depthTestSurfaces();
+  for (const VariantGroup& variant : plan_.variants) {
+    auto program = useVariant(FrameRenderer::surfaceProgram(), variant.features);
+    if (!program) return program.error();
+    const GLuint p = *program;
+    std::vector<bool> in_variant(materials_.materials().size(), false);
+    for (std::uint32_t m : variant.materials) in_variant[m] = true;
+    std::uint32_t bound_material = ~0u;
+    for (std::size_t i = 0; i < chunks_.size(); ++i) {
+      bool chunk_set = false;
+      for (const sim::TagRange& g : levelOf(i).groups) {
+        const std::uint32_t m = materials_.materialOf(g.tag);
+        if (!in_variant[m] || g.index_count == 0) continue;
+        if (!chunk_set) {
+          setChunk(p, *chunks_[i]);
+          chunk_set = true;
+        }
+        if (m != bound_material) {
+          setMaterialUniforms(p, variant.features, m);
+          bound_material = m;
+        }
+        drawGroup(g);
+      }
+    }
+  }
+  return {};
+}
+
+Status FramePasses::drawSurfaceBuffers(GBuffer& gbuffer) {
+  const bool planar = plan_.planar_patch_in_view;
+  auto surfaces = shaders_.program(FrameRenderer::surfaceBuffersProgram(),
+                                   planar ? FeatureSet{"PATCH_COORDINATES"} : FeatureSet{});
+  if (!surfaces) return surfaces.error();
+  if (Status s = gbuffer.bindForSurfaces(planar); !s) return s.error();
+  glClearDepth(1.0);
+  glClearStencil(0);
+  glStencilMask(0xFF);
+  glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  depthTestSurfaces();
+  glEnable(GL_STENCIL_TEST);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+  const GLuint sp = *surfaces;
+  glUseProgram(sp);
+  GLint stencil_ref = -1;
+  for (std::size_t i = 0; i < chunks_.size(); ++i) {
+    bool chunk_set = false;
+    for (const sim::TagRange& g : levelOf(i).groups) {
+      if (g.index_count == 0) continue;
+      const GLint slot = plan_.stencil_slot[materials_.materialOf(g.tag)];
+      if (!chunk_set) {
+        setChunk(sp, *chunks_[i]);
+        chunk_set = true;
+      }
+      if (slot != stencil_ref) {
+        glStencilFunc(GL_ALWAYS, slot, 0xFF);
+        stencil_ref = slot;
+      }
+      drawGroup(g);
+    }
+  }
+  return {};
+}
+
+Status FramePasses::shadeSurfaceBuffers(GBuffer& gbuffer, VertexArray& empty_vertex_array,
+                                        const OffscreenTarget& target) {
+  if (Status s = gbuffer.bindForShading(target.resolvedColorTexture()); !s) return s.error();
+  const glm::vec3& bg = settings_.background_srgb;
+  glClearColor(bg.r, bg.g, bg.b, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+  glStencilMask(0);
+  glEnable(GL_SCISSOR_TEST);
+  gbuffer.bindTextures();
+  if (!empty_vertex_array) empty_vertex_array = VertexArray::create();
+  glBindVertexArray(empty_vertex_array.get());
+  for (const VariantGroup& variant : plan_.variants) {
+    auto program = useVariant(FrameRenderer::deferredProgram(), variant.features);
+    if (!program) return program.error();
+    const GLuint p = *program;
+    for (std::uint32_t m : variant.materials) {
+      const PixelRect& rect = plan_.screen_rect[m];
+      if (rect.empty()) continue;
+      setMaterialUniforms(p, variant.features, m);
+      glStencilFunc(GL_EQUAL, plan_.stencil_slot[m], 0xFF);
+      glScissor(rect.x, rect.y, rect.width, rect.height);
+      glDrawArrays(GL_TRIANGLES, 0, 3);
+      ++stats_.draw_calls;
+    }
+  }
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
+  glStencilMask(0xFF);
+  return {};
+}
+
+Status FramePasses::drawNormals() {
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  auto program = shaders_.program(FrameRenderer::normalsProgram(), {});
+  if (!program) return program.error();
+  const GLuint p = *program;
+  glUseProgram(p);
+  glProgramUniform1f(p, uniforms_.location(p, "u_normal_length_mm"), settings_.normal_length_mm);
+  for (std::size_t i = 0; i < chunks_.size(); ++i) {
+    setChunk(p, *chunks_[i]);
+    for (const sim::TagRange& g : levelOf(i).groups) {
+      drawElements(g);
+      ++stats_.draw_calls;
+    }
+  }
+  return {};
+}
+
+void FramePasses::finish(const OffscreenTarget& target) {
+  if (plan_.deferred) target.bindForDrawing();  // as the forward path leaves it
+  glBindVertexArray(0);
+  glUseProgram(0);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DEPTH_TEST);
+}
+
+}  // namespace dextwin::render
