@@ -544,6 +544,14 @@ GridPlan planGrid(const CutSetup& s, const DexelGrid& grid, int k) {
 // Step 3, per row: subtracts the pieces the cut removes from each ray of row iv that can meet
 // material, and marks the chunks the changed rays reach. Rows of different pool blocks may be
 // cut from different threads.
+// The rays of a row a cut changed and the span they changed along the ray. Each way of cutting a
+// row keeps its own as a local value, so that it stays in registers across the subtractions.
+struct RowChange {
+  std::uint64_t rays = 0;
+  int lo = std::numeric_limits<int>::max(), hi = -1;
+  double t_lo = kInf, t_hi = -kInf;
+};
+
 class RowCutter {
  public:
   RowCutter(const CutSetup& setup, const GridPlan& plan, DexelGrid& grid, ChunkFlags& chunks,
@@ -551,45 +559,48 @@ class RowCutter {
       : s_(setup), plan_(plan), grid_(grid), chunks_(chunks), iv_(iv) {}
 
   // Cuts the row; returns how many rays changed.
-  std::uint64_t cut() {
+  std::uint64_t cut() const {
+    RowChange change;
     switch (plan_.kind) {
       case RowKind::AlongAxis:
-        cutAlongAxis();
+        change = cutAlongAxis();
         break;
       case RowKind::AcrossAxialAlongRow:
-        cutAcrossAxialAlongRow();
+        change = cutAcrossAxialAlongRow();
         break;
       case RowKind::AcrossAxialPerRow:
-        cutAcrossAxialPerRow();
+        change = cutAcrossAxialPerRow();
         break;
     }
-    if (changed_hi_ >= 0) {
-      chunks_.markSpan(plan_.rays.k, changed_lo_, changed_hi_, iv_, t_lo_, t_hi_, s_.frame->h_mm);
+    if (change.hi >= 0) {
+      chunks_.markSpan(plan_.rays.k, change.lo, change.hi, iv_, change.t_lo, change.t_hi,
+                       s_.frame->h_mm);
     }
-    return updates_;
+    return change.rays;
   }
 
  private:
-  // Subtracts r's pieces from ray iu, noting the ray and span when it changed.
-  void apply(int iu, const RayCut& r) {
+  // Subtracts r's pieces from ray iu, noting the ray and span in `change` when it changed.
+  void apply(int iu, const RayCut& r, RowChange& change) const {
     bool changed = false;
     for (int i = 0; i < r.count; ++i) {
       const Piece& p = r.piece[i];
       if (p.q0 < p.q1) changed |= grid_.subtract(iu, iv_, p.q0, p.q1, p.n0, p.n1, s_.tag);
     }
     if (changed) {
-      ++updates_;
-      changed_lo_ = std::min(changed_lo_, iu);
-      changed_hi_ = std::max(changed_hi_, iu);
-      t_lo_ = std::min(t_lo_, std::max(r.lo, 0.0));
-      t_hi_ = std::max(t_hi_, std::min(r.hi, plan_.rays.length));
+      ++change.rays;
+      change.lo = std::min(change.lo, iu);
+      change.hi = std::max(change.hi, iu);
+      change.t_lo = std::min(change.t_lo, std::max(r.lo, 0.0));
+      change.t_hi = std::max(change.t_hi, std::min(r.hi, plan_.rays.length));
     }
   }
 
   // Across the axis, off the pass: ray iu at axial position a with limit radius g and offset w
   // from the axis; only the pieces that can meet material get normals (the others change
   // nothing: dropped).
-  void cutAcrossRay(int iu, double a, double g, double w, const LineInWedge* in) {
+  void cutAcrossRay(int iu, double a, double g, double w, const LineInWedge* in,
+                    RowChange& change) const {
     RayCut r;
     PieceEnds ends[3];
     plan_.rays.acrossPieces(g, w, in, r, ends);
@@ -597,12 +608,13 @@ class RowCutter {
     const unsigned mask = materialPieces(grid_, iu, iv_, r);
     if (mask == 0) return;
     plan_.rays.encode(a, w, mask, r, ends);
-    apply(iu, r);
+    apply(iu, r, change);
   }
 
   // Rays along the axis: the radius is constant along each; the removed span is the pass widened
   // by the nose at that radius.
-  void cutAlongAxis() {
+  RowChange cutAlongAxis() const {
+    RowChange change;
     const GridFrame& frame = *s_.frame;
     const Local& cut = s_.cut;
     const int u = plan_.u, v = plan_.v;
@@ -610,15 +622,16 @@ class RowCutter {
     const IndexRanges ranges = alongAxisCandidates(dv);
     for (int i = 0; i < ranges.n; ++i) {
       for (int iu = ranges.lo[i]; iu <= ranges.hi[i]; ++iu) {
-        Vec3 d(0.0);
-        d[u] = frame.node(iu) - cut.point[u];
-        d[v] = dv;
-        const double rho = glm::length(d);
+        // The ray's distance from the axis, as glm::length of its offset (the axis component 0:
+        // the same sum), without building the offset vector on this hot path.
+        const double du = frame.node(iu) - cut.point[u];
+        const double rho = std::sqrt(du * du + dv * dv);
         if (!(rho > cut.radius)) continue;
-        if (plan_.rays.wedge != nullptr && !s_.wedge.contains(Vec2(d[u], d[v]))) continue;
-        cutAlongAxisRay(iu, d, rho);
+        if (plan_.rays.wedge != nullptr && !s_.wedge.contains(Vec2(du, dv))) continue;
+        cutAlongAxisRay(iu, du, dv, rho, change);
       }
     }
+    return change;
   }
 
   // The rays of the row that can be cut: within the stock's reach, not well inside the finished
@@ -672,8 +685,8 @@ class RowCutter {
     return out;
   }
 
-  // One ray along the axis at offset d (distance rho) from it, beyond the finished radius.
-  void cutAlongAxisRay(int iu, const Vec3& d, double rho) {
+  // One ray along the axis at offset (du, dv) (distance rho) from it, beyond the finished radius.
+  void cutAlongAxisRay(int iu, double du, double dv, double rho, RowChange& change) const {
     const Local& cut = s_.cut;
     const GridFrame& frame = *s_.frame;
     const int k = plan_.rays.k;
@@ -696,43 +709,50 @@ class RowCutter {
       p.n0 = plan_.enc_end_plus;
       p.n1 = plan_.enc_end_minus;
     } else {
+      Vec3 d(0.0);
+      d[plan_.u] = du;
+      d[plan_.v] = dv;
       const Vec3 rho_hat = d / rho;
       p.n0 = encodeNormal(cut.normal(cut.a0 - off, rho, rho_hat));
       p.n1 = encodeNormal(cut.normal(cut.a1 + off, rho, rho_hat));
     }
-    apply(iu, r);
+    apply(iu, r, change);
   }
 
   // Rays across the axis, the axial position along the row: the rays the pass reaches.
-  void cutAcrossAxialAlongRow() {
+  RowChange cutAcrossAxialAlongRow() const {
+    RowChange change;
     const double w = s_.frame->node(iv_) - s_.cut.point[plan_.offset_axis];
     const LineInWedge* in = plan_.lineAt(iv_);
-    if (in != nullptr && in->n == 0) return;  // the line misses the wedge
+    if (in != nullptr && in->n == 0) return change;  // the line misses the wedge
     for (int iu = plan_.axial_lo; iu <= plan_.axial_hi; ++iu) {
       const std::size_t i = static_cast<std::size_t>(iu - plan_.axial_lo);
       if (plan_.in_pass[i]) {
-        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iv_)]);
+        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iv_)], change);
         continue;
       }
       const double g = plan_.limits[i];
       if (!std::isfinite(g)) continue;
-      cutAcrossRay(iu, s_.frame->node(iu), g, w, in);
+      cutAcrossRay(iu, s_.frame->node(iu), g, w, in, change);
     }
+    return change;
   }
 
   // Rays across the axis, one axial position for the row: the offsets within reach.
-  void cutAcrossAxialPerRow() {
+  RowChange cutAcrossAxialPerRow() const {
+    RowChange change;
     const double a = s_.frame->node(iv_);
     if (s_.cut.inPass(a)) {
       for (int iu = plan_.offset_lo; iu <= plan_.offset_hi; ++iu) {
-        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iu)]);
+        apply(iu, plan_.pass_cuts[static_cast<std::size_t>(iu)], change);
       }
     } else if (const double g = s_.cut.limit(a); std::isfinite(g)) {
       for (int iu = plan_.offset_lo; iu <= plan_.offset_hi; ++iu) {
         cutAcrossRay(iu, a, g, s_.frame->node(iu) - s_.cut.point[plan_.offset_axis],
-                     plan_.lineAt(iu));
+                     plan_.lineAt(iu), change);
       }
     }
+    return change;
   }
 
   const CutSetup& s_;
@@ -740,9 +760,6 @@ class RowCutter {
   DexelGrid& grid_;
   ChunkFlags& chunks_;
   const int iv_;
-  std::uint64_t updates_ = 0;
-  int changed_lo_ = std::numeric_limits<int>::max(), changed_hi_ = -1;
-  double t_lo_ = kInf, t_hi_ = -kInf;
 };
 
 // Step 4, per grid: the rows the plan reaches, block of pool rows by block, inline on one thread
