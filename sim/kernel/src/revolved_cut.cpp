@@ -20,6 +20,22 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The vector with component a along lattice axis i, b along axis j (i != j) and 0 along the
+// third, formed by selection: built by run-time index, a vector read back whole right after its
+// components were stored one by one stalls the load (no store-to-load forwarding), and these are
+// formed for every ray the cut changes.
+Vec3 planeVector(int i, double a, int j, double b) {
+  return Vec3(i == 0   ? a
+              : j == 0 ? b
+                       : 0.0,
+              i == 1   ? a
+              : j == 1 ? b
+                       : 0.0,
+              i == 2   ? a
+              : j == 2 ? b
+                       : 0.0);
+}
+
 std::string bad(const char* field, double v, const char* why) {
   return std::string(field) + ": " + formatNumber(v) + " " + why;
 }
@@ -45,8 +61,7 @@ struct Local {
   // The material's outward normal (into the removed region) at a boundary point with axial
   // position a and unit radial direction rho_hat at radius rho = limit(a).
   Vec3 normal(double a, double rho, const Vec3& rho_hat) const {
-    Vec3 e(0.0);
-    e[axis] = 1.0;
+    const Vec3 e = planeVector(axis, 1.0, (axis + 1) % 3, 0.0);
     if (inPass(a)) return rho_hat;
     const double end = a < a0 ? a0 : a1;
     const Vec3 n = (centre() - rho) * rho_hat + (end - a) * e;  // towards the nose centre
@@ -324,9 +339,7 @@ struct GridCut {
     const auto encodeAt = [&](Bound b, double t) {
       switch (b) {
         case Bound::Radial: {
-          Vec3 d(0.0);
-          d[k] = t - tc;
-          d[w_axis] = w;
+          const Vec3 d = planeVector(k, t - tc, w_axis, w);
           const double rho = glm::length(d);
           return encodeNormal(cut->normal(a, rho, rho > 0 ? d / rho : Vec3(0.0)));
         }
@@ -709,10 +722,7 @@ class RowCutter {
       p.n0 = plan_.enc_end_plus;
       p.n1 = plan_.enc_end_minus;
     } else {
-      Vec3 d(0.0);
-      d[plan_.u] = du;
-      d[plan_.v] = dv;
-      const Vec3 rho_hat = d / rho;
+      const Vec3 rho_hat = planeVector(plan_.u, du, plan_.v, dv) / rho;
       p.n0 = encodeNormal(cut.normal(cut.a0 - off, rho, rho_hat));
       p.n1 = encodeNormal(cut.normal(cut.a1 + off, rho, rho_hat));
     }
