@@ -8,7 +8,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(DEXTWIN_WERROR "Treat compiler warnings as errors" ON)
+# Off by default, so that a packager's compiler (or a new -O level) warning does not break a
+# build; the presets and CI turn it on.
+option(DEXTWIN_WERROR "Treat compiler warnings as errors" OFF)
 option(DEXTWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEXTWIN_BUILD_TESTS "Build the unit and integration tests" ON)
 option(DEXTWIN_BUILD_BENCHMARKS "Build the Google Benchmark binaries under tests/bench" ON)
