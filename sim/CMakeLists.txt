@@ -61,7 +61,7 @@ dextwin_sim_room(topography
 # the analyses of each process.
 dextwin_sim_room(process
   SOURCES broaching_analysis.cpp live_turning.cpp motion_plan.cpp patch_source.cpp
-          revolving_pass.cpp simulation.cpp turning_analysis.cpp
+          recording.cpp revolving_pass.cpp session.cpp simulation.cpp turning_analysis.cpp
   PUBLIC dextwin_sim_kernel dextwin_sim_surface dextwin_sim_topography)
 
 # Scene loading: dextwin.v1.Scene (protobuf JSON) to the engine's Scene, validated.

@@ -2,6 +2,8 @@
 
 #include "dextwin/sim/core/format.h"
 
+#include <cassert>
+
 namespace dextwin::sim {
 
 Result<TriDexel> TriDexel::create(const Stock& stock, const TriDexelSettings& settings) {
@@ -33,6 +35,11 @@ TriDexel::TriDexel(const Stock& stock, const GridFrame& frame, int chunk_cells)
 std::uint32_t TriDexel::addCutRecord(const CutRecord& record) {
   records_.push_back(record);
   return static_cast<std::uint32_t>(kFirstCutTag + records_.size() - 1);
+}
+
+void TriDexel::extendCutRecord(std::uint32_t tag, std::uint32_t last_move) {
+  assert(tag >= kFirstCutTag && tag - kFirstCutTag < records_.size());
+  records_[tag - kFirstCutTag].last_move = last_move;
 }
 
 const CutRecord* TriDexel::cutRecord(std::uint32_t tag) const {

@@ -23,6 +23,10 @@ Result<LiveTurning> LiveTurning::create(const LiveTurningSetup& setup) {
     return Error{"nose_radius_mm: " + formatNumber(setup.nose_radius_mm) +
                  " must be a finite number >= 0"};
   }
+  if (!(setup.flat_width_mm >= 0) || !std::isfinite(setup.flat_width_mm)) {
+    return Error{"flat_width_mm: " + formatNumber(setup.flat_width_mm) +
+                 " must be a finite number >= 0"};
+  }
   if (!(setup.radial_tolerance_mm > 0) || !std::isfinite(setup.radial_tolerance_mm)) {
     return Error{"radial_tolerance_mm: " + formatNumber(setup.radial_tolerance_mm) +
                  " must be a finite number > 0"};
@@ -67,23 +71,28 @@ Result<RevolvedCutStats> LiveTurning::cut(TriDexel& model, double a0, double a1,
   // widened to the batch's own span.
   const double back = axialOneTurnBefore(a0, z0);  // a0: where the cut starts in time
   const double lo = std::min({z0, z1, back}), hi = std::max({z0, z1, back});
-  rc.start_mm = lo;
-  rc.end_mm = hi == lo ? lo + 1e-9 : hi;  // a batch without feed still sweeps its sector
+  const double half_flat = 0.5 * setup_.flat_width_mm;
+  rc.start_mm = lo - half_flat;
+  rc.end_mm = (hi == lo ? lo + 1e-9 : hi) + half_flat;  // a batch without feed still sweeps
   rc.angle0_rad = std::min(a0, a1);
   rc.angle1_rad = std::max(a0, a1);
   rc.tag = tag_;
   return cutRevolved(model, rc, threads);
 }
 
-Result<LiveTurningStats> LiveTurning::append(TriDexel& model, std::span<const TurningSample> batch,
-                                             int threads) {
-  if (batch.empty()) return stats_;
-  // Validate the whole batch first: a refused batch changes nothing.
-  std::vector<double> angle(batch.size()), radius(batch.size()), axial(batch.size());
-  double previous = last_angle_, sense = sense_;
+Result<LiveTurning::Placed> LiveTurning::validate(std::span<const TurningSample> batch,
+                                                  std::string_view what,
+                                                  std::span<const std::size_t> index) const {
+  Placed p;
+  p.angle.resize(batch.size());
+  p.radius.resize(batch.size());
+  p.axial.resize(batch.size());
+  double previous = last_angle_;
+  p.sense = sense_;
   for (std::size_t i = 0; i < batch.size(); ++i) {
     const TurningSample& s = batch[i];
-    const std::string at = "samples[" + std::to_string(samples_.size() + i) + "]";
+    const std::size_t n = index.empty() ? samples_.size() + i : index[i];
+    const std::string at = std::string(what) + "[" + std::to_string(n) + "]";
     if (!std::isfinite(s.t_s) || !std::isfinite(s.spindle_angle_rad) ||
         !std::isfinite(s.nose_mm.x) || !std::isfinite(s.nose_mm.y) || !std::isfinite(s.nose_mm.z)) {
       return Error{at + ": a time, position or angle is not finite"};
@@ -99,24 +108,43 @@ Result<LiveTurningStats> LiveTurning::append(TriDexel& model, std::span<const Tu
       // The first sample: its angle, unwrapped against 0.
       previous = 0;
     }
-    place(s, previous, angle[i], radius[i], axial[i]);
-    if (!(radius[i] > 0)) {
+    place(s, previous, p.angle[i], p.radius[i], p.axial[i]);
+    if (!(p.radius[i] > 0)) {
       return Error{at + ".nose_mm: the nose is on or inside the spindle axis (radius " +
-                   formatNumber(radius[i]) + " mm)"};
+                   formatNumber(p.radius[i]) + " mm)"};
     }
     if (before) {
-      const double step = angle[i] - previous;
-      if (step == 0 || (sense != 0 && step * sense < 0)) {
+      const double step = p.angle[i] - previous;
+      if (step == 0 || (p.sense != 0 && step * p.sense < 0)) {
         return Error{at +
                      ".spindle_angle_rad: the spindle stops or turns back (the tool's angle "
                      "on the workpiece must keep turning one way)"};
       }
-      if (sense == 0) sense = step > 0 ? 1 : -1;
+      if (p.sense == 0) p.sense = step > 0 ? 1 : -1;
     }
-    previous = angle[i];
+    previous = p.angle[i];
   }
+  return p;
+}
+
+Status LiveTurning::check(std::span<const TurningSample> batch, std::string_view what,
+                          std::span<const std::size_t> index) const {
+  auto placed = validate(batch, what, index);
+  if (!placed) return placed.error();
+  return {};
+}
+
+Result<LiveTurningStats> LiveTurning::append(TriDexel& model, std::span<const TurningSample> batch,
+                                             int threads) {
+  if (batch.empty()) return stats_;
+  // Validate the whole batch first: a refused batch changes nothing.
+  auto placed = validate(batch, "samples", {});
+  if (!placed) return placed.error();
+  const std::vector<double>& angle = placed->angle;
+  const std::vector<double>& radius = placed->radius;
+  const std::vector<double>& axial = placed->axial;
   if (tag_ == 0) tag_ = model.addCutRecord({setup_.tool_id, 0, setup_.process, 0, 0});
-  sense_ = sense;
+  sense_ = placed->sense;
 
   // Cut from the last accepted sample (or the batch's first) on, splitting where the radius
   // strays beyond the tolerance from the cut's deepest point.

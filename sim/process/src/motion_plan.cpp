@@ -20,87 +20,147 @@ Vec3 slerp(const Vec3& a, const Vec3& b, double s) {
   return glm::normalize((std::sin((1 - s) * theta) * a + std::sin(s * theta) * b) / sn);
 }
 
-// Greedy merging of a run of poses with one axis into chords that stay within tol.
-class Chain {
- public:
-  Chain(std::vector<ToolMove>& out, const ToolMove& proto, double tol)
-      : out_(out), proto_(proto), tol_(tol) {}
+}  // namespace
 
-  void start(const Vec3& p, std::uint32_t pose) {
-    points_.assign(1, p);
-    first_pose_ = last_pose_ = pose;
+PathPlanner::PathPlanner(std::uint32_t tool_index, std::uint32_t process, double tool_reach_mm,
+                         const MotionPlanOptions& options)
+    : options_(options), reach_mm_(tool_reach_mm) {
+  proto_.tool_index = tool_index;
+  proto_.process = process;
+  stats_.merge_tolerance_mm = options.merge_tolerance_mm;
+}
+
+void PathPlanner::add(const Pose& pose, std::vector<ToolMove>& out) {
+  const std::size_t emitted = out.size();
+  if (poses_ == 0) {
+    proto_.axis = pose.axis;
+    startChord(pose.position_mm, 0);
+    last_ = pose;
+    poses_ = 1;
+    return;
   }
-  bool empty() const { return points_.empty(); }
-  void setAxis(const Vec3& axis) { proto_.axis = axis; }
+  const Pose a = last_;
+  const Pose& b = pose;
+  const std::uint32_t index = poses_++;
+  ++stats_.source_moves;
+  last_ = pose;
+  const double theta = std::acos(std::clamp(glm::dot(a.axis, b.axis), -1.0, 1.0));
+  if (theta < 1e-12) {
+    if (points_.empty()) {
+      proto_.axis = a.axis;
+      startChord(a.position_mm, index - 1);
+    }
+    addToChord(b.position_mm, index, out);
+    stats_.planned_moves += out.size() - emitted;
+    return;
+  }
+  flushChord(out);
+  // Each sub-move holds the axis of its middle; a tool point at distance reach then strays at
+  // most reach * (turn per sub-move) / 2 from where the uniformly turning tool has it.
+  const double want = std::ceil(reach_mm_ * theta / (2.0 * options_.axis_tolerance_mm));
+  const auto n = static_cast<std::uint32_t>(
+      std::clamp(std::isfinite(want) ? want : static_cast<double>(options_.max_splits), 1.0,
+                 static_cast<double>(options_.max_splits)));
+  stats_.split_moves += n - 1;
+  stats_.axis_deviation_mm = std::max(stats_.axis_deviation_mm, reach_mm_ * theta / (2.0 * n));
+  for (std::uint32_t s = 0; s < n; ++s) {
+    ToolMove m = proto_;
+    const double s0 = static_cast<double>(s) / n, s1 = static_cast<double>(s + 1) / n;
+    m.from_mm = glm::mix(a.position_mm, b.position_mm, s0);
+    m.to_mm = glm::mix(a.position_mm, b.position_mm, s1);
+    m.axis = slerp(a.axis, b.axis, 0.5 * (s0 + s1));
+    m.first_move = m.last_move = index;
+    out.push_back(m);
+  }
+  stats_.planned_moves += out.size() - emitted;
+}
 
-  void add(const Vec3& p, std::uint32_t pose, MotionPlanStats& stats) {
-    if (points_.size() == 1) {  // the start point alone: the first move always extends it
-      points_.push_back(p);
-      last_pose_ = pose;
-      return;
-    }
-    if (tol_ >= 0.0 && points_.size() < kMaxChain && fits(p)) {
-      ++stats.merged_moves;
-      points_.push_back(p);
-      last_pose_ = pose;
-      return;
-    }
-    const Vec3 end = points_.back();
-    const std::uint32_t end_pose = last_pose_;
-    flush();
-    start(end, end_pose);
+void PathPlanner::finish(std::vector<ToolMove>& out) {
+  const std::size_t emitted = out.size();
+  flushChord(out);
+  if (poses_ == 1) {  // the tool only stands there: cut it in place
+    ToolMove m = proto_;
+    m.from_mm = m.to_mm = last_.position_mm;
+    m.axis = last_.axis;
+    out.push_back(m);
+  }
+  stats_.planned_moves += out.size() - emitted;
+}
+
+std::optional<ToolMove> PathPlanner::pending() const {
+  if (points_.size() >= 2) return chordMove();
+  if (poses_ == 1) {
+    ToolMove m = proto_;
+    m.from_mm = m.to_mm = last_.position_mm;
+    m.axis = last_.axis;
+    return m;
+  }
+  return std::nullopt;
+}
+
+void PathPlanner::startChord(const Vec3& p, std::uint32_t pose) {
+  points_.assign(1, p);
+  first_pose_ = last_pose_ = pose;
+}
+
+void PathPlanner::addToChord(const Vec3& p, std::uint32_t pose, std::vector<ToolMove>& out) {
+  if (points_.size() == 1) {  // the start point alone: the first move always extends it
     points_.push_back(p);
     last_pose_ = pose;
+    return;
   }
-
-  // Emits the chain as one move; a chain holding only its start point emits nothing.
-  void flush() {
-    if (points_.size() < 2) {
-      points_.clear();
-      return;
-    }
-    ToolMove m = proto_;
-    m.from_mm = points_.front();
-    m.to_mm = points_.back();
-    m.first_move = first_pose_ + 1;
-    m.last_move = last_pose_;
-    out_.push_back(m);
-    points_.clear();
+  if (options_.merge_tolerance_mm >= 0.0 && points_.size() < kMaxChain && fits(p)) {
+    ++stats_.merged_moves;
+    points_.push_back(p);
+    last_pose_ = pose;
+    return;
   }
+  const Vec3 end = points_.back();
+  const std::uint32_t end_pose = last_pose_;
+  flushChord(out);
+  startChord(end, end_pose);
+  points_.push_back(p);
+  last_pose_ = pose;
+}
 
- private:
-  // Can the chord from the first point to p replace the path through all points so far?
-  bool fits(const Vec3& p) const {
-    const Vec3 s = points_.front();
-    const Vec3 d = p - s;
-    const double len = glm::length(d);
-    if (!(len > 0.0)) {
-      for (const Vec3& q : points_) {
-        if (glm::length(q - s) > tol_) return false;
-      }
-      return true;
-    }
-    const Vec3 u = d / len;
-    double last = -tol_;
-    for (std::size_t i = 1; i < points_.size(); ++i) {
-      const Vec3 r = points_[i] - s;
-      const double along = glm::dot(r, u);
-      if (along < last - tol_ || along > len + tol_) return false;  // turns back or overshoots
-      const double c = std::clamp(along, 0.0, len);
-      if (glm::length(r - c * u) > tol_) return false;
-      last = std::max(last, along);
+ToolMove PathPlanner::chordMove() const {
+  ToolMove m = proto_;
+  m.from_mm = points_.front();
+  m.to_mm = points_.back();
+  m.first_move = first_pose_ + 1;
+  m.last_move = last_pose_;
+  return m;
+}
+
+// Emits the chord as one move; a chord holding only its start point emits nothing.
+void PathPlanner::flushChord(std::vector<ToolMove>& out) {
+  if (points_.size() >= 2) out.push_back(chordMove());
+  points_.clear();
+}
+
+bool PathPlanner::fits(const Vec3& p) const {
+  const double tol = options_.merge_tolerance_mm;
+  const Vec3 s = points_.front();
+  const Vec3 d = p - s;
+  const double len = glm::length(d);
+  if (!(len > 0.0)) {
+    for (const Vec3& q : points_) {
+      if (glm::length(q - s) > tol) return false;
     }
     return true;
   }
-
-  std::vector<ToolMove>& out_;
-  ToolMove proto_;
-  double tol_;
-  std::vector<Vec3> points_;
-  std::uint32_t first_pose_ = 0, last_pose_ = 0;
-};
-
-}  // namespace
+  const Vec3 u = d / len;
+  double last = -tol;
+  for (std::size_t i = 1; i < points_.size(); ++i) {
+    const Vec3 r = points_[i] - s;
+    const double along = glm::dot(r, u);
+    if (along < last - tol || along > len + tol) return false;  // turns back or overshoots
+    const double c = std::clamp(along, 0.0, len);
+    if (glm::length(r - c * u) > tol) return false;
+    last = std::max(last, along);
+  }
+  return true;
+}
 
 std::vector<ToolMove> planMoves(const Scene& scene, const MotionPlanOptions& options,
                                 MotionPlanStats* stats_out) {
@@ -112,55 +172,15 @@ std::vector<ToolMove> planMoves(const Scene& scene, const MotionPlanOptions& opt
     if (path.poses.empty()) continue;
     const auto tool_index = scene.toolIndex(path.tool_id);
     if (!tool_index) continue;  // scene_load rejects this; a hand-made scene just skips it
-    const double reach = scene.tools[*tool_index].reachMm();
-    ToolMove proto;
-    proto.tool_index = static_cast<std::uint32_t>(*tool_index);
-    proto.process = static_cast<std::uint32_t>(pi);
-    stats.source_moves += path.poses.size() - 1;
-
-    proto.axis = path.poses[0].axis;
-    Chain chain(out, proto, options.merge_tolerance_mm);
-    chain.start(path.poses[0].position_mm, 0);
-    for (std::size_t i = 1; i < path.poses.size(); ++i) {
-      const Pose& a = path.poses[i - 1];
-      const Pose& b = path.poses[i];
-      const auto pose = static_cast<std::uint32_t>(i);
-      const double theta = std::acos(std::clamp(glm::dot(a.axis, b.axis), -1.0, 1.0));
-      if (theta < 1e-12) {
-        if (chain.empty()) {
-          chain.setAxis(a.axis);
-          chain.start(a.position_mm, pose - 1);
-        }
-        chain.add(b.position_mm, pose, stats);
-        continue;
-      }
-      chain.flush();
-      proto.axis = b.axis;
-      // Each sub-move holds the axis of its middle; a tool point at distance reach then strays
-      // at most reach * (turn per sub-move) / 2 from where the uniformly turning tool has it.
-      const double want = std::ceil(reach * theta / (2.0 * options.axis_tolerance_mm));
-      const auto n = static_cast<std::uint32_t>(
-          std::clamp(std::isfinite(want) ? want : static_cast<double>(options.max_splits), 1.0,
-                     static_cast<double>(options.max_splits)));
-      stats.split_moves += n - 1;
-      stats.axis_deviation_mm = std::max(stats.axis_deviation_mm, reach * theta / (2.0 * n));
-      for (std::uint32_t s = 0; s < n; ++s) {
-        ToolMove m = proto;
-        const double s0 = static_cast<double>(s) / n, s1 = static_cast<double>(s + 1) / n;
-        m.from_mm = glm::mix(a.position_mm, b.position_mm, s0);
-        m.to_mm = glm::mix(a.position_mm, b.position_mm, s1);
-        m.axis = slerp(a.axis, b.axis, 0.5 * (s0 + s1));
-        m.first_move = m.last_move = pose;
-        out.push_back(m);
-      }
-    }
-    chain.flush();
-    if (path.poses.size() == 1) {  // the tool only stands there: cut it in place
-      ToolMove m = proto;
-      m.from_mm = m.to_mm = path.poses[0].position_mm;
-      m.axis = path.poses[0].axis;
-      out.push_back(m);
-    }
+    PathPlanner planner(static_cast<std::uint32_t>(*tool_index), static_cast<std::uint32_t>(pi),
+                        scene.tools[*tool_index].reachMm(), options);
+    for (const Pose& pose : path.poses) planner.add(pose, out);
+    planner.finish(out);
+    const MotionPlanStats& s = planner.stats();
+    stats.source_moves += s.source_moves;
+    stats.merged_moves += s.merged_moves;
+    stats.split_moves += s.split_moves;
+    stats.axis_deviation_mm = std::max(stats.axis_deviation_mm, s.axis_deviation_mm);
   }
   stats.planned_moves = out.size();
   if (stats_out != nullptr) *stats_out = stats;

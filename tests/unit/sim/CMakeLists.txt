@@ -40,10 +40,11 @@ dextwin_sim_test(sim_topography_tests
           topography/turning_topography_test.cpp topography/vibration_test.cpp
   LIBS dextwin_sim_topography dextwin_sim_process)
 
-# Processes: the motion plan, live turning, grinding and broaching scenes end to end.
+# Processes: the motion plan, live turning, grinding and broaching scenes end to end, sessions fed
+# by samples.
 dextwin_sim_test(sim_process_tests
   SOURCES process/motion_plan_test.cpp process/live_turning_test.cpp process/grinding_test.cpp
-          process/broaching_scene_test.cpp
+          process/broaching_scene_test.cpp process/session_test.cpp
   LIBS dextwin_sim_process dextwin_sim_scene)
 
 # Scene loading: field-naming errors and a bounded fuzz of the JSON parser.

@@ -53,6 +53,8 @@ class TriDexel {
 
   // Registers a cut and returns the tag its surfaces carry.
   std::uint32_t addCutRecord(const CutRecord& record);
+  // A live path's open chord keeps its record while it grows: its last source move moves on.
+  void extendCutRecord(std::uint32_t tag, std::uint32_t last_move);
   // The record behind a tag, or nullptr for stock faces and unknown tags.
   const CutRecord* cutRecord(std::uint32_t tag) const;
   const std::vector<CutRecord>& cutRecords() const { return records_; }

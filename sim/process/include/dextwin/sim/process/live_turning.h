@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace dextwin::sim {
@@ -30,6 +31,9 @@ struct LiveTurningSetup {
   std::uint32_t tool_id = 0;
   std::uint32_t process = 0;  // the cut record's process index
   double nose_radius_mm = 0;
+  // A grinding wheel's flat rim between its edge arcs (nose_radius_mm: the edge radius): the cut
+  // is widened by half of it at each end, as the offline grinding pass is; 0 for an insert.
+  double flat_width_mm = 0;
   int axis = 2;  // the spindle axis' lattice axis
   Vec3 axis_point_mm{0.0};
   double radial_tolerance_mm = 0.005;  // a batch is split where its radius moves more
@@ -51,6 +55,10 @@ class LiveTurning {
   // batch is refused whole, with the index of the sample at fault; what was accepted stays.
   Result<LiveTurningStats> append(TriDexel& model, std::span<const TurningSample> batch,
                                   int threads = 1);
+  // The validation of append() alone, changing nothing. Errors name sample i as
+  // `what[index[i]]` (index empty: what[samples so far + i]).
+  Status check(std::span<const TurningSample> batch, std::string_view what = "samples",
+               std::span<const std::size_t> index = {}) const;
 
   const std::vector<TurningSample>& samples() const { return samples_; }
   const LiveTurningStats& stats() const { return stats_; }
@@ -60,6 +68,13 @@ class LiveTurning {
 
  private:
   explicit LiveTurning(const LiveTurningSetup& setup) : setup_(setup) {}
+  // Each sample's unwrapped workpiece angle, radius and axial position, and the sense of turning.
+  struct Placed {
+    std::vector<double> angle, radius, axial;
+    double sense = 0;
+  };
+  Result<Placed> validate(std::span<const TurningSample> batch, std::string_view what,
+                          std::span<const std::size_t> index) const;
   // The tool's workpiece angle (unwrapped against `previous`), radius and axial position.
   void place(const TurningSample& s, double previous, double& angle, double& radius,
              double& axial) const;

@@ -1,11 +1,13 @@
 // Motion planning for the dexel model: a scene's toolpaths as linear moves with a fixed tool
 // orientation, consecutive collinear moves merged and turning-axis moves split, each within a
-// stated tolerance.
+// stated tolerance — for a whole scene (planMoves) or pose by pose as a path arrives
+// (PathPlanner), with the same moves either way.
 #pragma once
 
 #include "dextwin/sim/process/scene.h"
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace dextwin::sim {
@@ -39,6 +41,53 @@ struct MotionPlanStats {
   std::size_t split_moves = 0;    // sub-moves added for turning axes
   double merge_tolerance_mm = 0;  // as asked (negative: merging off)
   double axis_deviation_mm = 0;   // the largest deviation bound of any split move
+};
+
+// Plans one tool's path as its poses arrive: add() hands out the moves that became final, finish()
+// the rest. The moves of a path are those planMoves makes of it whole, in the same order.
+//
+// Merging: consecutive poses with one axis join a chord while every pose it passes lies within
+// merge_tolerance_mm of it and the path does not turn back; a pose that does not fit ends the
+// chord (it becomes final) and starts the next. A turn of the axis between two poses ends the
+// chord and is split into sub-moves of uniformly turning axis.
+class PathPlanner {
+ public:
+  // `tool_reach_mm`: the largest distance of a tool point from its reference point (Tool::reachMm),
+  // which bounds how far a turning axis moves it.
+  PathPlanner(std::uint32_t tool_index, std::uint32_t process, double tool_reach_mm,
+              const MotionPlanOptions& options);
+
+  // The next pose of the path (the first one only starts it); appends the moves that became
+  // final to `out`.
+  void add(const Pose& pose, std::vector<ToolMove>& out);
+  // The path ends: appends the open chord, or for a path of one pose the tool standing there.
+  void finish(std::vector<ToolMove>& out);
+  // The move the open chord would be if the path ended now (nullopt: none open), for showing a
+  // path's progress before its chord is final.
+  std::optional<ToolMove> pending() const;
+
+  std::uint32_t poses() const { return poses_; }
+  // source_moves, merged_moves, split_moves and axis_deviation_mm so far (planned_moves: the
+  // moves handed out).
+  const MotionPlanStats& stats() const { return stats_; }
+
+ private:
+  // Can the chord from the first point to p replace the path through all points so far?
+  bool fits(const Vec3& p) const;
+  void startChord(const Vec3& p, std::uint32_t pose);
+  void addToChord(const Vec3& p, std::uint32_t pose, std::vector<ToolMove>& out);
+  void flushChord(std::vector<ToolMove>& out);
+  ToolMove chordMove() const;
+
+  ToolMove proto_;
+  MotionPlanOptions options_;
+  double reach_mm_ = 0;
+  MotionPlanStats stats_;
+  std::uint32_t poses_ = 0;
+  Pose last_;
+  // The open chord: its points (start first) and the poses it spans.
+  std::vector<Vec3> points_;
+  std::uint32_t first_pose_ = 0, last_pose_ = 0;
 };
 
 std::vector<ToolMove> planMoves(const Scene& scene, const MotionPlanOptions& options,

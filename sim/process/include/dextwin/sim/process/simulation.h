@@ -38,6 +38,7 @@ struct Simulation {
   SimulationTimings timings;
 };
 
+// A Session (session.h) of the scene that runs its processes and hands over the model.
 Result<Simulation> simulate(const Scene& scene, const SimulationOptions& options);
 
 }  // namespace dextwin::sim
