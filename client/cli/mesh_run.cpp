@@ -7,23 +7,28 @@
 #include <vector>
 
 namespace dextwin::cli {
-MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm,
-                std::vector<int> cluster_chunks) {
-  using Clock = std::chrono::steady_clock;
+
+sim::MesherSettings meshSettings(std::optional<double> lod_error_mm,
+                                 std::vector<int> cluster_chunks) {
   sim::MesherSettings settings;
-  settings.threads = threads;
-  if (lod_error_mm) settings.lod_errors_mm = {*lod_error_mm};
-  // Tiers ascending, zeros (none) dropped.
-  std::erase(cluster_chunks, 0);
-  std::sort(cluster_chunks.begin(), cluster_chunks.end());
-  cluster_chunks.erase(std::unique(cluster_chunks.begin(), cluster_chunks.end()),
-                       cluster_chunks.end());
-  settings.cluster_chunks = std::move(cluster_chunks);
-  sim::SurfaceMesher mesher(settings);
+  if (lod_error_mm) {
+    settings.lod_errors_mm = {*lod_error_mm};
+    // Tiers ascending, zeros (none) dropped.
+    std::erase(cluster_chunks, 0);
+    std::sort(cluster_chunks.begin(), cluster_chunks.end());
+    cluster_chunks.erase(std::unique(cluster_chunks.begin(), cluster_chunks.end()),
+                         cluster_chunks.end());
+    settings.cluster_chunks = std::move(cluster_chunks);
+  }
+  return settings;
+}
+
+MeshRun runMesh(sim::Session& session, std::optional<double> lod_error_mm) {
+  using Clock = std::chrono::steady_clock;
   MeshRun run;
   run.lod_error_mm = lod_error_mm;
-  run.stats = mesher.update(model);
-  run.snapshot = mesher.snapshot();
+  run.stats = session.updateMesh();
+  run.snapshot = session.snapshot();
   for (const auto& c : run.snapshot->chunks) {
     if (!c->lods.empty()) {
       run.lod_estimated_error_mm =

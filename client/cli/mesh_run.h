@@ -3,6 +3,7 @@
 // report and for `--mesh` export.
 #pragma once
 
+#include "dextwin/sim/process/session.h"
 #include "dextwin/sim/surface/mesh_topology.h"
 #include "dextwin/sim/surface/surface_mesher.h"
 #include "dextwin/sim/surface/triangle_mesh.h"
@@ -32,8 +33,12 @@ struct MeshRun {
   double measure_ms = 0;              // topology, volume and areas (both levels)
 };
 
-// Meshes the model (clearing its chunk flags) and measures the result.
-MeshRun runMesh(sim::TriDexel& model, int threads, std::optional<double> lod_error_mm,
-                std::vector<int> cluster_chunks = {});
+// The mesher settings of `dextwin simulate`: one level of detail at lod_error_mm if given, and
+// then the cluster tiers (ascending, zeros dropped).
+sim::MesherSettings meshSettings(std::optional<double> lod_error_mm,
+                                 std::vector<int> cluster_chunks);
+
+// Meshes the session's model (its mesher made with meshSettings) and measures the result.
+MeshRun runMesh(sim::Session& session, std::optional<double> lod_error_mm);
 
 }  // namespace dextwin::cli

@@ -6,7 +6,7 @@
 
 #include "dextwin/sim/surface/mesh_export.h"
 
-#include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/process/session.h"
 #include "dextwin/sim/scene/scene_load.h"
 
 #include <boost/json/serialize.hpp>
@@ -33,6 +33,9 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
                   "Merge collinear moves within this many mm (default h/20; negative: never)");
   cmd->add_option("--mesh", args.mesh_path,
                   "Write the surface mesh: binary STL (.stl) or PLY with a tag per face (.ply)");
+  cmd->add_flag("--mesh-report", args.mesh_report,
+                "Mesh the surface and measure it in the report (watertightness, volume, area) "
+                "without writing it; --mesh, --lod and --image mesh it too");
   cmd->add_option("--lod", args.lod_error_mm,
                   "Simplify the mesh within this geometric error in mm (default: full resolution)")
       ->check(CLI::PositiveNumber);
@@ -108,17 +111,23 @@ int runSimulate(const SimulateArgs& args) {
   }
   const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
-  sim::SimulationOptions options;
+  sim::SessionOptions options;
   options.resolution_mm = args.resolution_mm;
   if (args.grid_offset_cells) options.grid_offset_cells = sim::Vec3(*args.grid_offset_cells);
   options.merge_tolerance_mm = args.merge_tolerance_mm;
   options.threads = args.threads;
   options.chunk_cells = args.chunk_cells;
-  auto run = sim::simulate(*scene, options);
-  if (!run) {
-    std::cerr << "dextwin simulate: " << args.scene_path << ": " << run.error().message << "\n";
+  options.mesher = meshSettings(args.lod_error_mm, args.cluster_chunks);
+  auto session = sim::Session::create(*scene, options);
+  if (!session) {
+    std::cerr << "dextwin simulate: " << args.scene_path << ": " << session.error().message << "\n";
     return 2;
   }
+  if (auto cut = session->runProcesses(); !cut) {
+    std::cerr << "dextwin simulate: " << args.scene_path << ": " << cut.error().message << "\n";
+    return 2;
+  }
+  const sim::Simulation* run = &session->simulation();
   ReportTimings timings;
   timings.load_ms = load_ms;
   std::vector<TurningRun> turning;  // turning and grinding passes
@@ -161,10 +170,16 @@ int runSimulate(const SimulateArgs& args) {
     patch_files = std::move(files).value();
     timings.patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
   }
-  const MeshRun mesh = runMesh(run->model, args.threads, args.lod_error_mm, args.cluster_chunks);
+  // The surface only where something asks for it.
+  const bool want_mesh =
+      !args.mesh_path.empty() || args.mesh_report || args.lod_error_mm || !args.image.path.empty();
+  std::optional<MeshRun> mesh;
+  if (want_mesh) {
+    mesh.emplace(runMesh(*session, args.lod_error_mm));
+  }
   if (!args.mesh_path.empty()) {
     const auto te = Clock::now();
-    const sim::TriangleMesh& out = mesh.lod ? mesh.lod->mesh : mesh.full.mesh;
+    const sim::TriangleMesh& out = mesh->lod ? mesh->lod->mesh : mesh->full.mesh;
     if (auto written = sim::writeMeshFile(out, args.mesh_path); !written) {
       std::cerr << "dextwin simulate: --mesh: " << written.error().message << "\n";
       return 1;
@@ -173,7 +188,7 @@ int runSimulate(const SimulateArgs& args) {
   }
   std::optional<ImageRun> image;
   if (!args.image.path.empty()) {
-    auto rendered = renderImage(args.image, *scene, run->model, *mesh.snapshot, analyses);
+    auto rendered = renderImage(args.image, *scene, run->model, *mesh->snapshot, analyses);
     if (!rendered) {
       std::cerr << "dextwin simulate: --image: " << rendered.error().message << "\n";
       return 1;
@@ -181,8 +196,15 @@ int runSimulate(const SimulateArgs& args) {
     image = std::move(rendered).value();
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  boost::json::object report =
-      simulationReport(*scene, *run, &mesh, analyses, args.threads, timings, patch_files);
+  boost::json::object report = simulationReport(*scene, *run, mesh ? &*mesh : nullptr, analyses,
+                                                args.threads, timings, patch_files);
+  // What ran, so a reader knows which sections to expect.
+  report["parts"] = boost::json::object{
+      {"cut", true},
+      {"topography", !analyses.revolving.empty() || !analyses.broaching.empty()},
+      {"patches", !args.patches_dir.empty()},
+      {"mesh", mesh.has_value()},
+      {"render", image.has_value()}};
   if (image) report["render"] = imageReport(args.image, *image);
   const std::string text = boost::json::serialize(report);
 

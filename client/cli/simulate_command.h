@@ -17,6 +17,7 @@ struct SimulateArgs {
   std::optional<double> grid_offset_cells;
   std::optional<double> merge_tolerance_mm;
   std::string mesh_path;               // .stl or .ply
+  bool mesh_report = false;            // measure the mesh for the report without writing it
   std::optional<double> lod_error_mm;  // export the simplified mesh within this error
   std::string patches_dir;             // height patches (images) and profiles (CSV)
   std::string patch_format = "exr";    // of the patch images: exr or tiff
@@ -31,6 +32,7 @@ struct SimulateArgs {
 // Adds the subcommand to `app`; it runs when parsed.
 void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code);
 
+// Meshes only where something asks for the surface: --mesh, --mesh-report, --lod or --image.
 int runSimulate(const SimulateArgs& args);
 
 }  // namespace dextwin::cli

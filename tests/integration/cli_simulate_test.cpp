@@ -155,6 +155,14 @@ TEST_F(CliSimulate, PocketReportHasTheKnownVolumes) {
     EXPECT_GE(number(timings, key), 0.0) << key;
   }
   EXPECT_GE(number(timings, "total"), number(timings, "cut"));
+  // Nothing asked for the surface: it is not meshed, and the report says what ran.
+  EXPECT_FALSE(report.contains("mesh"));
+  EXPECT_FALSE(timings.contains("mesh"));
+  const boost::json::object& parts = report.at("parts").as_object();
+  EXPECT_TRUE(parts.at("cut").as_bool());
+  EXPECT_FALSE(parts.at("mesh").as_bool());
+  EXPECT_FALSE(parts.at("topography").as_bool());
+  EXPECT_FALSE(parts.at("render").as_bool());
 }
 
 TEST_F(CliSimulate, ThreadCountDoesNotChangeTheVolumes) {
@@ -411,6 +419,7 @@ TEST_F(CliSimulate, PocketMeshIsWatertightAndItsPlyHasEveryTriangle) {
   boost::json::object report;
   ASSERT_TRUE(parseObject(readText(report_path), report));
   ASSERT_TRUE(report.contains("mesh"));
+  EXPECT_TRUE(report.at("parts").at("mesh").as_bool());
   const boost::json::object& mesh = meshOf(report);
   ASSERT_TRUE(hasNumbers(mesh, {"triangles", "vertices", "volume_mm3", "chunks"}));
   EXPECT_TRUE(mesh.at("watertight").as_bool());
@@ -491,7 +500,7 @@ TEST_F(CliSimulate, TurningReportsRoughnessChatterAndTheRevolvedCut) {
   // mesh closed with its exact volume within 1e-4.
   const fs::path report_path = path("turning.json");
   const CliRun run = dextwin("simulate " + quoted(scene("turning.json")) + " --report " +
-                             quoted(report_path.string()) + " --resolution 0.5");
+                             quoted(report_path.string()) + " --resolution 0.5 --mesh-report");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   boost::json::object report;
   ASSERT_TRUE(parseObject(readText(report_path), report));
@@ -576,7 +585,7 @@ TEST_F(CliSimulate, BroachingReportsTheTeethAndTheVibration) {
   // add up to 1, and the part stays closed.
   const fs::path report_path = path("broaching.json");
   const CliRun run = dextwin("simulate " + quoted(scene("broaching.json")) + " --report " +
-                             quoted(report_path.string()) + " --resolution 0.25");
+                             quoted(report_path.string()) + " --resolution 0.25 --mesh-report");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   boost::json::object report;
   ASSERT_TRUE(parseObject(readText(report_path), report));
