@@ -57,12 +57,13 @@ dextwin_sim_room(topography
   PUBLIC dextwin_sim_kernel
   PRIVATE Boost::headers PkgConfig::OpenImageIO)
 
-# Processes: the scene's description, the motion plan, the simulation of a scene, live turning and
-# the analyses of each process.
+# Processes: the scene's description, the motion plan, sessions (offline runs and live samples),
+# live turning, the analyses of each process and the figures (JSON, through Boost.JSON).
 dextwin_sim_room(process
-  SOURCES broaching_analysis.cpp live_turning.cpp motion_plan.cpp patch_source.cpp
-          recording.cpp revolving_pass.cpp session.cpp simulation.cpp turning_analysis.cpp
-  PUBLIC dextwin_sim_kernel dextwin_sim_surface dextwin_sim_topography)
+  SOURCES analyses.cpp broaching_analysis.cpp figures.cpp live_turning.cpp mesh_figures.cpp
+          motion_plan.cpp patch_source.cpp recording.cpp revolving_pass.cpp session.cpp
+          simulation.cpp turning_analysis.cpp
+  PUBLIC dextwin_sim_kernel dextwin_sim_surface dextwin_sim_topography Boost::json)
 
 # Scene loading: dextwin.v1.Scene (protobuf JSON) to the engine's Scene, validated.
 dextwin_sim_room(scene

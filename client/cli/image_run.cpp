@@ -71,7 +71,7 @@ render::Status checkImageArgs(const ImageArgs& args) {
 
 render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& scene,
                                      const sim::TriDexel& model, const sim::MeshSnapshot& snapshot,
-                                     const ProcessAnalyses& analyses) {
+                                     const sim::ProcessAnalyses& analyses) {
   auto format = formatOfPath(args.path);
   if (!format) return format.error();
   auto preset = render::parseViewPreset(args.view);
@@ -100,7 +100,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
 
   render::ShaderLibrary shaders({shaderDirectory(args)}, logger);
 
-  const std::vector<sim::PatchSource> patches = patchSources(analyses);
+  const std::vector<sim::PatchSource> patches = sim::patchSources(analyses);
   render::SceneResourcesOptions resource_options;
   resource_options.height_exaggeration = args.height_exaggeration;
   resource_options.environment = *mode == render::ViewMode::Metal || *mode == render::ViewMode::Pbr;

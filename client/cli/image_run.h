@@ -3,10 +3,9 @@
 // what the report's `render` section says about it.
 #pragma once
 
-#include "simulation_report.h"
-
 #include "dextwin/render/error.h"
 #include "dextwin/sim/kernel/tri_dexel.h"
+#include "dextwin/sim/process/analyses.h"
 #include "dextwin/sim/process/scene.h"
 #include "dextwin/sim/surface/chunk_mesh.h"
 
@@ -57,7 +56,7 @@ render::Status checkImageArgs(const ImageArgs& args);
 // extension, --shading deferred with --samples above 1) or the GL step that failed.
 render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& scene,
                                      const sim::TriDexel& model, const sim::MeshSnapshot& snapshot,
-                                     const ProcessAnalyses& analyses);
+                                     const sim::ProcessAnalyses& analyses);
 
 // The report's `render` section.
 boost::json::object imageReport(const ImageArgs& args, const ImageRun& run);

@@ -62,4 +62,20 @@ sim::Result<std::vector<PatchFiles>> writePatchFiles(const std::vector<sim::Patc
   return written;
 }
 
+boost::json::array patchFilesReport(const std::vector<PatchFiles>& files) {
+  boost::json::array out;
+  for (const PatchFiles& f : files) {
+    boost::json::object e{{"process", f.process},
+                          {"patch", f.patch_name},
+                          {"image", f.image_path},
+                          {"format", f.format == sim::PatchImageFormat::Exr ? "exr" : "tiff"}};
+    if (!f.profiles_path.empty()) {
+      e["profiles"] = f.profiles_path;
+      e["profile_rows"] = f.profile_rows;
+    }
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 }  // namespace dextwin::cli

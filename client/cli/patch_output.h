@@ -9,6 +9,8 @@
 #include "dextwin/sim/topography/patch_export.h"
 #include "dextwin/sim/topography/profile_trace.h"
 
+#include <boost/json/array.hpp>
+
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -30,6 +32,9 @@ struct PatchFiles {
 // "patch"), at most 200 bytes; `taken` holds the names used so far, and a name used already gets
 // "_2", "_3", ...
 std::string patchFileStem(const std::string& patch_name, std::vector<std::string>& taken);
+
+// The report's `patch_files`: per file its process, patch, image, format and profiles.
+boost::json::array patchFilesReport(const std::vector<PatchFiles>& files);
 
 // Creates `dir` if it is missing and writes every source's files; the first failure is an error
 // naming the path.

@@ -1,11 +1,12 @@
 #include "simulate_command.h"
 
-#include "mesh_run.h"
 #include "patch_output.h"
-#include "simulation_report.h"
 
 #include "dextwin/sim/surface/mesh_export.h"
 
+#include "dextwin/sim/process/analyses.h"
+#include "dextwin/sim/process/figures.h"
+#include "dextwin/sim/process/mesh_figures.h"
 #include "dextwin/sim/process/session.h"
 #include "dextwin/sim/scene/scene_load.h"
 
@@ -16,6 +17,26 @@
 #include <iostream>
 
 namespace dextwin::cli {
+namespace {
+
+// The mesher of `dextwin simulate`: one level of detail at lod_error_mm if given, and then the
+// cluster tiers (ascending, zeros dropped).
+sim::MesherSettings meshSettings(std::optional<double> lod_error_mm,
+                                 std::vector<int> cluster_chunks) {
+  sim::MesherSettings settings;
+  if (lod_error_mm) {
+    settings.lod_errors_mm = {*lod_error_mm};
+    // Tiers ascending, zeros (none) dropped.
+    std::erase(cluster_chunks, 0);
+    std::sort(cluster_chunks.begin(), cluster_chunks.end());
+    cluster_chunks.erase(std::unique(cluster_chunks.begin(), cluster_chunks.end()),
+                         cluster_chunks.end());
+    settings.cluster_chunks = std::move(cluster_chunks);
+  }
+  return settings;
+}
+
+}  // namespace
 
 void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("simulate", "Run a scene offline and write its report");
@@ -128,38 +149,20 @@ int runSimulate(const SimulateArgs& args) {
     return 2;
   }
   const sim::Simulation* run = &session->simulation();
-  ReportTimings timings;
+  sim::FigureTimings timings;
   timings.load_ms = load_ms;
-  std::vector<TurningRun> turning;  // turning and grinding passes
-  for (std::size_t i = 0; i < scene->processes.size(); ++i) {
-    const sim::Process& p = scene->processes[i];
-    if (!p.turning && !p.grinding) continue;
-    const char* kind = p.turning ? "turning" : "grinding";
-    auto analysis = p.turning ? sim::analyzeTurning(*p.turning) : sim::analyzeGrinding(*p.grinding);
-    if (!analysis) {
-      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i << "]." << kind
-                << ": " << analysis.error().message << "\n";
-      return 2;
-    }
-    turning.push_back({i, kind, std::move(analysis).value()});
+  auto analyzed = sim::analyzeProcesses(*scene);
+  if (!analyzed) {
+    std::cerr << "dextwin simulate: " << args.scene_path << ": " << analyzed.error().message
+              << "\n";
+    return 2;
   }
-  std::vector<BroachingRun> broaching;
-  for (std::size_t i = 0; i < scene->processes.size(); ++i) {
-    const sim::Process& p = scene->processes[i];
-    if (!p.broaching) continue;
-    auto analysis = sim::analyzeBroaching(*p.broaching, p.broaching->teeth, scene->stock);
-    if (!analysis) {
-      std::cerr << "dextwin simulate: " << args.scene_path << ": processes[" << i
-                << "].broaching: " << analysis.error().message << "\n";
-      return 2;
-    }
-    broaching.push_back({i, std::move(analysis).value()});
-  }
-  const ProcessAnalyses analyses{std::move(turning), std::move(broaching)};
+  const sim::ProcessAnalyses analyses = std::move(analyzed).value();
   std::vector<PatchFiles> patch_files;
+  double patches_ms = 0;
   if (!args.patches_dir.empty()) {
     const auto tp = Clock::now();
-    const std::vector<sim::PatchSource> sources = patchSources(analyses);
+    const std::vector<sim::PatchSource> sources = sim::patchSources(analyses);
     const sim::PatchImageFormat format =
         args.patch_format == "tiff" ? sim::PatchImageFormat::Tiff : sim::PatchImageFormat::Exr;
     auto files = writePatchFiles(sources, args.patches_dir, format);
@@ -168,15 +171,13 @@ int runSimulate(const SimulateArgs& args) {
       return 1;
     }
     patch_files = std::move(files).value();
-    timings.patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
+    patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
   }
   // The surface only where something asks for it.
   const bool want_mesh =
       !args.mesh_path.empty() || args.mesh_report || args.lod_error_mm || !args.image.path.empty();
-  std::optional<MeshRun> mesh;
-  if (want_mesh) {
-    mesh.emplace(runMesh(*session, args.lod_error_mm));
-  }
+  std::optional<sim::MeshFigures> mesh;
+  if (want_mesh) mesh.emplace(sim::measureMesh(*session, args.lod_error_mm));
   if (!args.mesh_path.empty()) {
     const auto te = Clock::now();
     const sim::TriangleMesh& out = mesh->lod ? mesh->lod->mesh : mesh->full.mesh;
@@ -196,8 +197,12 @@ int runSimulate(const SimulateArgs& args) {
     image = std::move(rendered).value();
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  boost::json::object report = simulationReport(*scene, *run, mesh ? &*mesh : nullptr, analyses,
-                                                args.threads, timings, patch_files);
+  boost::json::object report =
+      sim::figures(*scene, *run, mesh ? &*mesh : nullptr, analyses, args.threads, timings);
+  if (!patch_files.empty()) {
+    report["patch_files"] = patchFilesReport(patch_files);
+    report["timings_ms"].as_object()["patch_export"] = patches_ms;
+  }
   // What ran, so a reader knows which sections to expect.
   report["parts"] = boost::json::object{
       {"cut", true},

@@ -1,7 +1,4 @@
-#include "simulation_report.h"
-
-#include <algorithm>
-#include <string_view>
+#include "dextwin/sim/process/figures.h"
 
 #include "dextwin/sim/kernel/surface_area.h"
 #include "dextwin/sim/kernel/volume.h"
@@ -10,14 +7,16 @@
 
 #include <boost/json/array.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
+#include <string_view>
 #include <utility>
 
-namespace dextwin::cli {
+namespace dextwin::sim {
 namespace {
 
-boost::json::array vec3(const sim::Vec3& v) {
+boost::json::array vec3(const Vec3& v) {
   return {v.x, v.y, v.z};
 }
 
@@ -26,16 +25,15 @@ boost::json::object byGrid(const std::array<double, 3>& v) {
 }
 
 // Area per surface: stock faces by name, cuts by tool and tooth.
-boost::json::array areaReport(const sim::TriDexel& model,
+boost::json::array areaReport(const TriDexel& model,
                               const std::map<std::uint32_t, double>& by_tag) {
   std::map<std::pair<std::uint32_t, std::uint32_t>, double> cut_area;
   boost::json::array areas;
   for (const auto& [tag, area] : by_tag) {
-    if (const sim::CutRecord* r = model.cutRecord(tag)) {
+    if (const CutRecord* r = model.cutRecord(tag)) {
       cut_area[{r->tool_id, r->tooth_id}] += area;
     } else {
-      areas.push_back(
-          boost::json::object{{"surface", sim::stockFaceName(tag)}, {"area_mm2", area}});
+      areas.push_back(boost::json::object{{"surface", stockFaceName(tag)}, {"area_mm2", area}});
     }
   }
   for (const auto& [key, area] : cut_area) {
@@ -45,7 +43,7 @@ boost::json::array areaReport(const sim::TriDexel& model,
   return areas;
 }
 
-boost::json::object measuredMesh(const sim::TriDexel& model, const MeasuredMesh& m) {
+boost::json::object measuredMesh(const TriDexel& model, const MeasuredMesh& m) {
   return {{"triangles", m.mesh.triangleCount()},
           {"vertices", m.mesh.vertexCount()},
           {"watertight", m.topology.watertight},
@@ -57,9 +55,9 @@ boost::json::object measuredMesh(const sim::TriDexel& model, const MeasuredMesh&
           {"area_mm2", areaReport(model, m.area_by_tag_mm2)}};
 }
 
-boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
+boost::json::object meshReport(const TriDexel& model, const MeshFigures& run) {
   boost::json::object m = measuredMesh(model, run.full);
-  const sim::MeshUpdateStats& st = run.stats;
+  const MeshUpdateStats& st = run.stats;
   m["chunks"] = run.snapshot->chunks.size();
   m["chunk_cells"] = run.snapshot->chunk_cells;
   m["render_vertices"] = run.snapshot->vertexCount();  // split at sharp edges and chunk seams
@@ -96,11 +94,11 @@ boost::json::object meshReport(const sim::TriDexel& model, const MeshRun& run) {
 }
 
 // Each profile's figures, by the label its trace has in --patches' CSV.
-boost::json::array perProfile(const std::vector<sim::ProfileTrace>& traces,
-                              const std::vector<sim::ProfileRoughness>& figures) {
+boost::json::array perProfile(const std::vector<ProfileTrace>& traces,
+                              const std::vector<ProfileRoughness>& figures) {
   boost::json::array out;
   for (std::size_t i = 0; i < figures.size(); ++i) {
-    const sim::ProfileRoughness& r = figures[i];
+    const ProfileRoughness& r = figures[i];
     boost::json::object e{
         {"Ra_um", r.Ra_um}, {"Rq_um", r.Rq_um}, {"Rz_um", r.Rz_um}, {"Rt_um", r.Rt_um}};
     if (i < traces.size()) {
@@ -114,34 +112,24 @@ boost::json::array perProfile(const std::vector<sim::ProfileTrace>& traces,
 
 }  // namespace
 
-std::vector<sim::PatchSource> patchSources(const ProcessAnalyses& analyses) {
-  std::vector<sim::PatchSource> sources;
-  for (const TurningRun& tr : analyses.revolving)
-    sources.push_back(sim::patchSource(tr.process, tr.analysis));
-  for (const BroachingRun& br : analyses.broaching)
-    sources.push_back(sim::patchSource(br.process, br.analysis));
-  return sources;
-}
-
-boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulation& run,
-                                     const MeshRun* mesh, const ProcessAnalyses& analyses,
-                                     int threads, const ReportTimings& timings,
-                                     const std::vector<PatchFiles>& patch_files) {
-  const std::vector<TurningRun>& turning = analyses.revolving;
+boost::json::object figures(const Scene& scene, const Simulation& run, const MeshFigures* mesh,
+                            const ProcessAnalyses& analyses, int threads,
+                            const FigureTimings& timings) {
+  const std::vector<RevolvingRun>& turning = analyses.revolving;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  const sim::TriDexel& model = run.model;
-  const sim::GridFrame& frame = model.frame();
+  const TriDexel& model = run.model;
+  const GridFrame& frame = model.frame();
 
-  const sim::VolumeEstimate& stock = run.stock_volume;
-  const sim::VolumeEstimate final = sim::measureVolume(model);
+  const VolumeEstimate& stock = run.stock_volume;
+  const VolumeEstimate final = measureVolume(model);
   std::array<double, 3> removed;
   for (int k = 0; k < 3; ++k) removed[k] = stock.grid_mm3[k] - final.grid_mm3[k];
 
   std::size_t stored = 0;
   for (int k = 0; k < 3; ++k) stored += model.grid(k).storedIntervals();
 
-  boost::json::array areas = areaReport(model, sim::surfaceAreaByTag(model));
+  boost::json::array areas = areaReport(model, surfaceAreaByTag(model));
 
   // Measuring: the stock's volume before the cut (in simulate) and the queries above.
   const double report_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -199,8 +187,8 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
   if (!turning.empty() || !analyses.broaching.empty()) {
     boost::json::array roughness, turning_passes, grinding_passes, broaching_passes;
     double topography_ms = 0;
-    for (const TurningRun& tr : turning) {
-      const sim::TurningAnalysis& a = tr.analysis;
+    for (const RevolvingRun& tr : turning) {
+      const TurningAnalysis& a = tr.analysis;
       const bool grinding = std::string_view(tr.kind) == "grinding";
       boost::json::object e{{"patch", a.patch_name},
                             {"process", tr.process},
@@ -246,7 +234,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
       topography_ms += a.patch_ms + a.roughness_ms;
     }
     for (const BroachingRun& br : analyses.broaching) {
-      const sim::BroachingAnalysis& a = br.analysis;
+      const BroachingAnalysis& a = br.analysis;
       boost::json::object e{{"patch", a.patch_name},
                             {"process", br.process},
                             {"process_kind", "broaching"},
@@ -280,7 +268,7 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
       }
       roughness.push_back(std::move(e));
       boost::json::array shares;
-      for (const sim::ToothShare& ts : a.tooth_shares) {
+      for (const ToothShare& ts : a.tooth_shares) {
         shares.push_back({{"tooth_id", ts.tooth_id}, {"share", ts.share}});
       }
       broaching_passes.push_back(
@@ -299,24 +287,8 @@ boost::json::object simulationReport(const sim::Scene& scene, const sim::Simulat
     if (!grinding_passes.empty()) r["grinding"] = std::move(grinding_passes);
     t["topography"] = topography_ms;
   }
-  if (!patch_files.empty()) {
-    boost::json::array files;
-    for (const PatchFiles& f : patch_files) {
-      boost::json::object e{{"process", f.process},
-                            {"patch", f.patch_name},
-                            {"image", f.image_path},
-                            {"format", f.format == sim::PatchImageFormat::Exr ? "exr" : "tiff"}};
-      if (!f.profiles_path.empty()) {
-        e["profiles"] = f.profiles_path;
-        e["profile_rows"] = f.profile_rows;
-      }
-      files.push_back(std::move(e));
-    }
-    r["patch_files"] = std::move(files);
-    t["patch_export"] = timings.patches_ms;
-  }
   r["timings_ms"] = std::move(t);
   return r;
 }
 
-}  // namespace dextwin::cli
+}  // namespace dextwin::sim
