@@ -1,5 +1,6 @@
 #include "dextwin/render/material.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -116,8 +117,7 @@ Material cutMaterial(const sim::Process* process, glm::vec3 f0) {
 
 }  // namespace
 
-MaterialTable defaultMaterials(const sim::Scene& scene, const sim::TriDexel& model,
-                               const PatchOfProcess& patches, Metal metal) {
+Material stockMaterial(Metal metal) {
   const glm::vec3 f0 = metalF0(metal);
   Material stock;
   stock.name = "stock";
@@ -129,26 +129,39 @@ MaterialTable defaultMaterials(const sim::Scene& scene, const sim::TriDexel& mod
   stock.diffuse = 0.45f;
   stock.specular = 0.3f;
   stock.reflection = 0.2f;
-  MaterialTable table(stock);
+  return stock;
+}
+
+CutMaterials::CutMaterials(PatchOfProcess patches, Metal metal)
+    : patches_(std::move(patches)), f0_(metalF0(metal)) {}
+
+void CutMaterials::assign(MaterialTable& table, const sim::Scene& scene,
+                          std::span<const sim::CutRecord> records) {
   // One material per (process, tool, tooth): the paper groups triangles by the tooth that made
   // them.
-  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::uint32_t> made;
-  const auto& records = model.cutRecords();
-  for (std::size_t i = 0; i < records.size(); ++i) {
+  for (std::size_t i = assigned_; i < records.size(); ++i) {
     const sim::CutRecord& r = records[i];
     const auto key = std::make_tuple(r.process, r.tool_id, r.tooth_id);
-    auto it = made.find(key);
-    if (it == made.end()) {
+    auto it = made_.find(key);
+    if (it == made_.end()) {
       const sim::Process* process =
           r.process < scene.processes.size() ? &scene.processes[r.process] : nullptr;
-      Material m = cutMaterial(process, f0);
+      Material m = cutMaterial(process, f0_);
       m.name += " tool " + std::to_string(r.tool_id) + " tooth " + std::to_string(r.tooth_id);
-      m.tag_color = distinctColor(static_cast<std::uint32_t>(made.size()));
-      m.patch = r.process < patches.size() ? patches[r.process] : -1;
-      it = made.emplace(key, table.add(std::move(m))).first;
+      m.tag_color = distinctColor(static_cast<std::uint32_t>(made_.size()));
+      m.patch = r.process < patches_.size() ? patches_[r.process] : -1;
+      it = made_.emplace(key, table.add(std::move(m))).first;
     }
     table.assign(sim::kFirstCutTag + static_cast<std::uint32_t>(i), it->second);
   }
+  assigned_ = std::max(assigned_, records.size());
+}
+
+MaterialTable defaultMaterials(const sim::Scene& scene, const sim::TriDexel& model,
+                               const PatchOfProcess& patches, Metal metal) {
+  MaterialTable table(stockMaterial(metal));
+  CutMaterials cuts(patches, metal);
+  cuts.assign(table, scene, model.cutRecords());
   return table;
 }
 

@@ -13,9 +13,11 @@
 namespace dextwin::render {
 
 struct SceneResources::Impl {
-  explicit Impl(MaterialTable m) : materials(std::move(m)) {}
+  Impl(MaterialTable m, CutMaterials c) : materials(std::move(m)), cuts(std::move(c)) {}
 
   MaterialTable materials;
+  CutMaterials cuts;
+  std::vector<float> ra_of_process;
   std::vector<HeightTexture> textures;
   std::vector<const HeightTexture*> texture_ptrs;
   std::vector<const sim::HeightPatch*> sources;  // per texture
@@ -44,6 +46,13 @@ StudioSettings SceneResourcesOptions::productStudio() {
 }
 
 Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim::TriDexel& model,
+                                              std::span<const sim::PatchSource> patches,
+                                              const SceneResourcesOptions& options) {
+  return create(scene, model.cutRecords(), patches, options);
+}
+
+Result<SceneResources> SceneResources::create(const sim::Scene& scene,
+                                              std::span<const sim::CutRecord> records,
                                               std::span<const sim::PatchSource> patches,
                                               const SceneResourcesOptions& options) {
   PatchOfProcess patch_of_process(scene.processes.size(), -1);
@@ -78,13 +87,9 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim
       any = true;
     }
   }
-  auto r = std::make_unique<Impl>(defaultMaterials(scene, model, patch_of_process, options.metal));
-  for (std::size_t i = 0; i < model.cutRecords().size(); ++i) {
-    const std::uint32_t process = model.cutRecords()[i].process;
-    const std::uint32_t m =
-        r->materials.materialOf(sim::kFirstCutTag + static_cast<std::uint32_t>(i));
-    if (process < ra_of_process.size()) r->materials.material(m).ra_um = ra_of_process[process];
-  }
+  auto r = std::make_unique<Impl>(MaterialTable(stockMaterial(options.metal)),
+                                  CutMaterials(patch_of_process, options.metal));
+  r->ra_of_process = std::move(ra_of_process);
   r->textures = std::move(textures);
   r->sources = std::move(sources);
   for (const HeightTexture& t : r->textures) r->texture_ptrs.push_back(&t);
@@ -101,10 +106,26 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene, const sim
     r->environment_ms = sim::msSince(t0);
   }
   r->lights = studioLights();
-  return SceneResources(std::move(r));
+  SceneResources resources(std::move(r));
+  resources.addCutRecords(scene, records);
+  return resources;
 }
 
 SceneResources::SceneResources(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+void SceneResources::addCutRecords(const sim::Scene& scene,
+                                   std::span<const sim::CutRecord> records) {
+  const std::size_t first = impl_->cuts.assigned();
+  impl_->cuts.assign(impl_->materials, scene, records);
+  for (std::size_t i = first; i < records.size(); ++i) {
+    const std::uint32_t process = records[i].process;
+    const std::uint32_t m =
+        impl_->materials.materialOf(sim::kFirstCutTag + static_cast<std::uint32_t>(i));
+    if (process < impl_->ra_of_process.size()) {
+      impl_->materials.material(m).ra_um = impl_->ra_of_process[process];
+    }
+  }
+}
 SceneResources::SceneResources(SceneResources&&) noexcept = default;
 SceneResources& SceneResources::operator=(SceneResources&&) noexcept = default;
 SceneResources::~SceneResources() = default;

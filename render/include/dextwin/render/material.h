@@ -8,6 +8,10 @@
 
 #include <glm/vec3.hpp>
 
+#include <map>
+#include <span>
+#include <tuple>
+
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -68,10 +72,30 @@ class MaterialTable {
 // Where each process's height patch sits in the renderer's patch list (-1: none), by process index.
 using PatchOfProcess = std::vector<int>;
 
-// The default look of a scene: raw stock faces slightly rougher and darker, each cut in steel
-// shaped by its process (fine turned, noisy ground grit, broached streaks along the stroke,
-// milled), each (tool, tooth) with its own distinct colour for the tool view (golden-ratio hues),
-// and each cut record's process patch on its material.
+// The materials of cut records as they appear: one per (process, tool, tooth), each in steel (or
+// the metal given) shaped by its process (fine turned, noisy ground grit, broached streaks along
+// the stroke, milled; a process beyond the scene's, such as a live path, is milled), with its own
+// distinct colour for the tool view (golden-ratio hues) and its process's patch. assign() gives
+// the records added since the last call theirs, so a live session's new cuts get their look.
+class CutMaterials {
+ public:
+  CutMaterials(PatchOfProcess patches, Metal metal);
+  // Assigns records[assigned() ...] (records: all of a model's, in tag order) in `table`.
+  void assign(MaterialTable& table, const sim::Scene& scene,
+              std::span<const sim::CutRecord> records);
+  std::size_t assigned() const { return assigned_; }
+
+ private:
+  PatchOfProcess patches_;
+  glm::vec3 f0_;
+  std::map<std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>, std::uint32_t> made_;
+  std::size_t assigned_ = 0;
+};
+
+// The look of raw stock faces: slightly rougher and darker than a cut in the same metal.
+Material stockMaterial(Metal metal = Metal::Steel);
+
+// The default look of a scene: the stock material and every cut record's (CutMaterials).
 MaterialTable defaultMaterials(const sim::Scene& scene, const sim::TriDexel& model,
                                const PatchOfProcess& patches, Metal metal = Metal::Steel);
 

@@ -34,6 +34,15 @@ class SceneResources {
   static Result<SceneResources> create(const sim::Scene& scene, const sim::TriDexel& model,
                                        std::span<const sim::PatchSource> patches,
                                        const SceneResourcesOptions& options = {});
+  // The same from the model's cut records (a live session's renderer holds a copy of them, not
+  // the model its writer changes).
+  static Result<SceneResources> create(const sim::Scene& scene,
+                                       std::span<const sim::CutRecord> records,
+                                       std::span<const sim::PatchSource> patches,
+                                       const SceneResourcesOptions& options = {});
+  // Gives the cut records added since creation (or the last call) their materials; `records` are
+  // all of the model's, in tag order.
+  void addCutRecords(const sim::Scene& scene, std::span<const sim::CutRecord> records);
 
   SceneResources(SceneResources&&) noexcept;
   SceneResources& operator=(SceneResources&&) noexcept;
