@@ -34,6 +34,8 @@ endif()
 add_compile_definitions(GLM_FORCE_CTOR_INIT)
 
 find_package(Protobuf REQUIRED)
+# gRPC's config checks for every /usr/bin/grpc_*_plugin: needs protobuf-compiler-grpc.
+find_package(gRPC CONFIG REQUIRED)
 find_package(glm REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Boost 1.81 REQUIRED COMPONENTS json)

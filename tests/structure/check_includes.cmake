@@ -13,6 +13,7 @@
 #  4. render knows no protobuf (so not sim/scene either), no sockets; render's public headers
 #     (render/include/) include no GL or EGL header (GL lives in render/src/).
 #  5. "dextwin/..." includes name headers that exist (a moved header leaves no stale include).
+#  6. server knows no GL or EGL and no renderer internals: it renders through render's public API.
 # tests/ may include anything (white-box tests link a room's _internals target).
 cmake_minimum_required(VERSION 3.25)
 
@@ -53,8 +54,13 @@ function(dextwin_header_exists path out)
     if(EXISTS "${ROOT}/render/include/${path}")
       set(found TRUE)
     endif()
+  elseif(path MATCHES "^dextwin/server/")
+    if(EXISTS "${ROOT}/server/include/${path}")
+      set(found TRUE)
+    endif()
   elseif(path MATCHES "^dextwin/v1/(.+)\\.pb\\.h$")
-    if(EXISTS "${ROOT}/proto/dextwin/v1/${CMAKE_MATCH_1}.proto")
+    string(REGEX REPLACE "\\.grpc$" "" proto_name "${CMAKE_MATCH_1}")
+    if(EXISTS "${ROOT}/proto/dextwin/v1/${proto_name}.proto")
       set(found TRUE)
     endif()
   endif()
@@ -150,6 +156,14 @@ foreach(file IN LISTS sources)
       if(public AND path MATCHES "^(GL|EGL|GLES[0-9]*|KHR)/")
         violation("${file}" ${line_no} "${line}"
                   "render's public headers include no GL or EGL (GL lives in render/src/)")
+      endif()
+    endif()
+
+    if(rel MATCHES "^server/")
+      # Rule 6.
+      if(path MATCHES "^(GL|EGL|GLES[0-9]*|KHR)/" OR path MATCHES "(^|/)(epoxy|glad)/")
+        violation("${file}" ${line_no} "${line}"
+                  "server knows no GL or EGL (it renders through render's public API)")
       endif()
     endif()
   endforeach()

@@ -47,7 +47,9 @@ dextwin_sim_test(sim_process_tests
           process/broaching_scene_test.cpp process/session_test.cpp
   LIBS dextwin_sim_process dextwin_sim_scene)
 
-# Scene loading: field-naming errors and a bounded fuzz of the JSON parser.
+# Scene and sample loading: field-naming errors, the wire forms of sample batches and their
+# acknowledgements, and bounded fuzzes of the JSON and binary parsers.
 dextwin_sim_test(sim_scene_tests
-  SOURCES scene/scene_load_test.cpp scene/scene_fuzz_test.cpp
-  LIBS dextwin_sim_scene dextwin_proto)  # sceneFromProto takes the message
+  SOURCES scene/scene_load_test.cpp scene/scene_fuzz_test.cpp scene/sample_load_test.cpp
+          scene/sample_fuzz_test.cpp
+  LIBS dextwin_sim_scene dextwin_proto)  # sceneFromProto and samplesFromProto take the message
