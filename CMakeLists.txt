@@ -52,6 +52,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 add_subdirectory(proto)
 add_subdirectory(sim)
 add_subdirectory(render)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(DEXTWIN_BUILD_TESTS)

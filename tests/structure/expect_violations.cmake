@@ -8,6 +8,7 @@ set(expected
     "client/cli/main.cpp:1: #include \"dextwin/sim/kernel/missing.h\": no such public header"
     "render/include/dextwin/render/context.h:4: #include <EGL/egl.h>: render's public headers include no GL"
     "render/src/context.cpp:1: #include \"dextwin/v1/scene.pb.h\": render knows no protobuf"
+    "server/src/render_call.cpp:1: #include <GL/glcorearb.h>: server knows no GL or EGL"
     "sim/extra/src/room.cpp:1: (file): sim/extra/ is not a room of sim"
     "sim/kernel/include/dextwin/sim/kernel/leak.h:4: #include \"arena.h\": a public header includes an internal header"
     "sim/kernel/include/dextwin/sim/kernel/up.h:4: #include \"dextwin/sim/surface/mesh.h\": sim/kernel may include only kernel and: core"

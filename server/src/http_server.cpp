@@ -1,0 +1,860 @@
+#include "http_server.h"
+
+#include "dextwin/sim/core/format.h"
+#include "dextwin/sim/process/figures.h"
+#include "dextwin/sim/scene/sample_load.h"
+#include "dextwin/sim/scene/scene_load.h"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <boost/json/parse.hpp>
+#include <boost/json/serialize.hpp>
+
+#include <charconv>
+#include <deque>
+#include <map>
+#include <thread>
+
+namespace dextwin::server {
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using Request = http::request<http::string_body>;
+using Response = http::response<http::string_body>;
+using Reply = std::function<void(Response)>;
+
+constexpr std::chrono::seconds kIdleTimeout{120};
+constexpr std::size_t kMaxViewerMessageBytes = 64 * 1024;
+constexpr std::size_t kMaxQueuedTexts = 16;
+constexpr std::chrono::milliseconds kRetryInterval{2};
+constexpr std::chrono::seconds kQueueWait{60};  // how long a full queue may hold a batch back
+
+struct Target {
+  std::string path;
+  std::map<std::string, std::string> query;
+};
+
+int hexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+std::string percentDecoded(std::string_view s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '+') {
+      out += ' ';
+    } else if (s[i] == '%' && i + 2 < s.size() && hexValue(s[i + 1]) >= 0 &&
+               hexValue(s[i + 2]) >= 0) {
+      out += static_cast<char>(hexValue(s[i + 1]) * 16 + hexValue(s[i + 2]));
+      i += 2;
+    } else {
+      out += s[i];
+    }
+  }
+  return out;
+}
+
+Target parseTarget(std::string_view target) {
+  Target t;
+  const std::size_t q = target.find('?');
+  t.path = percentDecoded(target.substr(0, q));
+  if (q == std::string_view::npos) return t;
+  std::string_view rest = target.substr(q + 1);
+  while (!rest.empty()) {
+    const std::size_t amp = rest.find('&');
+    const std::string_view pair = rest.substr(0, amp);
+    const std::size_t eq = pair.find('=');
+    t.query[percentDecoded(pair.substr(0, eq))] =
+        eq == std::string_view::npos ? "" : percentDecoded(pair.substr(eq + 1));
+    if (amp == std::string_view::npos) break;
+    rest = rest.substr(amp + 1);
+  }
+  return t;
+}
+
+// Splits "/api/v1/sessions/abc/samples" into its segments after the prefix.
+std::vector<std::string> segments(const std::string& path, std::string_view prefix) {
+  std::vector<std::string> out;
+  std::string_view rest = std::string_view(path).substr(prefix.size());
+  while (!rest.empty()) {
+    if (rest.front() == '/') {
+      rest.remove_prefix(1);
+      continue;
+    }
+    const std::size_t slash = rest.find('/');
+    out.emplace_back(rest.substr(0, slash));
+    if (slash == std::string_view::npos) break;
+    rest = rest.substr(slash);
+  }
+  return out;
+}
+
+Response textResponse(http::status status, std::string body, std::string_view type,
+                      unsigned version, bool keep_alive) {
+  Response r{status, version};
+  r.set(http::field::server, "dextwin");
+  r.set(http::field::content_type, type);
+  r.set(http::field::cache_control, "no-store");
+  r.keep_alive(keep_alive);
+  r.body() = std::move(body);
+  r.prepare_payload();
+  return r;
+}
+
+Response jsonResponse(int status, const boost::json::value& body, const Request& req) {
+  return textResponse(static_cast<http::status>(status), boost::json::serialize(body),
+                      "application/json", req.version(), req.keep_alive());
+}
+
+boost::json::object errorBody(const ServiceError& e) {
+  return {
+      {"error", boost::json::object{{"code", e.code}, {"message", e.message}, {"field", e.field}}}};
+}
+
+Response errorResponse(const ServiceError& e, const Request& req) {
+  return jsonResponse(e.status, errorBody(e), req);
+}
+
+// A refusal before the batch reached the session (it could not be read).
+sim::BatchOutcome unreadable(const std::string& message) {
+  sim::BatchOutcome o;
+  o.field = "batch";
+  o.reason = message;
+  return o;
+}
+
+// Until no journal exists, the durable sequence is the one the session applied.
+std::uint64_t durableOf(const sim::BatchOutcome& o) {
+  return o.accepted ? o.sequence : 0;
+}
+
+boost::json::object sessionInfo(const SessionHost& host) {
+  const auto state = host.state();
+  return {{"id", host.id()},
+          {"version", state->version},
+          {"scene", host.scene().name},
+          {"trajectory_samples", state->trajectory_samples},
+          {"last_sequence", state->last_sequence}};
+}
+
+std::optional<std::uint64_t> parseUnsigned(const std::string& text) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) return std::nullopt;
+  return v;
+}
+
+}  // namespace
+
+struct HttpServer::Impl {
+  Impl(const HttpOptions& o, HttpServices s) : options(o), services(std::move(s)) {}
+
+  HttpOptions options;
+  HttpServices services;
+  net::io_context ioc{std::max(1, options.threads)};
+  tcp::acceptor acceptor{ioc};
+  std::vector<std::thread> threads;
+
+  void accept();
+  void route(const Request& req, const Reply& reply, net::any_io_executor executor);
+  void upgrade(tcp::socket socket, Request req);
+  // Submits `batch` to `host`, retrying on `executor` while its queue is full; `done` runs on
+  // the session's writer.
+  void submit(const std::shared_ptr<SessionHost>& host, sim::SampleBatch batch,
+              Clock::time_point arrival, net::any_io_executor executor,
+              std::function<void(const sim::BatchOutcome&)> done);
+};
+
+namespace {
+
+// One HTTP connection: requests one at a time, each answered (maybe later, from another thread)
+// through its Reply.
+class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
+ public:
+  HttpConnection(tcp::socket socket, HttpServer::Impl& server)
+      : stream_(std::move(socket)), server_(server) {}
+
+  void run() {
+    net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
+  }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->body_limit(server_.options.max_body_bytes);
+    parser_->header_limit(16 * 1024);
+    stream_.expires_after(kIdleTimeout);
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+  }
+
+  void onRead(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
+        ec == net::error::operation_aborted) {
+      close();
+      return;
+    }
+    if (ec) {
+      const bool too_big = ec == http::error::body_limit || ec == http::error::header_limit;
+      Request req;
+      req.version(11);
+      req.keep_alive(false);
+      write(errorResponse(
+          too_big ? ServiceError{413, "too_large",
+                                 "the request is larger than the " +
+                                     std::to_string(server_.options.max_body_bytes) +
+                                     "-byte body limit (or 16 KiB of headers)",
+                                 ""}
+                  : ServiceError{400, "bad_request", "malformed HTTP: " + ec.message(), ""},
+          req));
+      return;
+    }
+    Request req = parser_->release();
+    server_.services.metrics.http_requests.fetch_add(1, std::memory_order_relaxed);
+    if (websocket::is_upgrade(req)) {
+      stream_.expires_never();
+      server_.upgrade(stream_.release_socket(), std::move(req));
+      return;
+    }
+    // The reply keeps the connection until it is written (it may come from another thread).
+    const net::any_io_executor executor = stream_.get_executor();
+    Reply reply = [self = shared_from_this(), executor](Response r) {
+      net::post(executor, [self, r = std::move(r)]() mutable { self->write(std::move(r)); });
+    };
+    server_.route(req, reply, executor);
+  }
+
+  void write(Response r) {
+    auto response = std::make_shared<Response>(std::move(r));
+    http::async_write(stream_, *response,
+                      [self = shared_from_this(), response](beast::error_code ec, std::size_t) {
+                        if (ec || !response->keep_alive()) {
+                          self->close();
+                          return;
+                        }
+                        self->read();
+                      });
+  }
+
+  void close() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+  }
+
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  HttpServer::Impl& server_;
+};
+
+// A viewer on /ws: frames out (the newest only), view changes in.
+class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
+ public:
+  ViewerConnection(tcp::socket socket, HttpServer::Impl& server)
+      : ws_(std::move(socket)), server_(server) {}
+
+  void start(Request req, std::shared_ptr<SessionHost> host, ViewSettings view) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(kMaxViewerMessageBytes);
+    ws_.auto_fragment(false);
+    beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true));
+    ws_.async_accept(req, [self = shared_from_this(), host = std::move(host),
+                           view](beast::error_code ec) mutable {
+      if (ec) return;
+      self->accepted(std::move(host), view);
+    });
+  }
+
+  // (The renderer lets go of the viewer when its read ends, before this runs.)
+  ~ViewerConnection() {
+    if (viewer_) server_.services.metrics.viewers.fetch_sub(1, std::memory_order_relaxed);
+  }
+
+ private:
+  void accepted(std::shared_ptr<SessionHost> host, ViewSettings view) {
+    std::weak_ptr<ViewerConnection> weak = shared_from_this();
+    const net::any_io_executor executor = ws_.get_executor();
+    viewer_ = std::make_shared<Viewer>(
+        std::move(host), view, [weak, executor](std::shared_ptr<const EncodedFrame> frame) {
+          net::post(executor, [weak, frame = std::move(frame)]() mutable {
+            if (auto self = weak.lock()) self->deliver(std::move(frame));
+          });
+        });
+    server_.services.metrics.viewers.fetch_add(1, std::memory_order_relaxed);
+    server_.services.render.add(viewer_);
+    read();
+  }
+
+  void read() {
+    ws_.async_read(
+        in_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+  }
+
+  void onRead(beast::error_code ec) {
+    if (ec) {
+      closed_ = true;
+      if (viewer_) server_.services.render.remove(viewer_);
+      return;
+    }
+    const std::string text = beast::buffers_to_string(in_.data());
+    in_.consume(in_.size());
+    boost::system::error_code jec;
+    const boost::json::value message = boost::json::parse(text, jec);
+    if (jec || !message.is_object()) {
+      sendText(errorBody(
+          {400, "bad_json",
+           "a viewer message must be a JSON object: " + (jec ? jec.message() : "not an object"),
+           ""}));
+    } else {
+      ViewSettings view = viewer_->view();
+      if (auto s = applyJson(message.as_object(), view); !s) {
+        const std::string& m = s.error().message;
+        sendText(errorBody({400, "bad_view", m, m.substr(0, m.find(':'))}));
+      } else {
+        viewer_->setView(view);
+        server_.services.render.wake();
+      }
+    }
+    read();
+  }
+
+  void sendText(const boost::json::object& body) {
+    if (texts_.size() >= kMaxQueuedTexts) return;  // a viewer flooding errors gets the first ones
+    texts_.push_back(boost::json::serialize(body));
+    if (!writing_) writeNext();
+  }
+
+  void deliver(std::shared_ptr<const EncodedFrame> frame) {
+    if (closed_) return;
+    if (!frame) {  // the session was deleted
+      closed_ = true;
+      ws_.async_close({websocket::close_code::going_away, "session deleted"},
+                      [self = shared_from_this()](beast::error_code) {});
+      return;
+    }
+    if (pending_) server_.services.metrics.frames_replaced.fetch_add(1, std::memory_order_relaxed);
+    pending_ = std::move(frame);
+    if (!writing_) writeNext();
+  }
+
+  void writeNext() {
+    if (closed_) return;
+    if (!texts_.empty()) {
+      writing_ = true;
+      auto text = std::make_shared<std::string>(std::move(texts_.front()));
+      texts_.pop_front();
+      ws_.text(true);
+      ws_.async_write(net::buffer(*text),
+                      [self = shared_from_this(), text](beast::error_code ec, std::size_t) {
+                        self->written(ec, false, false);
+                      });
+      return;
+    }
+    if (!pending_) return;
+    writing_ = true;
+    std::shared_ptr<const EncodedFrame> frame = std::move(pending_);
+    pending_.reset();
+    ws_.binary(true);
+    const std::array<net::const_buffer, 2> buffers{net::buffer(frame->header_bytes),
+                                                   net::buffer(*frame->jpeg)};
+    ws_.async_write(buffers, [self = shared_from_this(), frame](beast::error_code ec, std::size_t) {
+      self->written(ec, true, frame->still);
+    });
+  }
+
+  void written(beast::error_code ec, bool frame, bool still) {
+    writing_ = false;
+    if (ec) {
+      closed_ = true;
+      return;
+    }
+    if (frame) {
+      server_.services.metrics.frames_sent.fetch_add(1, std::memory_order_relaxed);
+      if (still) server_.services.metrics.frames_still.fetch_add(1, std::memory_order_relaxed);
+    }
+    writeNext();
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer in_;
+  HttpServer::Impl& server_;
+  std::shared_ptr<Viewer> viewer_;
+  std::shared_ptr<const EncodedFrame> pending_;
+  std::deque<std::string> texts_;
+  bool writing_ = false;
+  bool closed_ = false;
+};
+
+// A producer on /ws/ingest: binary SampleBatch messages in, binary BatchAcks out, in order. At
+// most ingest_in_flight batches wait for their acks; then it stops reading (backpressure).
+class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
+ public:
+  IngestConnection(tcp::socket socket, HttpServer::Impl& server, std::shared_ptr<SessionHost> host)
+      : ws_(std::move(socket)), server_(server), host_(std::move(host)) {}
+
+  void start(Request req) {
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(server_.options.max_body_bytes);
+    ws_.auto_fragment(false);
+    beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true));
+    ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
+      if (ec) return;
+      self->server_.services.metrics.ingest_connections.fetch_add(1, std::memory_order_relaxed);
+      self->counted_ = true;
+      self->read();
+    });
+  }
+
+  ~IngestConnection() {
+    if (counted_) {
+      server_.services.metrics.ingest_connections.fetch_sub(1, std::memory_order_relaxed);
+    }
+  }
+
+ private:
+  void read() {
+    if (reading_ || closed_ || in_flight_ >= server_.options.ingest_in_flight) return;
+    reading_ = true;
+    ws_.async_read(
+        in_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+  }
+
+  void onRead(beast::error_code ec) {
+    reading_ = false;
+    if (ec) {
+      closed_ = true;
+      return;
+    }
+    const Clock::time_point arrival = Clock::now();
+    const std::uint64_t index = received_++;
+    ++in_flight_;
+    const std::string bytes = beast::buffers_to_string(in_.data());
+    in_.consume(in_.size());
+    auto batch = sim::parseSampleBatch(bytes);
+    if (!batch) {
+      server_.services.metrics.countRejected(RejectReason::Malformed);
+      acked(index, unreadable(batch.error().message));
+    } else {
+      std::weak_ptr<IngestConnection> weak = shared_from_this();
+      const net::any_io_executor executor = ws_.get_executor();
+      Metrics& metrics = server_.services.metrics;
+      server_.submit(host_, std::move(batch).value(), arrival, executor,
+                     [weak, executor, index, &metrics](const sim::BatchOutcome& outcome) {
+                       net::post(executor, [weak, index, outcome] {
+                         if (auto self = weak.lock()) self->acked(index, outcome);
+                       });
+                     });
+    }
+    read();
+  }
+
+  void acked(std::uint64_t index, const sim::BatchOutcome& outcome) {
+    ready_[index] = sim::serializeBatchAck(outcome, durableOf(outcome));
+    --in_flight_;
+    writeNext();
+    read();
+  }
+
+  void writeNext() {
+    if (writing_ || closed_) return;
+    const auto it = ready_.find(next_ack_);
+    if (it == ready_.end()) return;
+    writing_ = true;
+    auto ack = std::make_shared<std::string>(std::move(it->second));
+    ready_.erase(it);
+    ++next_ack_;
+    ws_.binary(true);
+    ws_.async_write(net::buffer(*ack),
+                    [self = shared_from_this(), ack](beast::error_code ec, std::size_t) {
+                      self->writing_ = false;
+                      if (ec) {
+                        self->closed_ = true;
+                        return;
+                      }
+                      self->writeNext();
+                    });
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::flat_buffer in_;
+  HttpServer::Impl& server_;
+  std::shared_ptr<SessionHost> host_;
+  std::uint64_t received_ = 0, next_ack_ = 0;
+  std::size_t in_flight_ = 0;
+  std::map<std::uint64_t, std::string> ready_;
+  bool reading_ = false, writing_ = false, closed_ = false, counted_ = false;
+};
+
+// Refuses a WebSocket upgrade with an HTTP error (the client sees the status and the JSON).
+void refuseUpgrade(tcp::socket socket, const Request& req, const ServiceError& e) {
+  auto stream = std::make_shared<beast::tcp_stream>(std::move(socket));
+  auto response = std::make_shared<Response>(errorResponse(e, req));
+  response->keep_alive(false);
+  http::async_write(*stream, *response, [stream, response](beast::error_code, std::size_t) {
+    beast::error_code ignored;
+    stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+  });
+}
+
+}  // namespace
+
+void HttpServer::Impl::accept() {
+  acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+    if (ec == net::error::operation_aborted) return;
+    if (!ec) std::make_shared<HttpConnection>(std::move(socket), *this)->run();
+    accept();
+  });
+}
+
+void HttpServer::Impl::submit(const std::shared_ptr<SessionHost>& host, sim::SampleBatch batch,
+                              Clock::time_point arrival, net::any_io_executor executor,
+                              std::function<void(const sim::BatchOutcome&)> done) {
+  // The batch waits on a timer while the writer's queue is full: the producer is held back,
+  // nothing is dropped (within kQueueWait; then it is refused, saying so).
+  struct Retry {
+    std::shared_ptr<SessionHost> host;
+    sim::SampleBatch batch;
+    Clock::time_point arrival;
+    std::function<void(const sim::BatchOutcome&)> done;
+    std::shared_ptr<net::steady_timer> timer;
+  };
+  auto retry = std::make_shared<Retry>(Retry{host, std::move(batch), arrival, std::move(done),
+                                             std::make_shared<net::steady_timer>(executor)});
+  auto attempt = std::make_shared<std::function<void()>>();
+  *attempt = [retry, attempt] {
+    if (retry->host->submit(std::move(retry->batch), retry->arrival, retry->done)) {
+      *attempt = nullptr;  // break the cycle
+      return;
+    }
+    if (Clock::now() - retry->arrival > kQueueWait) {
+      sim::BatchOutcome o;
+      o.sequence = retry->batch.sequence;
+      o.field = "batch";
+      o.reason = "the session's queue stayed full for 60 s";
+      retry->done(o);
+      *attempt = nullptr;
+      return;
+    }
+    retry->timer->expires_after(kRetryInterval);
+    retry->timer->async_wait([attempt](beast::error_code ec) {
+      if (!ec && *attempt) (*attempt)();
+    });
+  };
+  (*attempt)();
+}
+
+void HttpServer::Impl::upgrade(tcp::socket socket, Request req) {
+  const Target target = parseTarget(req.target());
+  if (target.path != "/ws" && target.path != "/ws/ingest") {
+    refuseUpgrade(std::move(socket), req,
+                  {404, "not_found", "no WebSocket at " + target.path + " (/ws, /ws/ingest)", ""});
+    return;
+  }
+  const auto it = target.query.find("session");
+  if (it == target.query.end()) {
+    refuseUpgrade(std::move(socket), req,
+                  {400, "missing_session", "?session=ID names the session", "session"});
+    return;
+  }
+  std::shared_ptr<SessionHost> host = services.registry.find(it->second);
+  if (!host) {
+    refuseUpgrade(std::move(socket), req,
+                  {404, "no_session", "no session \"" + it->second + "\"", "session"});
+    return;
+  }
+  if (target.path == "/ws/ingest") {
+    std::make_shared<IngestConnection>(std::move(socket), *this, std::move(host))
+        ->start(std::move(req));
+    return;
+  }
+  if (static_cast<std::size_t>(services.metrics.viewers.load()) >= options.max_viewers) {
+    refuseUpgrade(std::move(socket), req,
+                  {429, "too_many_viewers",
+                   "the server has " + std::to_string(options.max_viewers) +
+                       " viewers, the most it takes (--max-viewers)",
+                   ""});
+    return;
+  }
+  ViewSettings view;
+  if (auto s = applyQuery(target.query, view); !s) {
+    const std::string& m = s.error().message;
+    refuseUpgrade(std::move(socket), req, {400, "bad_view", m, m.substr(0, m.find(':'))});
+    return;
+  }
+  std::make_shared<ViewerConnection>(std::move(socket), *this)
+      ->start(std::move(req), std::move(host), view);
+}
+
+void HttpServer::Impl::route(const Request& req, const Reply& reply,
+                             net::any_io_executor executor) {
+  const Target target = parseTarget(req.target());
+  const std::string& path = target.path;
+  const auto method = req.method();
+  const auto fail = [&](const ServiceError& e) { reply(errorResponse(e, req)); };
+  const auto wrongMethod = [&] {
+    fail({405, "method_not_allowed",
+          std::string(req.method_string()) + " is not allowed on " + path, ""});
+  };
+
+  if (path == "/" || path == "/index.html") {
+    if (method != http::verb::get) return wrongMethod();
+    return reply(textResponse(http::status::ok, services.index_html, "text/html; charset=utf-8",
+                              req.version(), req.keep_alive()));
+  }
+  if (path == "/healthz") {
+    return reply(jsonResponse(200, boost::json::object{{"status", "ok"}}, req));
+  }
+  if (path == "/readyz") {
+    const bool ready = !services.ready || services.ready();
+    return reply(jsonResponse(ready ? 200 : 503,
+                              boost::json::object{{"status", ready ? "ready" : "starting"}}, req));
+  }
+  if (path == "/metrics") {
+    return reply(textResponse(http::status::ok, services.metrics.exposition(),
+                              "text/plain; version=0.0.4", req.version(), req.keep_alive()));
+  }
+  if (!path.starts_with("/api/v1/sessions")) {
+    return fail({404, "not_found", "no resource at " + path, ""});
+  }
+  const std::vector<std::string> parts = segments(path, "/api/v1/sessions");
+  if (parts.empty()) {
+    if (method == http::verb::get) {
+      boost::json::array list;
+      for (const auto& host : services.registry.list()) list.push_back(sessionInfo(*host));
+      return reply(jsonResponse(200, boost::json::object{{"sessions", std::move(list)}}, req));
+    }
+    if (method != http::verb::post) return wrongMethod();
+    boost::system::error_code ec;
+    const boost::json::value body = boost::json::parse(req.body(), ec);
+    if (ec || !body.is_object()) {
+      return fail({400, "bad_json",
+                   "the body must be a JSON object {\"id\", \"scene\"}: " +
+                       (ec ? ec.message() : std::string("not an object")),
+                   ""});
+    }
+    const boost::json::object& o = body.as_object();
+    std::string id;
+    if (const auto* v = o.if_contains("id")) {
+      if (!v->is_string()) return fail({400, "bad_id", "id must be a string", "id"});
+      id = std::string(v->as_string());
+    }
+    const auto* scene_json = o.if_contains("scene");
+    if (!scene_json || !scene_json->is_object()) {
+      return fail({400, "missing_scene", "scene: a dextwin.v1.Scene object is required", "scene"});
+    }
+    auto scene = sim::loadSceneJson(boost::json::serialize(*scene_json));
+    if (!scene) {
+      const std::string& m = scene.error().message;
+      return fail({400, "bad_scene", "scene." + m, "scene." + m.substr(0, m.find(':'))});
+    }
+    auto made = services.registry.create(id, *scene);
+    if (auto* e = std::get_if<ServiceError>(&made)) return fail(*e);
+    const auto& host = std::get<std::shared_ptr<SessionHost>>(made);
+    return reply(jsonResponse(
+        201, boost::json::object{{"id", host->id()}, {"version", host->state()->version}}, req));
+  }
+
+  std::shared_ptr<SessionHost> host = services.registry.find(parts[0]);
+  if (!host) return fail({404, "no_session", "no session \"" + parts[0] + "\"", "id"});
+  if (parts.size() == 1) {
+    if (method == http::verb::get) return reply(jsonResponse(200, sessionInfo(*host), req));
+    if (method == http::verb::delete_) {
+      services.registry.remove(parts[0]);
+      Response r{http::status::no_content, req.version()};
+      r.keep_alive(req.keep_alive());
+      return reply(std::move(r));
+    }
+    return wrongMethod();
+  }
+  const std::string& what = parts[1];
+  if (parts.size() != 2) return fail({404, "not_found", "no resource at " + path, ""});
+
+  if (what == "samples") {
+    if (method != http::verb::post) return wrongMethod();
+    const Clock::time_point arrival = Clock::now();
+    auto batch = sim::loadSampleBatchJson(req.body());
+    if (!batch) {
+      services.metrics.countRejected(RejectReason::Malformed);
+      const sim::BatchOutcome o = unreadable(batch.error().message);
+      boost::json::object body = errorBody({400, "bad_batch", o.reason, o.field});
+      return reply(jsonResponse(400, body, req));
+    }
+    Metrics& metrics = services.metrics;
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    submit(host, std::move(batch).value(), arrival, executor,
+           [reply, version, keep_alive, &metrics](const sim::BatchOutcome& outcome) {
+             boost::system::error_code ec;
+             boost::json::value ack =
+                 boost::json::parse(sim::batchAckJson(outcome, durableOf(outcome)), ec);
+             Request fake;
+             fake.version(version);
+             fake.keep_alive(keep_alive);
+             if (outcome.accepted) return reply(jsonResponse(200, ack, fake));
+             boost::json::object body =
+                 errorBody({422, "batch_refused", outcome.reason, outcome.field});
+             body["ack"] = std::move(ack);
+             reply(jsonResponse(422, body, fake));
+           });
+    return;
+  }
+  if (what == "figures") {
+    if (method != http::verb::get) return wrongMethod();
+    SessionHost* raw = host.get();  // the task runs on its writer: the host outlives it
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    host->post([raw, reply, version, keep_alive](sim::Session& session) {
+      const auto analyses = raw->analyses();
+      boost::json::object f = sim::figures(raw->scene(), session.simulation(), nullptr, *analyses,
+                                           1, sim::FigureTimings{});
+      f["session"] = raw->id();
+      f["version"] = session.version();
+      f["trajectory_samples"] = session.trajectorySamples();
+      f["vibration_values"] = session.vibrationValues();
+      Request fake;
+      fake.version(version);
+      fake.keep_alive(keep_alive);
+      reply(jsonResponse(200, f, fake));
+    });
+    return;
+  }
+  if (what == "snapshot") {
+    if (method != http::verb::get) return wrongMethod();
+    SnapshotRequest request;
+    request.host = host;
+    if (auto s = applyQuery(target.query, request.view); !s) {
+      const std::string& m = s.error().message;
+      return fail({400, "bad_view", m, m.substr(0, m.find(':'))});
+    }
+    std::string format = "png";
+    if (auto f = target.query.find("format"); f != target.query.end()) format = f->second;
+    std::string content_type;
+    if (format == "png") {
+      request.format = render::ImageFormat::Png8;
+      content_type = "image/png";
+    } else if (format == "jpg" || format == "jpeg") {
+      request.format = render::ImageFormat::Jpeg;
+      content_type = "image/jpeg";
+    } else if (format == "exr") {
+      request.format = render::ImageFormat::Exr;
+      content_type = "image/x-exr";
+    } else {
+      return fail(
+          {400, "bad_format", "format: \"" + format + "\" is not png, jpg or exr", "format"});
+    }
+    if (auto v = target.query.find("min_version"); v != target.query.end()) {
+      const auto n = parseUnsigned(v->second);
+      if (!n) {
+        return fail({400, "bad_min_version",
+                     "min_version: \"" + v->second + "\" is not an unsigned integer",
+                     "min_version"});
+      }
+      request.min_version = *n;
+    }
+    std::chrono::milliseconds timeout = options.snapshot_timeout;
+    if (auto t = target.query.find("timeout_ms"); t != target.query.end()) {
+      const auto n = parseUnsigned(t->second);
+      if (!n || *n > 600000) {
+        return fail({400, "bad_timeout", "timeout_ms: \"" + t->second + "\" is not 0 ... 600000",
+                     "timeout_ms"});
+      }
+      timeout = std::chrono::milliseconds(*n);
+    }
+    if (const std::string why = services.render.unavailable(); !why.empty()) {
+      return fail({503, "no_renderer", why, ""});
+    }
+    request.deadline = Clock::now() + timeout;
+    const unsigned version = req.version();
+    const bool keep_alive = req.keep_alive();
+    services.render.snapshot(std::move(request), [reply, version, keep_alive,
+                                                  content_type](sim::Result<SnapshotImage> image) {
+      Request fake;
+      fake.version(version);
+      fake.keep_alive(keep_alive);
+      if (!image) {
+        const std::string& m = image.error().message;
+        const bool timed_out = m.starts_with("timed out");
+        return reply(errorResponse({timed_out ? 504 : 500, timed_out ? "timeout" : "render_failed",
+                                    m, timed_out ? "min_version" : ""},
+                                   fake));
+      }
+      Response r{http::status::ok, version};
+      r.set(http::field::server, "dextwin");
+      r.set(http::field::content_type, content_type);
+      r.set(http::field::cache_control, "no-store");
+      r.set("X-Dextwin-Version", std::to_string(image->version));
+      r.set("X-Dextwin-Sequence", std::to_string(image->last_sequence));
+      r.keep_alive(keep_alive);
+      r.body().assign(image->bytes.begin(), image->bytes.end());
+      r.prepare_payload();
+      reply(std::move(r));
+    });
+    return;
+  }
+  if (what == "params") {
+    return fail({501, "not_implemented",
+                 "shader parameters per material are not served yet (the browser client's issue)",
+                 ""});
+  }
+  fail({404, "not_found", "no resource at " + path, ""});
+}
+
+sim::Result<std::unique_ptr<HttpServer>> HttpServer::create(const HttpOptions& options,
+                                                            HttpServices services) {
+  auto impl = std::make_unique<Impl>(options, std::move(services));
+  beast::error_code ec;
+  const auto address = net::ip::make_address(options.address, ec);
+  if (ec) return sim::Error{"--http " + options.address + ": not an IP address: " + ec.message()};
+  const tcp::endpoint endpoint{address, options.port};
+  impl->acceptor.open(endpoint.protocol(), ec);
+  if (!ec) impl->acceptor.set_option(net::socket_base::reuse_address(true), ec);
+  if (!ec) impl->acceptor.bind(endpoint, ec);
+  if (!ec) impl->acceptor.listen(net::socket_base::max_listen_connections, ec);
+  if (ec) {
+    return sim::Error{"--http " + options.address + ":" + std::to_string(options.port) +
+                      ": cannot listen: " + ec.message()};
+  }
+  return std::unique_ptr<HttpServer>(new HttpServer(std::move(impl)));
+}
+
+HttpServer::HttpServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+HttpServer::~HttpServer() {
+  stop();
+}
+
+std::uint16_t HttpServer::port() const {
+  return impl_->acceptor.local_endpoint().port();
+}
+
+void HttpServer::start() {
+  impl_->accept();
+  for (int i = 0; i < std::max(1, impl_->options.threads); ++i) {
+    impl_->threads.emplace_back([this] { impl_->ioc.run(); });
+  }
+}
+
+void HttpServer::stop() {
+  if (impl_->ioc.stopped() && impl_->threads.empty()) return;
+  beast::error_code ignored;
+  impl_->acceptor.close(ignored);
+  impl_->ioc.stop();
+  for (std::thread& t : impl_->threads) t.join();
+  impl_->threads.clear();
+}
+
+}  // namespace dextwin::server

@@ -1,0 +1,163 @@
+#include "session_host.h"
+
+#include <spdlog/spdlog.h>
+
+#include <utility>
+
+namespace dextwin::server {
+
+SessionHost::SessionHost(std::string id, sim::Scene scene, sim::Session session,
+                         const HostOptions& options)
+    : id_(std::move(id)),
+      scene_(std::move(scene)),
+      options_(options),
+      session_(std::move(session)),
+      state_(std::make_shared<const SessionState>(
+          SessionState{0,
+                       0,
+                       {},
+                       std::make_shared<const sim::MeshSnapshot>(),
+                       std::make_shared<const std::vector<sim::CutRecord>>(),
+                       0})),
+      analyses_(std::make_shared<const sim::ProcessAnalyses>()) {
+  writer_ = std::thread([this] { run(); });
+}
+
+SessionHost::~SessionHost() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  writer_.join();
+}
+
+bool SessionHost::submit(sim::SampleBatch&& batch, Clock::time_point arrival, const Done& done) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ || queued_batches_ >= options_.queue_batches) return false;
+    queue_.push_back({std::move(batch), arrival, done, {}});
+    ++queued_batches_;
+  }
+  changed_.notify_all();
+  return true;
+}
+
+void SessionHost::post(Task task) {
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back({{}, {}, {}, std::move(task)});
+  }
+  changed_.notify_all();
+}
+
+std::size_t SessionHost::queued() const {
+  std::lock_guard lock(mutex_);
+  return queued_batches_;
+}
+
+std::shared_ptr<const SessionState> SessionHost::state() const {
+  std::lock_guard lock(mutex_);
+  return state_;
+}
+
+std::shared_ptr<const sim::ProcessAnalyses> SessionHost::analyses() const {
+  std::lock_guard lock(mutex_);
+  return analyses_;
+}
+
+bool SessionHost::waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  return changed_.wait_for(lock, timeout, [&] {
+    return state_->version >= version || stopping_;
+  }) && state_->version >= version;
+}
+
+void SessionHost::setPublishListener(std::function<void()> listener) {
+  std::lock_guard lock(mutex_);
+  listener_ = std::move(listener);
+}
+
+void SessionHost::publish(Clock::time_point last_arrival, std::uint64_t last_sequence) {
+  const sim::MeshUpdateStats mesh = session_.updateMesh();
+  if (options_.metrics) options_.metrics->remesh_seconds.observe(1e-3 * mesh.wall_ms);
+  if (mesh.version == 1) {
+    spdlog::info(
+        "session {}: first surface in {:.0f} ms ({} chunks, {:.0f} ms simplifying, {:.0f} "
+        "ms clustering)",
+        id_, mesh.wall_ms, mesh.chunks_visited, mesh.lod_ms, mesh.cluster_ms);
+  }
+  auto next = std::make_shared<SessionState>();
+  next->version = session_.version();
+  next->last_sequence = last_sequence;
+  next->last_batch_arrival = last_arrival;
+  next->snapshot = session_.snapshot();
+  next->records =
+      std::make_shared<const std::vector<sim::CutRecord>>(session_.model().cutRecords());
+  next->trajectory_samples = session_.trajectorySamples();
+  std::function<void()> listener;
+  {
+    std::lock_guard lock(mutex_);
+    state_ = std::move(next);
+    listener = listener_;
+  }
+  changed_.notify_all();
+  if (listener) listener();
+}
+
+void SessionHost::run() {
+  // What the renderer needs before the first frame: the patches of the scene's processes.
+  if (auto analyses = sim::analyzeProcesses(scene_); analyses) {
+    std::lock_guard lock(mutex_);
+    analyses_ = std::make_shared<const sim::ProcessAnalyses>(std::move(analyses).value());
+  } else {
+    spdlog::warn("session {}: no micro-topography: {}", id_, analyses.error().message);
+  }
+  publish({}, 0);
+  Clock::time_point last_mesh = Clock::now();
+  Clock::time_point last_arrival{};
+  std::uint64_t last_sequence = 0;
+  bool unpublished = false;
+  for (;;) {
+    Item item;
+    {
+      std::unique_lock lock(mutex_);
+      if (queue_.empty() && unpublished) {
+        lock.unlock();
+        publish(last_arrival, last_sequence);
+        last_mesh = Clock::now();
+        unpublished = false;
+        continue;
+      }
+      changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, and everything done
+      item = std::move(queue_.front());
+      queue_.pop_front();
+      if (!item.task) --queued_batches_;
+    }
+    if (item.task) {
+      if (unpublished) {  // a task reads the model as the batches before it left it
+        publish(last_arrival, last_sequence);
+        last_mesh = Clock::now();
+        unpublished = false;
+      }
+      item.task(session_);
+      continue;
+    }
+    const sim::BatchOutcome outcome = session_.apply(item.batch);
+    if (options_.metrics) options_.metrics->count(outcome);
+    if (outcome.accepted && !outcome.duplicate) {
+      last_arrival = item.arrival;
+      last_sequence = item.batch.sequence;
+      unpublished = true;
+    }
+    if (item.done) item.done(outcome);
+    if (unpublished && Clock::now() - last_mesh >= options_.mesh_interval) {
+      publish(last_arrival, last_sequence);
+      last_mesh = Clock::now();
+      unpublished = false;
+    }
+  }
+}
+
+}  // namespace dextwin::server

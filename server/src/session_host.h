@@ -1,0 +1,106 @@
+// SessionHost: one live session in the server — its sim::Session owned by one writer thread that
+// applies queued batches in order, re-meshes what changed and publishes an immutable state for the
+// renderer and the HTTP/gRPC handlers. Internal to dextwin_server.
+//
+// Backpressure, not loss: submit() refuses a batch when the queue is full (the caller stops
+// reading from its producer and retries), and never drops one it accepted. Every callback runs on
+// the writer thread; callers post what they need back to their own executor.
+#pragma once
+
+#include "metrics.h"
+
+#include "dextwin/sim/process/analyses.h"
+#include "dextwin/sim/process/session.h"
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace dextwin::server {
+
+using Clock = std::chrono::steady_clock;
+
+// What readers see of a session: replaced whole at each publish, never changed.
+struct SessionState {
+  std::uint64_t version = 0;  // the model's
+  // The newest batch applied: its producer sequence and when it arrived (for sample-to-frame
+  // latency); the highest sequence per producer.
+  std::uint64_t last_sequence = 0;
+  Clock::time_point last_batch_arrival{};
+  std::shared_ptr<const sim::MeshSnapshot> snapshot;  // never null
+  std::shared_ptr<const std::vector<sim::CutRecord>> records;
+  std::uint64_t trajectory_samples = 0;
+};
+
+struct HostOptions {
+  std::size_t queue_batches = 64;  // batches waiting at most (then submit() refuses: backpressure)
+  // Re-mesh after a batch when this long has passed since the last re-mesh, or when the queue is
+  // empty: a burst of batches is meshed once.
+  std::chrono::milliseconds mesh_interval{40};
+  Metrics* metrics = nullptr;  // re-mesh durations go here when set
+};
+
+class SessionHost {
+ public:
+  using Done = std::function<void(const sim::BatchOutcome&)>;
+  using Task = std::function<void(sim::Session&)>;
+
+  // Starts the writer; it computes the scene's process analyses (for the renderer's patches),
+  // meshes the stock and publishes the first state.
+  SessionHost(std::string id, sim::Scene scene, sim::Session session, const HostOptions& options);
+  ~SessionHost();  // finishes what is queued, then stops the writer
+  SessionHost(const SessionHost&) = delete;
+  SessionHost& operator=(const SessionHost&) = delete;
+
+  const std::string& id() const { return id_; }
+  const sim::Scene& scene() const { return scene_; }
+
+  // Queues a batch (moved from only when queued); `done` runs on the writer once it is applied or
+  // refused. False: the queue is full (nothing queued, `batch` as it was; try again later).
+  bool submit(sim::SampleBatch&& batch, Clock::time_point arrival, const Done& done);
+  // Runs `task` on the writer, after what is queued (figures, anything that reads the model).
+  void post(Task task);
+  std::size_t queued() const;
+
+  std::shared_ptr<const SessionState> state() const;
+  // The scene's process analyses (empty until the writer made them; never changes after).
+  std::shared_ptr<const sim::ProcessAnalyses> analyses() const;
+  // Waits until the published version is at least `version`; false on timeout.
+  bool waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const;
+  // Called on the writer after each publish (the renderer wakes up).
+  void setPublishListener(std::function<void()> listener);
+
+ private:
+  struct Item {
+    sim::SampleBatch batch;
+    Clock::time_point arrival;
+    Done done;
+    Task task;  // set: a task, not a batch
+  };
+  void run();
+  void publish(Clock::time_point last_arrival, std::uint64_t last_sequence);
+
+  const std::string id_;
+  const sim::Scene scene_;
+  const HostOptions options_;
+  sim::Session session_;  // the writer's alone
+
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  std::deque<Item> queue_;
+  std::size_t queued_batches_ = 0;
+  bool stopping_ = false;
+  std::shared_ptr<const SessionState> state_;
+  std::shared_ptr<const sim::ProcessAnalyses> analyses_;
+  std::function<void()> listener_;
+  std::thread writer_;
+};
+
+}  // namespace dextwin::server

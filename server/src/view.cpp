@@ -1,0 +1,124 @@
+#include "view.h"
+
+#include "dextwin/sim/core/format.h"
+
+#include <charconv>
+#include <cmath>
+#include <numbers>
+
+namespace dextwin::server {
+namespace {
+
+sim::Status setInt(const std::string& key, const std::string& text, int lo, int hi, int& out) {
+  int v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+    return sim::Error{key + ": \"" + text + "\" is not an integer"};
+  }
+  if (v < lo || v > hi) {
+    return sim::Error{key + ": " + std::to_string(v) + " is outside " + std::to_string(lo) +
+                      " ... " + std::to_string(hi)};
+  }
+  out = v;
+  return {};
+}
+
+sim::Status setNumber(const std::string& key, double v, double lo, double hi, double& out) {
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    return sim::Error{key + ": " + sim::formatNumber(v) + " is outside " + sim::formatNumber(lo) +
+                      " ... " + sim::formatNumber(hi)};
+  }
+  out = v;
+  return {};
+}
+
+sim::Status setNumber(const std::string& key, const std::string& text, double lo, double hi,
+                      double& out) {
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size()) {
+    return sim::Error{key + ": \"" + text + "\" is not a number"};
+  }
+  return setNumber(key, v, lo, hi, out);
+}
+
+constexpr double kPi = std::numbers::pi;
+
+}  // namespace
+
+sim::Status applyQuery(const std::map<std::string, std::string>& query, ViewSettings& view) {
+  ViewSettings next = view;
+  for (const auto& [key, value] : query) {
+    if (key == "view") {
+      auto p = render::parseViewPreset(value);
+      if (!p) return sim::Error{"view: " + p.error().message};
+      next.preset = *p;
+    } else if (key == "mode") {
+      auto m = render::parseViewMode(value);
+      if (!m) return sim::Error{"mode: " + m.error().message};
+      next.mode = *m;
+    } else if (key == "width") {
+      if (auto s = setInt(key, value, kMinViewPx, kMaxViewPx, next.width_px); !s) return s;
+    } else if (key == "height") {
+      if (auto s = setInt(key, value, kMinViewPx, kMaxViewPx, next.height_px); !s) return s;
+    } else if (key == "zoom") {
+      if (auto s = setNumber(key, value, 1.0, 1000.0, next.zoom); !s) return s;
+    } else if (key == "azimuth_rad") {
+      if (auto s = setNumber(key, value, -100 * kPi, 100 * kPi, next.azimuth_rad); !s) return s;
+    } else if (key == "elevation_rad") {
+      if (auto s = setNumber(key, value, -0.49 * kPi, 0.49 * kPi, next.elevation_rad); !s) return s;
+    }
+  }
+  view = next;
+  return {};
+}
+
+sim::Status applyJson(const boost::json::object& message, ViewSettings& view) {
+  std::map<std::string, std::string> query;
+  ViewSettings next = view;
+  for (const auto& [key, value] : message) {
+    const std::string k(key);
+    if (value.is_string()) {
+      query[k] = std::string(value.as_string());
+    } else if (value.is_number()) {
+      const double v = value.to_number<double>();
+      if (k == "width" || k == "height") {
+        if (v != std::floor(v)) {
+          return sim::Error{k + ": " + sim::formatNumber(v) + " is not an integer"};
+        }
+        query[k] = std::to_string(static_cast<long long>(v));
+      } else {
+        query[k] = sim::formatNumber(v);
+      }
+    } else if (k == "view" || k == "mode" || k == "width" || k == "height" || k == "zoom" ||
+               k == "azimuth_rad" || k == "elevation_rad") {
+      return sim::Error{k + ": must be a " +
+                        std::string(k == "view" || k == "mode" ? "string" : "number")};
+    }
+  }
+  if (auto s = applyQuery(query, next); !s) return s;
+  view = next;
+  return {};
+}
+
+render::Camera cameraFor(const ViewSettings& view, const sim::Aabb& bounds) {
+  render::Camera c = render::zoomed(
+      render::frameBox(bounds, view.preset, view.width_px, view.height_px), view.zoom);
+  if (view.azimuth_rad == 0.0 && view.elevation_rad == 0.0) return c;
+  const sim::Vec3 offset = c.eye_mm - c.target_mm;
+  // Azimuth about +z, then elevation about the camera's right axis (clamped short of the pole).
+  const double ca = std::cos(view.azimuth_rad), sa = std::sin(view.azimuth_rad);
+  sim::Vec3 o(ca * offset.x - sa * offset.y, sa * offset.x + ca * offset.y, offset.z);
+  const double r = glm::length(o);
+  const double horizontal = std::hypot(o.x, o.y);
+  double elevation = std::atan2(o.z, horizontal) + view.elevation_rad;
+  elevation = std::clamp(elevation, -0.49 * kPi, 0.49 * kPi);
+  const double heading = std::atan2(o.y, o.x);
+  o = r * sim::Vec3(std::cos(elevation) * std::cos(heading),
+                    std::cos(elevation) * std::sin(heading), std::sin(elevation));
+  c.eye_mm = c.target_mm + o;
+  c.up = sim::Vec3(0, 0, 1);
+  return c;
+}
+
+}  // namespace dextwin::server

@@ -1,0 +1,43 @@
+// ViewSettings: how a viewer or a snapshot looks at a session's part — framing preset, look, size,
+// zoom and an orbit about the framing — parsed from a query string or a JSON message, and the
+// camera it gives over the part's stock. Internal to dextwin_server.
+#pragma once
+
+#include "dextwin/render/camera.h"
+#include "dextwin/render/frame_settings.h"
+#include "dextwin/sim/core/error.h"
+#include "dextwin/sim/core/math.h"
+
+#include <boost/json/object.hpp>
+
+#include <map>
+#include <string>
+
+namespace dextwin::server {
+
+// Image sides a view may ask for, pixels.
+inline constexpr int kMinViewPx = 16;
+inline constexpr int kMaxViewPx = 4096;
+
+struct ViewSettings {
+  render::ViewPreset preset = render::ViewPreset::Iso;
+  render::ViewMode mode = render::ViewMode::Metal;
+  int width_px = 1280;
+  int height_px = 720;
+  double zoom = 1.0;           // >= 1: narrower field of view
+  double azimuth_rad = 0.0;    // orbit about the world's z axis through the target
+  double elevation_rad = 0.0;  // orbit up, about the camera's right axis
+
+  bool operator==(const ViewSettings&) const = default;
+};
+
+// Applies the keys present (view, mode, width, height, zoom, azimuth_rad, elevation_rad) to
+// `view`; errors name the key and the value ("width: 0 is outside 16 ... 4096").
+sim::Status applyQuery(const std::map<std::string, std::string>& query, ViewSettings& view);
+sim::Status applyJson(const boost::json::object& message, ViewSettings& view);
+
+// The camera of `view` over the part whose stock spans `bounds`: the preset framing, zoomed, then
+// orbited (the distance to the target kept).
+render::Camera cameraFor(const ViewSettings& view, const sim::Aabb& bounds);
+
+}  // namespace dextwin::server
