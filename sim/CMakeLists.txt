@@ -67,6 +67,6 @@ dextwin_sim_room(process
 
 # Scene loading: dextwin.v1.Scene (protobuf JSON) to the engine's Scene, validated.
 dextwin_sim_room(scene
-  SOURCES sample_load.cpp scene_load.cpp
+  SOURCES recording_file.cpp sample_load.cpp scene_load.cpp
   PUBLIC dextwin_sim_process
   PRIVATE dextwin_proto)

@@ -51,5 +51,5 @@ dextwin_sim_test(sim_process_tests
 # acknowledgements, and bounded fuzzes of the JSON and binary parsers.
 dextwin_sim_test(sim_scene_tests
   SOURCES scene/scene_load_test.cpp scene/scene_fuzz_test.cpp scene/sample_load_test.cpp
-          scene/sample_fuzz_test.cpp
+          scene/sample_fuzz_test.cpp scene/recording_file_test.cpp
   LIBS dextwin_sim_scene dextwin_proto)  # sceneFromProto and samplesFromProto take the message
