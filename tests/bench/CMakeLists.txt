@@ -23,3 +23,8 @@ add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE dextwin_render_internals dextwin_sim_scene benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_render PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+
+add_executable(bench_session bench_session.cpp)
+target_link_libraries(bench_session PRIVATE dextwin_sim_scene benchmark::benchmark dextwin_warnings)
+target_include_directories(bench_session PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_session PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")

@@ -58,8 +58,10 @@ void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratc
     const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.hits.data());
     stats.ray_tests += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
     if (general) stats.general_rays += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
+    // The row marks the chunks around the material its rays lost, not the whole span the tool
+    // sweeps over them: a 1 ms move changes a crescent, and re-meshing costs what is marked.
     int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
-    double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+    std::uint32_t span_lo = std::numeric_limits<std::uint32_t>::max(), span_hi = 0;
     for (int h = 0; h < n; ++h) {
       const SweepHit& hit = scratch.hits[static_cast<std::size_t>(h)].hit;
       if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
@@ -70,16 +72,18 @@ void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratc
       const int iu = scratch.hits[static_cast<std::size_t>(h)].iu;
       // The material left behind faces into the swept volume: its normals are the sweep's
       // outward normals turned round.
-      if (grid.subtract(iu, iv, q0, q1, enc0(-hit.n0), enc1(-hit.n1), s.tag)) {
+      DexelGrid::ChangedSpan span;
+      if (grid.subtract(iu, iv, q0, q1, enc0(-hit.n0), enc1(-hit.n1), s.tag, &span)) {
         ++stats.interval_updates;
         changed_lo = std::min(changed_lo, iu);
         changed_hi = std::max(changed_hi, iu);
-        t_lo = std::min(t_lo, std::max(hit.t0, 0.0));  // within the ray: node indices fit
-        t_hi = std::max(t_hi, std::min(hit.t1, length));
+        span_lo = std::min(span_lo, span.lo);
+        span_hi = std::max(span_hi, span.hi);
       }
     }
     if (changed_hi >= 0) {
-      edit.chunks().markSpan(k, changed_lo, changed_hi, iv, t_lo, t_hi, frame.h_mm);
+      edit.chunks().markSpan(k, changed_lo, changed_hi, iv, frame.position(k, span_lo),
+                             frame.position(k, span_hi), frame.h_mm);
     }
   }
 }

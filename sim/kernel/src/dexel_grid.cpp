@@ -198,7 +198,7 @@ std::span<const DexelInterval> DexelGrid::ray(int iu, int iv, Scratch& scratch) 
 }
 
 bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
-                         std::uint32_t normal1, std::uint32_t tag) {
+                         std::uint32_t normal1, std::uint32_t tag, ChangedSpan* changed) {
   assert(q0 < q1);
   Slot& s = slot(iu, iv);
   Pool& pool = pools_[static_cast<std::size_t>(iv / kRowsPerPool)];
@@ -210,6 +210,7 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
     if (iu < box_u0_ || iu > box_u1_ || iv < box_v0_ || iv > box_v1_) return false;
     const DexelInterval& b = box_interval_;
     if (b.hi.pos <= q0 || b.lo.pos >= q1) return false;
+    if (changed) *changed = {std::max(q0, b.lo.pos), std::min(q1, b.hi.pos)};
     const bool left = b.lo.pos<q0, right = b.hi.pos> q1;
     s.state = kStored;
     s.count = static_cast<std::uint16_t>(int{left} + int{right});
@@ -233,6 +234,15 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
         subtractInto(stock.data(), static_cast<std::size_t>(n), q0, q1, e0, e1, result);
     if (m == static_cast<std::size_t>(n) && std::equal(result, result + m, stock.data())) {
       return false;  // the cut missed the stock on this ray: stay pristine
+    }
+    if (changed) {  // the stock intervals the cut reaches, clipped to it
+      *changed = {q1, q0};
+      for (int t = 0; t < n; ++t) {
+        const DexelInterval& x = stock[static_cast<std::size_t>(t)];
+        if (x.hi.pos <= q0 || x.lo.pos >= q1) continue;
+        changed->lo = std::min(changed->lo, std::max(q0, x.lo.pos));
+        changed->hi = std::max(changed->hi, std::min(q1, x.hi.pos));
+      }
     }
     s.state = kStored;
     s.count = static_cast<std::uint16_t>(m);
@@ -262,6 +272,7 @@ bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std
   if (i == n || a[i].lo.pos >= q1) return false;
   std::size_t j = i;
   while (j + 1 < n && a[j + 1].lo.pos < q1) ++j;
+  if (changed) *changed = {std::max(q0, a[i].lo.pos), std::min(q1, a[j].hi.pos)};
   const bool left = a[i].lo.pos < q0;
   const bool right = a[j].hi.pos > q1;
   const DexelInterval left_piece{a[i].lo, e0};

@@ -43,11 +43,16 @@ class DexelGrid {
   // The local position of ray (iu, iv) (its own axis coordinate 0).
   Vec3 rayPoint(int iu, int iv) const;
 
+  // Where a subtraction changed a ray: every end it moved, removed or made lies in [lo, hi]
+  // (quantized), the span of the material it removed.
+  struct ChangedSpan {
+    std::uint32_t lo = 0, hi = 0;
+  };
   // Removes material strictly between q0 and q1 (q0 < q1) from ray (iu, iv). Material left
   // below ends at q0 with normal0, material left above starts at q1 with normal1; both get `tag`.
-  // Returns whether anything changed.
+  // Returns whether anything changed, and then, when `changed` is given, where.
   bool subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
-                std::uint32_t normal1, std::uint32_t tag);
+                std::uint32_t normal1, std::uint32_t tag, ChangedSpan* changed = nullptr);
 
   // Memory in use: slots, pool intervals handed out (free-listed blocks included), bytes. Pools
   // reserve room for one interval per ray of their rows up front, as address space that the

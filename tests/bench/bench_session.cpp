@@ -1,0 +1,140 @@
+// Live session benchmarks: what one batch of samples costs a sim::Session on one core — applying
+// it (validation, motion planning, cutting) and re-meshing what it changed — as the server's
+// writer pays it, with the error reached.
+//
+// The pocket scene recorded at 2 kHz and 3000 mm/min, in batches of 2 samples (1 ms of
+// machining), 100 (50 ms) and 10 000 (5 s), at h = 0.1 mm (the scene's) and 0.25 mm (the demo's).
+// A batch's cost is counted from a point where the tool is in the material (the first 20 % of
+// the path are applied untimed), over a fixed number of batches. Counters:
+//   apply_ms, mesh_ms     mean per batch (wall); batch_ms their sum; target for 2-sample
+//                         batches at h = 0.1: <= 2 ms (issue 12)
+//   samples_per_s         trajectory samples applied (and meshed) per second of wall time
+//   chunks_per_batch      mesh chunks contoured again per batch
+//   removed_rel_err       the 10 000-sample runs go through the whole pocket: their removed
+//                         volume against DESIGN.md's exact 48 655.23 mm^3 (the others stop early
+//                         and report the difference to the same batches applied in one go,
+//                         which must be 0: incremental equals batch)
+//
+//   build/release/tests/bench/bench_session [--benchmark_filter=Live]
+#include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/process/recording.h"
+#include "dextwin/sim/process/session.h"
+#include "dextwin/sim/scene/scene_load.h"
+#include "exact_solid.h"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace dextwin::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Scene pocket(double h) {
+  auto loaded = loadSceneFile(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json");
+  if (!loaded) {
+    std::fprintf(stderr, "%s\n", loaded.error().message.c_str());
+    std::exit(1);
+  }
+  loaded->settings.resolution_mm = h;
+  return std::move(loaded).value();
+}
+
+std::vector<SampleBatch> recordPocket(const Scene& scene, std::size_t batch_samples) {
+  RecordOptions options;
+  options.batch_samples = batch_samples;
+  auto batches = recordToolpaths(scene, options);
+  if (!batches) {
+    std::fprintf(stderr, "%s\n", batches.error().message.c_str());
+    std::exit(1);
+  }
+  return std::move(batches).value();
+}
+
+double removedMm3(const Session& s) {
+  return s.simulation().stock_volume.mean_mm3 - measureVolume(s.model()).mean_mm3;
+}
+
+double ms(Clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+// args: batch samples, h in µm, mesh chunk edge in cells.
+void BM_LiveBatch(benchmark::State& state) {
+  const auto batch_samples = static_cast<std::size_t>(state.range(0));
+  const double h = 1e-3 * static_cast<double>(state.range(1));
+  const int chunk_cells = static_cast<int>(state.range(2));
+  const Scene scene = pocket(h);
+  const std::vector<SampleBatch> batches = recordPocket(scene, batch_samples);
+  const bool whole = batch_samples >= 10'000;
+  const std::size_t warm = whole ? 0 : batches.size() / 5;
+  const std::size_t timed =
+      whole ? batches.size() : std::min<std::size_t>(400, batches.size() - warm);
+
+  double apply_ms = 0, mesh_ms = 0, removed = 0, reference = 0;
+  std::uint64_t chunks = 0, samples = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    SessionOptions options;
+    options.threads = 1;
+    options.chunk_cells = chunk_cells;
+    auto session = Session::create(scene, options);
+    if (!session) {
+      state.SkipWithError(session.error().message.c_str());
+      return;
+    }
+    for (std::size_t i = 0; i < warm; ++i) (void)session->apply(batches[i]);
+    (void)session->updateMesh();
+    apply_ms = mesh_ms = 0;
+    chunks = samples = 0;
+    state.ResumeTiming();
+    for (std::size_t i = warm; i < warm + timed; ++i) {
+      const Clock::time_point t0 = Clock::now();
+      const BatchOutcome o = session->apply(batches[i]);
+      const Clock::time_point t1 = Clock::now();
+      const MeshUpdateStats m = session->updateMesh();
+      const Clock::time_point t2 = Clock::now();
+      if (!o.accepted) {
+        state.SkipWithError(o.reason.c_str());
+        return;
+      }
+      apply_ms += ms(t1 - t0);
+      mesh_ms += ms(t2 - t1);
+      chunks += m.chunks_visited;
+      samples += batches[i].trajectory.size();
+    }
+    state.PauseTiming();
+    removed = removedMm3(*session);
+    if (!whole) {  // the same batches in one session without meshing in between
+      auto once = Session::create(scene, options);
+      for (std::size_t i = 0; i < warm + timed; ++i) (void)once->apply(batches[i]);
+      reference = removedMm3(*once);
+    }
+    state.ResumeTiming();
+  }
+  const double n = static_cast<double>(timed);
+  state.counters["apply_ms"] = apply_ms / n;
+  state.counters["mesh_ms"] = mesh_ms / n;
+  state.counters["batch_ms"] = (apply_ms + mesh_ms) / n;
+  state.counters["samples_per_s"] = static_cast<double>(samples) / (1e-3 * (apply_ms + mesh_ms));
+  state.counters["chunks_per_batch"] = static_cast<double>(chunks) / n;
+  state.counters["removed_rel_err"] =
+      whole ? std::abs(removed - kPocketRemovedMm3) / kPocketRemovedMm3
+            : std::abs(removed - reference) / std::max(reference, 1e-300);
+}
+BENCHMARK(BM_LiveBatch)
+    ->ArgsProduct({{2, 100, 10'000}, {100, 250}, {16, 24, 48}})
+    ->ArgNames({"samples", "h_um", "chunk"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace dextwin::sim
+
+BENCHMARK_MAIN();
