@@ -1,7 +1,15 @@
-# dextwin: the command-line client. For now it runs scenes offline in-process (`simulate`).
+# dextwin: the command-line client: scenes offline in-process (`simulate`), recordings of them
+# (`record`) and their replay into a dextwin-server (`replay`, Boost.Beast in server_client.cpp).
+# The CLI's client of a running server (REST, /ws/ingest, /ws), also used by the integration tests.
+add_library(dextwin_server_client STATIC cli/server_client.cpp)
+target_include_directories(dextwin_server_client PUBLIC cli)
+target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers dextwin_warnings)
+
 add_executable(dextwin
   cli/main.cpp
   cli/image_run.cpp
   cli/patch_output.cpp
+  cli/record_command.cpp
+  cli/replay_command.cpp
   cli/simulate_command.cpp)
-target_link_libraries(dextwin PRIVATE dextwin_sim_scene dextwin_render spdlog::spdlog Boost::json CLI11::CLI11 dextwin_warnings)
+target_link_libraries(dextwin PRIVATE dextwin_server_client dextwin_sim_scene dextwin_render spdlog::spdlog Boost::headers Boost::json CLI11::CLI11 dextwin_warnings)

@@ -211,4 +211,22 @@ std::string batchAckJson(const BatchOutcome& outcome, std::uint64_t durable_sequ
   return out;
 }
 
+Result<ReadAck> parseBatchAck(std::string_view bytes) {
+  pb::BatchAck ack;
+  if (!ack.ParseFromArray(bytes.data(), static_cast<int>(bytes.size()))) {
+    return Error{"BatchAck: " + std::to_string(bytes.size()) +
+                 " bytes are not a dextwin.v1.BatchAck"};
+  }
+  ReadAck out;
+  out.outcome.sequence = ack.sequence();
+  out.outcome.accepted = ack.accepted();
+  out.outcome.duplicate = ack.duplicate();
+  out.outcome.first_rejected_index = ack.first_rejected_index();
+  out.outcome.field = ack.field();
+  out.outcome.reason = ack.reason();
+  out.outcome.version = ack.version();
+  out.durable_sequence = ack.durable_sequence();
+  return out;
+}
+
 }  // namespace dextwin::sim

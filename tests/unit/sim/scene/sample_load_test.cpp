@@ -421,6 +421,22 @@ TEST(SampleLoad, AckCarriesEveryFieldInBinary) {
   EXPECT_EQ(ack.version(), 4u);
 }
 
+TEST(SampleLoad, AckReadsBackWhatWasWritten) {
+  auto back = parseBatchAck(serializeBatchAck(refusedOutcome(), 8));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_EQ(back->outcome.sequence, 9u);
+  EXPECT_FALSE(back->outcome.accepted);
+  EXPECT_FALSE(back->outcome.duplicate);
+  EXPECT_EQ(back->outcome.first_rejected_index, 12);
+  EXPECT_EQ(back->outcome.field, "trajectory[12].position_mm");
+  EXPECT_EQ(back->outcome.reason, "(1e+07, 0, 0) is beyond the stock's reach");
+  EXPECT_EQ(back->outcome.version, 31u);
+  EXPECT_EQ(back->durable_sequence, 8u);
+  auto bad = parseBatchAck("\xff\xff\xff");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("3 bytes"), std::string::npos) << bad.error().message;
+}
+
 TEST(SampleLoad, AckJsonPrintsEveryFieldEvenAtItsDefault) {
   EXPECT_EQ(batchAckJson(refusedOutcome(), 8),
             R"({"sequence":"9","accepted":false,"firstRejectedIndex":"12",)"

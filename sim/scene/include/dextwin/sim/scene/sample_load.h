@@ -49,4 +49,12 @@ std::string serializeBatchAck(const BatchOutcome& outcome, std::uint64_t durable
 // The same as JSON, every field printed (accepted, sequence ... even at their defaults).
 std::string batchAckJson(const BatchOutcome& outcome, std::uint64_t durable_sequence);
 
+// An acknowledgement read back (replay, clients, tests): the outcome's sequence, accepted,
+// duplicate, first_rejected_index, field, reason and version, and the durable sequence.
+struct ReadAck {
+  BatchOutcome outcome;
+  std::uint64_t durable_sequence = 0;
+};
+Result<ReadAck> parseBatchAck(std::string_view bytes);
+
 }  // namespace dextwin::sim

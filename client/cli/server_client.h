@@ -1,0 +1,94 @@
+// ServerClient: what the CLI needs of a running dextwin-server — REST calls over HTTP and the
+// binary ingest WebSocket (/ws/ingest) — through Boost.Beast, synchronously, every read and
+// connect bounded by a timeout. Errors say whether the server could not be reached (exit code 3)
+// or answered with an error (1).
+#pragma once
+
+#include "dextwin/sim/core/error.h"
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace dextwin::cli {
+
+// "http://HOST:PORT[/]" (the only scheme for now).
+struct ServerUrl {
+  std::string host;
+  std::string port;
+  std::string token;  // sent as "Authorization: Bearer TOKEN" when not empty
+};
+sim::Result<ServerUrl> parseServerUrl(const std::string& url);
+
+struct HttpReply {
+  int status = 0;
+  std::string body;
+  std::string content_type;
+  std::map<std::string, std::string> headers;  // names in lower case
+};
+
+// A failure to talk to the server at all (refused, timed out, reset): exit code 3.
+struct ClientError {
+  std::string message;
+  bool unreachable = false;
+};
+
+template <typename T>
+struct ClientResult {
+  std::unique_ptr<T> value;  // set on success
+  ClientError error;
+  bool ok() const { return value != nullptr; }
+};
+
+// One request on its own connection.
+ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& method,
+                                    const std::string& target, const std::string& body,
+                                    std::chrono::milliseconds timeout);
+
+// The ingest WebSocket of one session: binary SampleBatch messages out, BatchAck messages in.
+class IngestStream {
+ public:
+  static ClientResult<IngestStream> open(const ServerUrl& url, const std::string& session,
+                                         std::chrono::milliseconds timeout);
+  ~IngestStream();
+  IngestStream(IngestStream&&) noexcept;
+  IngestStream& operator=(IngestStream&&) noexcept;
+
+  // Blocks while the server applies backpressure (it stops reading).
+  ClientError send(const std::string& batch_bytes);
+  // The next acknowledgement's bytes; an error after the timeout or when the stream ends.
+  ClientError receive(std::string& ack_bytes);
+  void close();
+
+ private:
+  struct Impl;
+  explicit IngestStream(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The viewer WebSocket of one session (/ws?session=ID&...): binary frames in (the DXTF header and
+// the JPEG), text JSON out (camera and mode).
+class ViewerStream {
+ public:
+  // `query`: further parameters, e.g. "&width=320&height=180&mode=metal".
+  static ClientResult<ViewerStream> open(const ServerUrl& url, const std::string& session,
+                                         const std::string& query,
+                                         std::chrono::milliseconds timeout);
+  ~ViewerStream();
+  ViewerStream(ViewerStream&&) noexcept;
+  ViewerStream& operator=(ViewerStream&&) noexcept;
+
+  // The next frame message (header and image); an error after the timeout or at the end.
+  ClientError receive(std::string& frame_bytes);
+  ClientError sendText(const std::string& json);
+  void close();
+
+ private:
+  struct Impl;
+  explicit ViewerStream(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dextwin::cli
