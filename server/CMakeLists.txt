@@ -1,6 +1,7 @@
 # dextwin_server: the live service — sessions and their writers, the renderer that owns the EGL
-# context, HTTP/WebSockets (Boost.Beast, only in http_server.cpp: its translation units are heavy)
-# and the embedded demo; dextwin-server: the binary. Knows no GL details (render's public API).
+# context, HTTP/WebSockets (Boost.Beast, only in http_server.cpp: its translation units are heavy),
+# the gRPC service dextwin.v1.Twin (gRPC only in grpc_service.cpp) and the embedded demo;
+# dextwin-server: the binary. Knows no GL details (render's public API).
 
 # The browser page and the demo's scene, compiled in.
 set(dextwin_server_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/server_assets.cpp)
@@ -18,8 +19,10 @@ add_custom_command(
 find_package(Threads REQUIRED)
 
 add_library(dextwin_server STATIC
+  src/access_tokens.cpp
   src/demo.cpp
   src/frame_header.cpp
+  src/grpc_service.cpp
   src/http_server.cpp
   src/metrics.cpp
   src/render_service.cpp
@@ -31,8 +34,8 @@ add_library(dextwin_server STATIC
 target_include_directories(dextwin_server PUBLIC include PRIVATE src)
 target_link_libraries(dextwin_server
   PUBLIC dextwin_sim_core spdlog::spdlog
-  PRIVATE dextwin_sim_scene dextwin_render Boost::headers Boost::json Threads::Threads
-          dextwin_warnings)
+  PRIVATE dextwin_sim_scene dextwin_render dextwin_proto_grpc Boost::headers Boost::json
+          Threads::Threads dextwin_warnings)
 # Beast's error codes need no separate library with Boost 1.81 (header-only system).
 
 # Tests reach the internals (frame header, view parsing) through this.

@@ -125,7 +125,20 @@ boost::json::object errorBody(const ServiceError& e) {
 }
 
 Response errorResponse(const ServiceError& e, const Request& req) {
-  return jsonResponse(e.status, errorBody(e), req);
+  Response r = jsonResponse(e.status, errorBody(e), req);
+  if (e.status == 401) r.set(http::field::www_authenticate, "Bearer realm=\"dextwin\"");
+  return r;
+}
+
+// The token a request presents: its bearer token, else its `token` query parameter.
+std::string presentedToken(const Request& req, const Target& target) {
+  const auto header = req.find(http::field::authorization);
+  if (header != req.end()) {
+    return std::string(
+        AccessTokens::fromHeader(std::string_view(header->value().data(), header->value().size())));
+  }
+  const auto it = target.query.find("token");
+  return it == target.query.end() ? std::string() : it->second;
 }
 
 // A refusal before the batch reached the session (it could not be read).
@@ -436,6 +449,10 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
   void onRead(beast::error_code ec) {
     reading_ = false;
     if (ec) {
+      if (ec != websocket::error::closed) {
+        server_.services.logger->info("session {}: ingest stream ended: {}", host_->id(),
+                                      ec.message());
+      }
       closed_ = true;
       return;
     }
@@ -449,15 +466,14 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
       server_.services.metrics.countRejected(RejectReason::Malformed);
       acked(index, unreadable(batch.error().message));
     } else {
-      std::weak_ptr<IngestConnection> weak = shared_from_this();
+      // The pending acknowledgement holds the connection: while the in-flight bound stops the
+      // reads, nothing else does.
       const net::any_io_executor executor = ws_.get_executor();
-      Metrics& metrics = server_.services.metrics;
-      server_.submit(host_, std::move(batch).value(), arrival, executor,
-                     [weak, executor, index, &metrics](const sim::BatchOutcome& outcome) {
-                       net::post(executor, [weak, index, outcome] {
-                         if (auto self = weak.lock()) self->acked(index, outcome);
-                       });
-                     });
+      server_.submit(
+          host_, std::move(batch).value(), arrival, executor,
+          [self = shared_from_this(), executor, index](const sim::BatchOutcome& outcome) {
+            net::post(executor, [self, index, outcome] { self->acked(index, outcome); });
+          });
     }
     read();
   }
@@ -564,6 +580,13 @@ void HttpServer::Impl::upgrade(tcp::socket socket, Request req) {
                   {404, "not_found", "no WebSocket at " + target.path + " (/ws, /ws/ingest)", ""});
     return;
   }
+  if (services.tokens) {
+    const Access need = target.path == "/ws/ingest" ? Access::Control : Access::View;
+    if (auto refused = services.tokens->check(presentedToken(req, target), need)) {
+      refuseUpgrade(std::move(socket), req, *refused);
+      return;
+    }
+  }
   const auto it = target.query.find("session");
   if (it == target.query.end()) {
     refuseUpgrade(std::move(socket), req,
@@ -622,6 +645,16 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     const bool ready = !services.ready || services.ready();
     return reply(jsonResponse(ready ? 200 : 503,
                               boost::json::object{{"status", ready ? "ready" : "starting"}}, req));
+  }
+  // Everything below needs a token when the server has a token file: reading (view) or
+  // changing (control).
+  if (services.tokens) {
+    const bool changes = method == http::verb::post || method == http::verb::put ||
+                         method == http::verb::delete_ || method == http::verb::patch;
+    if (auto refused = services.tokens->check(presentedToken(req, target),
+                                              changes ? Access::Control : Access::View)) {
+      return fail(*refused);
+    }
   }
   if (path == "/metrics") {
     return reply(textResponse(http::status::ok, services.metrics.exposition(),

@@ -5,6 +5,7 @@
 // only file that includes Beast.
 #pragma once
 
+#include "access_tokens.h"
 #include "metrics.h"
 #include "render_service.h"
 #include "session_registry.h"
@@ -34,7 +35,8 @@ struct HttpServices {
   Metrics& metrics;
   std::shared_ptr<spdlog::logger> logger;
   std::string index_html;
-  std::function<bool()> ready;  // /readyz
+  std::function<bool()> ready;           // /readyz
+  const AccessTokens* tokens = nullptr;  // null or open: no token needed
 };
 
 class HttpServer {

@@ -2,6 +2,7 @@
 
 #include "assets.h"
 #include "demo.h"
+#include "grpc_service.h"
 #include "http_server.h"
 #include "metrics.h"
 #include "render_service.h"
@@ -14,16 +15,21 @@ namespace dextwin::server {
 struct Server::Impl {
   ServerOptions options;
   std::shared_ptr<spdlog::logger> logger;
+  AccessTokens tokens;  // open without --token-file
   Metrics metrics;
   std::unique_ptr<RenderService> render;
   std::unique_ptr<SessionRegistry> registry;
   std::unique_ptr<HttpServer> http;
+  std::unique_ptr<GrpcServer> grpc;
   std::unique_ptr<Demo> demo;
 
   ~Impl() {
-    // The I/O threads stop first (what they have queued stays, unrun); then the demo's feed, the
-    // sessions' notifications, and the renderer, whose viewers let go of the sessions (their
-    // writers finish and join); the connections go last, with the I/O context.
+    // gRPC stops first: no new calls, the running ones cancelled after a bounded grace (frame
+    // streams never end by themselves), every call done. Then the I/O threads (what they have
+    // queued stays, unrun); then the demo's feed, the sessions' notifications, and the renderer,
+    // whose viewers let go of the sessions (their writers finish and join); the connections go
+    // last, with the I/O context.
+    grpc.reset();
     if (http) http->stop();
     demo.reset();
     if (registry) registry->clear();
@@ -37,6 +43,17 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   impl->logger = options.logger ? options.logger : spdlog::default_logger();
+  if (!options.token_file.empty()) {
+    auto tokens = AccessTokens::load(options.token_file.string());
+    if (!tokens) return tokens.error();
+    impl->tokens = std::move(tokens).value();
+  } else if (options.http_address != "127.0.0.1" && options.http_address != "localhost" &&
+             options.http_address != "::1") {
+    impl->logger->warn(
+        "--http {}: reachable from other machines and no --token-file: anyone who can reach it "
+        "may feed, delete and watch sessions",
+        options.http_address);
+  }
   RenderOptions render_options;
   render_options.device = options.device;
   render_options.shaders = options.shaders;
@@ -46,6 +63,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   registry_options.max_sessions = options.max_sessions;
   registry_options.threads = options.session_threads;
   registry_options.host.metrics = &impl->metrics;
+  registry_options.host.queue_batches = options.session_queue;
   impl->registry = std::make_unique<SessionRegistry>(
       registry_options, [render](const std::shared_ptr<SessionHost>&) { render->wake(); },
       [render](const std::shared_ptr<SessionHost>& host) { render->forget(host); });
@@ -64,10 +82,22 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   http_options.max_viewers = options.max_viewers;
   auto http = HttpServer::create(
       http_options, HttpServices{*impl->registry, *impl->render, impl->metrics, impl->logger,
-                                 std::string(indexHtml()), [] { return true; }});
+                                 std::string(indexHtml()), [] { return true; }, &impl->tokens});
   if (!http) return http.error();
   impl->http = std::move(http).value();
   impl->http->start();
+  if (options.grpc) {
+    GrpcOptions grpc_options;
+    grpc_options.address = options.grpc_address;
+    grpc_options.port = options.grpc_port;
+    grpc_options.max_viewers = options.max_viewers;
+    grpc_options.snapshot_timeout = http_options.snapshot_timeout;
+    auto grpc = GrpcServer::start(
+        grpc_options,
+        GrpcServices{*impl->registry, *impl->render, impl->metrics, impl->logger, &impl->tokens});
+    if (!grpc) return grpc.error();
+    impl->grpc = std::move(grpc).value();
+  }
   if (options.demo) {
     auto demo = Demo::start(*impl->registry, impl->logger);
     if (!demo) return demo.error();
@@ -81,6 +111,10 @@ Server::~Server() = default;
 
 std::uint16_t Server::httpPort() const {
   return impl_->http->port();
+}
+
+std::uint16_t Server::grpcPort() const {
+  return impl_->grpc ? impl_->grpc->port() : 0;
 }
 
 std::string Server::url() const {

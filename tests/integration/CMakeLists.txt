@@ -1,4 +1,4 @@
-# Integration tests: the dextwin CLI run as a program on the standard scenes.
+# Integration tests: the dextwin CLI and dextwin-server run as programs on the standard scenes.
 add_executable(cli_tests cli_simulate_test.cpp)
 # dextwin_sim_topography: the readers of what --patches writes.
 target_link_libraries(cli_tests PRIVATE dextwin_sim_topography GTest::gtest_main Boost::json dextwin_warnings)
@@ -7,3 +7,27 @@ target_compile_definitions(cli_tests PRIVATE
   DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 add_dependencies(cli_tests dextwin)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")
+
+# dextwin-server as a program over HTTP and WebSockets, fed by `dextwin record` and `replay`.
+add_executable(server_http_tests server_http_test.cpp)
+target_include_directories(server_http_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(server_http_tests PRIVATE dextwin_server_client dextwin_server_internals
+                      dextwin_sim_scene GTest::gtest_main Boost::json dextwin_warnings)
+target_compile_definitions(server_http_tests PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_CLI="$<TARGET_FILE:dextwin>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(server_http_tests dextwin-server dextwin)
+gtest_discover_tests(server_http_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "integration;server" TIMEOUT 300)
+
+# The gRPC service dextwin.v1.Twin of the real dextwin-server, started by
+# tests/support/server_process.h on ports it picks.
+add_executable(server_grpc_tests server_grpc_test.cpp)
+target_link_libraries(server_grpc_tests PRIVATE GTest::gtest_main dextwin_proto_grpc
+                      dextwin_sim_scene dextwin_sim_process dextwin_warnings)
+target_compile_definitions(server_grpc_tests PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(server_grpc_tests dextwin-server)
+gtest_discover_tests(server_grpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")

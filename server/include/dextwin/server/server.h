@@ -1,6 +1,7 @@
 // Server: dextwin's live service in one object — the sessions, the renderer that owns the EGL
-// context, the HTTP/WebSocket endpoints and, when asked, the embedded demo. The dextwin-server
-// binary is this with its command-line flags; tests start it in-process or as that binary.
+// context, the HTTP/WebSocket endpoints, the gRPC service dextwin.v1.Twin and, when asked, the
+// embedded demo. The dextwin-server binary is this with its command-line flags; tests start it
+// in-process or as that binary.
 #pragma once
 
 #include "dextwin/sim/core/error.h"
@@ -18,12 +19,19 @@ struct ServerOptions {
   std::string http_address = "127.0.0.1";
   std::uint16_t http_port = 8080;  // 0: any free port
   int http_threads = 2;
+  bool grpc = true;  // serve dextwin.v1.Twin (proto/dextwin/v1/twin.proto) too
+  std::string grpc_address = "127.0.0.1";
+  std::uint16_t grpc_port = 50051;  // 0: any free port
   bool demo = false;   // the session "demo", fed by a recording of the pocket scene in a loop
   std::string device;  // EGL device ("": automatic)
   std::filesystem::path shaders;  // "": the source tree's if present, else built in
   std::size_t max_sessions = 32;
   std::size_t max_viewers = 64;
-  int session_threads = 1;                 // cutting and meshing threads of each session
+  int session_threads = 1;         // cutting and meshing threads of each session
+  std::size_t session_queue = 64;  // batches a session holds before producers wait (backpressure)
+  // Lines `control TOKEN` / `view TOKEN`: ingest and changes need a control token, reading a
+  // view (or control) token; "" : no tokens (bind 127.0.0.1 then).
+  std::filesystem::path token_file;
   std::shared_ptr<spdlog::logger> logger;  // null: spdlog's default logger
 };
 
@@ -36,6 +44,8 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   std::uint16_t httpPort() const;
+  // The gRPC port bound (the one picked for port 0); 0 when gRPC is off.
+  std::uint16_t grpcPort() const;
   // "http://127.0.0.1:8080/"
   std::string url() const;
 

@@ -1,0 +1,404 @@
+// dextwin-server as a program, over HTTP and WebSockets on 127.0.0.1 at ports it picks: the pocket
+// scene recorded at 2 kHz (`dextwin record`) and streamed over /ws/ingest (`dextwin replay`) ends
+// with the figures of the same batches applied in-process; a viewer's frames rise in sequence and
+// change where the tool passed; a snapshot with min_version shows the finished pocket; every class
+// of bad input is refused with the field named, and the session goes on.
+#include "server_client.h"
+
+#include "dextwin/sim/process/analyses.h"
+#include "dextwin/sim/process/figures.h"
+#include "dextwin/sim/process/recording.h"
+#include "dextwin/sim/process/session.h"
+#include "dextwin/sim/scene/recording_file.h"
+#include "dextwin/sim/scene/sample_load.h"
+#include "dextwin/sim/scene/scene_load.h"
+#include "frame_header.h"
+#include "server_process.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <boost/json/parse.hpp>
+#include <boost/json/serialize.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace dextwin {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+constexpr double kH = 0.5;  // mm: the pocket's lattice here (coarse: a fast test on 2 cores)
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The pocket scene with the test's lattice.
+std::string pocketJson() {
+  boost::json::value v =
+      boost::json::parse(readFile(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"));
+  v.as_object()["settings"].as_object()["resolutionMm"] = kH;
+  return boost::json::serialize(v);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("dextwin-server-test-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir / name;
+}
+
+int run(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class ServerHttp : public ::testing::Test {
+ protected:
+  void SetUp() override { start({}); }
+  void start(const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"--no-demo",      "--no-grpc", "--http",      "127.0.0.1:0",
+                                  "--max-sessions", "3",         "--log-level", "info"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    if (server_) server_->stop();
+    server_ =
+        std::make_unique<test::ServerProcess>(DEXTWIN_SERVER, args, scratch("server.log").string());
+    url_.host = "127.0.0.1";
+    url_.port = std::to_string(server_->httpPort());
+  }
+  void TearDown() override {
+    if (HasFailure()) std::cerr << "dextwin-server log:\n" << server_->log() << "\n";
+    const int status = server_->stop();
+    EXPECT_FALSE(server_->killed()) << "dextwin-server did not stop on SIGTERM within 20 s";
+    EXPECT_EQ(status, 0) << "dextwin-server's exit status";
+  }
+
+  cli::HttpReply request(const std::string& method, const std::string& target,
+                         const std::string& body = "") {
+    auto r = cli::httpRequest(url_, method, target, body, 30s);
+    EXPECT_TRUE(r.ok()) << method << " " << target << ": " << r.error.message;
+    return r.ok() ? *r.value : cli::HttpReply{};
+  }
+  boost::json::value json(const cli::HttpReply& r) {
+    boost::system::error_code ec;
+    boost::json::value v = boost::json::parse(r.body, ec);
+    EXPECT_FALSE(ec) << r.body;
+    return v;
+  }
+  std::string serverUrl() const { return "http://127.0.0.1:" + url_.port; }
+  std::string makeSession(const std::string& id) {
+    const cli::HttpReply r = request("POST", "/api/v1/sessions",
+                                     "{\"id\":\"" + id + "\",\"scene\":" + pocketJson() + "}");
+    EXPECT_EQ(r.status, 201) << r.body;
+    return id;
+  }
+
+  std::unique_ptr<test::ServerProcess> server_;
+  cli::ServerUrl url_;
+};
+
+// The first `count` batches of the pocket recorded at 2 kHz, 100 samples a batch.
+std::vector<sim::SampleBatch> pocketBatches(std::size_t count = SIZE_MAX) {
+  auto scene = sim::loadSceneJson(pocketJson());
+  EXPECT_TRUE(scene) << scene.error().message;
+  sim::RecordOptions options;
+  options.producer_id = "test";
+  auto batches = sim::recordToolpaths(*scene, options);
+  EXPECT_TRUE(batches) << batches.error().message;
+  if (batches->size() > count) batches->resize(count);
+  return *batches;
+}
+
+TEST_F(ServerHttp, ReplayedPocketEqualsTheSameBatchesAppliedInProcess) {
+  // `dextwin record` writes the recording as a user would; the batches in it are the test's too.
+  const fs::path scene_path = scratch("pocket.json");
+  std::ofstream(scene_path) << pocketJson();
+  const fs::path recording = scratch("pocket.dxr");
+  ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " record " + scene_path.string() + " --out " +
+                recording.string() + " > /dev/null"),
+            0);
+  auto recorded = sim::readRecording(recording.string());
+  ASSERT_TRUE(recorded) << recorded.error().message;
+  ASSERT_GT(recorded->batches.size(), 300u);
+
+  makeSession("pocket");
+  // A viewer watches while the batches arrive.
+  auto viewer = cli::ViewerStream::open(url_, "pocket", "&width=320&height=180", 30s);
+  ASSERT_TRUE(viewer.ok()) << viewer.error.message;
+  std::vector<server::FrameHeader> headers;
+  std::vector<std::string> images;
+  std::atomic<bool> stop{false};
+  std::thread watcher([&] {
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (!stop && std::chrono::steady_clock::now() < deadline) {
+      std::string bytes;
+      if (!viewer.value->receive(bytes).message.empty()) return;
+      auto header = server::readFrameHeader(
+          std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+      if (!header) return;
+      headers.push_back(*header);
+      images.push_back(bytes.substr(server::kFrameHeaderBytes));
+    }
+  });
+
+  ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + recording.string() + " --server " +
+                serverUrl() + " --session pocket --speed max > " + scratch("replay.out").string()),
+            0)
+      << readFile(scratch("replay.out").string());
+
+  // The finished pocket: a snapshot that waits for the last batch's version.
+  const cli::HttpReply status = request("GET", "/api/v1/sessions/pocket");
+  ASSERT_EQ(status.status, 200) << status.body;
+  const std::uint64_t version = json(status).at("version").to_number<std::uint64_t>();
+  EXPECT_GE(version, recorded->batches.size());
+  const cli::HttpReply png =
+      request("GET", "/api/v1/sessions/pocket/snapshot?width=320&height=180&min_version=" +
+                         std::to_string(version));
+  ASSERT_EQ(png.status, 200) << png.body;
+  EXPECT_EQ(png.content_type, "image/png");
+  ASSERT_GE(png.body.size(), 8u);
+  EXPECT_EQ(png.body.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_GE(std::stoull(png.headers.at("x-dextwin-version")), version);
+  EXPECT_EQ(std::stoull(png.headers.at("x-dextwin-sequence")), recorded->batches.back().sequence);
+
+  // A version not reached: refused after the timeout asked for, naming min_version.
+  const auto t0 = std::chrono::steady_clock::now();
+  const cli::HttpReply late = request(
+      "GET", "/api/v1/sessions/pocket/snapshot?min_version=" + std::to_string(version + 1000) +
+                 "&timeout_ms=300");
+  EXPECT_EQ(late.status, 504) << late.body;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 10s);
+  EXPECT_NE(late.body.find("min_version"), std::string::npos) << late.body;
+
+  // Figures: the same as the same batches applied by an in-process Session (the offline
+  // engine), to 1e-9 relative; and near the exact pocket (48 655.23 mm³) for this lattice.
+  const boost::json::value figures = json(request("GET", "/api/v1/sessions/pocket/figures"));
+  auto scene = sim::loadSceneJson(pocketJson());
+  ASSERT_TRUE(scene);
+  auto offline = sim::Session::create(*scene);
+  ASSERT_TRUE(offline) << offline.error().message;
+  for (const sim::SampleBatch& b : recorded->batches) ASSERT_TRUE(offline->apply(b).accepted);
+  const boost::json::object expected =
+      sim::figures(*scene, offline->simulation(), nullptr, sim::ProcessAnalyses{}, 1, {});
+  const double removed = figures.at("removed_volume_mm3").to_number<double>();
+  const double removed_offline = expected.at("removed_volume_mm3").to_number<double>();
+  EXPECT_NEAR(removed, removed_offline, 1e-9 * removed_offline);
+  EXPECT_NEAR(removed, 48655.23, 2e-3 * 48655.23);
+  EXPECT_EQ(figures.at("trajectory_samples").to_number<std::uint64_t>(),
+            offline->trajectorySamples());
+
+  // The viewer saw the cut advance: frame numbers and sequences rise, and the image changed.
+  std::this_thread::sleep_for(500ms);
+  stop = true;
+  viewer.value->close();
+  watcher.join();
+  ASSERT_GE(headers.size(), 2u);
+  for (std::size_t i = 1; i < headers.size(); ++i) {
+    EXPECT_EQ(headers[i].frame_number, headers[i - 1].frame_number + 1);
+    EXPECT_GE(headers[i].last_sequence, headers[i - 1].last_sequence);
+    EXPECT_GE(headers[i].scene_version, headers[i - 1].scene_version);
+  }
+  EXPECT_GT(headers.back().last_sequence, headers.front().last_sequence);
+  EXPECT_EQ(headers.back().width, 320);
+  EXPECT_EQ(images.front().substr(0, 2), "\xff\xd8");
+  EXPECT_NE(images.front(), images.back());
+
+  // Replaying again: every batch is acknowledged as already held, nothing applied twice.
+  ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + recording.string() + " --server " +
+                serverUrl() + " --session pocket --speed max > " + scratch("replay2.out").string()),
+            0);
+  EXPECT_NE(readFile(scratch("replay2.out").string())
+                .find("(" + std::to_string(recorded->batches.size()) + " already held)"),
+            std::string::npos)
+      << readFile(scratch("replay2.out").string());
+  const boost::json::value again = json(request("GET", "/api/v1/sessions/pocket/figures"));
+  EXPECT_EQ(again.at("removed_volume_mm3").to_number<double>(), removed);
+}
+
+TEST_F(ServerHttp, EveryBadInputIsRefusedByFieldAndTheSessionGoesOn) {
+  makeSession("bad");
+  const std::vector<sim::SampleBatch> batches = pocketBatches(3);
+  const auto post = [&](const std::string& body) {
+    return request("POST", "/api/v1/sessions/bad/samples", body);
+  };
+  const auto errorOf = [&](const cli::HttpReply& r) {
+    const boost::json::value v = json(r);
+    return v.is_object() && v.as_object().contains("error") ? v.at("error").as_object()
+                                                            : boost::json::object{};
+  };
+
+  ASSERT_EQ(post(sim::sampleBatchJson(batches[0])).status, 200);
+
+  // Malformed JSON.
+  cli::HttpReply r = post("{\"producerId\": \"test\", \"sequence\": ");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_NE(errorOf(r).at("message").as_string().find("SampleBatch JSON"), std::string::npos);
+
+  // NaN position (protobuf JSON spells it "NaN"): refused at its index and field.
+  sim::SampleBatch nan = batches[1];
+  nan.trajectory[7].position_mm.y = std::nan("");
+  r = post(sim::sampleBatchJson(nan));
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "trajectory[7].position_mm") << r.body;
+
+  // A position outside the stock's reach.
+  sim::SampleBatch far = batches[1];
+  far.trajectory[3].position_mm.x = 1e7;
+  r = post(sim::sampleBatchJson(far));
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "trajectory[3].position_mm") << r.body;
+
+  // Time going backwards within the batch.
+  sim::SampleBatch back = batches[1];
+  back.trajectory[5].time_ns = back.trajectory[4].time_ns - 1;
+  r = post(sim::sampleBatchJson(back));
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "trajectory[5].time_ns") << r.body;
+
+  // An unknown tool.
+  sim::SampleBatch tool = batches[1];
+  tool.trajectory[2].tool_id = 99;
+  r = post(sim::sampleBatchJson(tool));
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "trajectory[2].tool_id") << r.body;
+
+  // A producer sequence gap.
+  r = post(sim::sampleBatchJson(batches[2]));
+  EXPECT_EQ(r.status, 422) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "sequence") << r.body;
+
+  // An unknown session; a body over the limit; a bad view.
+  r = request("POST", "/api/v1/sessions/nobody/samples", sim::sampleBatchJson(batches[1]));
+  EXPECT_EQ(r.status, 404) << r.body;
+  r = post(std::string(sim::kMaxSampleBatchBytes + 16, ' '));
+  EXPECT_EQ(r.status, 413) << r.body;
+  r = request("GET", "/api/v1/sessions/bad/snapshot?mode=shiny");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_EQ(errorOf(r).at("field").as_string(), "mode") << r.body;
+
+  // Too many sessions (--max-sessions 3).
+  makeSession("second");
+  makeSession("third");
+  r = request("POST", "/api/v1/sessions", "{\"id\":\"fourth\",\"scene\":" + pocketJson() + "}");
+  EXPECT_EQ(r.status, 429) << r.body;
+  // A bad scene names its field.
+  r = request("POST", "/api/v1/sessions",
+              R"({"id":"x","scene":{"name":"x","stock":{"box":{"minMm":{"x":0,"y":0,"z":0},)"
+              R"("maxMm":{"x":-1,"y":1,"z":1}}}}})");
+  EXPECT_EQ(r.status, 400) << r.body;
+  EXPECT_NE(errorOf(r).at("field").as_string().find("scene."), std::string::npos) << r.body;
+
+  // Over the binary ingest: garbage is refused in its ack, the stream and the session go on.
+  auto ingest = cli::IngestStream::open(url_, "bad", 30s);
+  ASSERT_TRUE(ingest.ok()) << ingest.error.message;
+  ASSERT_TRUE(ingest.value->send("\xff\xff\xff\xff not protobuf").message.empty());
+  std::string ack_bytes;
+  ASSERT_TRUE(ingest.value->receive(ack_bytes).message.empty());
+  auto ack = sim::parseBatchAck(ack_bytes);
+  ASSERT_TRUE(ack) << ack.error().message;
+  EXPECT_FALSE(ack->outcome.accepted);
+  EXPECT_EQ(ack->outcome.field, "batch");
+  ASSERT_TRUE(ingest.value->send(sim::serializeSampleBatch(batches[1])).message.empty());
+  ASSERT_TRUE(ingest.value->receive(ack_bytes).message.empty());
+  ack = sim::parseBatchAck(ack_bytes);
+  ASSERT_TRUE(ack);
+  EXPECT_TRUE(ack->outcome.accepted) << ack->outcome.field << ": " << ack->outcome.reason;
+  EXPECT_EQ(ack->outcome.sequence, batches[1].sequence);
+  ingest.value->close();
+
+  // Nothing half-applied: the session holds exactly the two good batches' samples.
+  const boost::json::value figures = json(request("GET", "/api/v1/sessions/bad/figures"));
+  EXPECT_EQ(figures.at("trajectory_samples").to_number<std::uint64_t>(),
+            batches[0].trajectory.size() + batches[1].trajectory.size());
+  // And the server counted the refusals.
+  const std::string metrics = request("GET", "/metrics").body;
+  EXPECT_NE(metrics.find("dextwin_batches_rejected_total{reason=\"trajectory\"} 4"),
+            std::string::npos)
+      << metrics;
+  EXPECT_NE(metrics.find("dextwin_batches_rejected_total{reason=\"sequence\"} 1"),
+            std::string::npos);
+}
+
+TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
+  const fs::path recording = scratch("short.dxr");
+  ASSERT_TRUE(sim::writeRecording(recording.string(), pocketJson(), 0, pocketBatches(2)));
+  const std::string cli = std::string(DEXTWIN_CLI) + " replay " + recording.string();
+  // Nobody listens on port 1: unreachable.
+  EXPECT_EQ(run(cli + " --server http://127.0.0.1:1 2> /dev/null"), 3);
+  // Not a recording: a refused input.
+  const fs::path junk = scratch("junk.dxr");
+  std::ofstream(junk) << "hello";
+  EXPECT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + junk.string() + " --server " + serverUrl() +
+                " 2> /dev/null"),
+            2);
+  // A bad speed.
+  EXPECT_EQ(run(cli + " --speed fast --server " + serverUrl() + " 2> /dev/null"), 2);
+  // A good one into a new session the server names.
+  EXPECT_EQ(run(cli + " --server " + serverUrl() + " --speed max > /dev/null"), 0);
+}
+
+TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
+  const fs::path tokens = scratch("tokens.txt");
+  std::ofstream(tokens)
+      << "# test tokens\ncontrol http-control-token-0001\nview http-view-token-00002\n";
+  start({"--token-file", tokens.string()});
+  const auto as = [&](const std::string& token, const std::string& method,
+                      const std::string& target, const std::string& body = "") {
+    cli::ServerUrl url = url_;
+    url.token = token;
+    auto r = cli::httpRequest(url, method, target, body, 30s);
+    EXPECT_TRUE(r.ok()) << r.error.message;
+    return r.ok() ? r.value->status : 0;
+  };
+  const std::string create = "{\"id\":\"t\",\"scene\":" + pocketJson() + "}";
+  EXPECT_EQ(as("", "GET", "/healthz"), 200);  // probes stay open
+  EXPECT_EQ(as("", "GET", "/api/v1/sessions"), 401);
+  EXPECT_EQ(as("", "GET", "/metrics"), 401);
+  EXPECT_EQ(as("http-view-token-0000", "GET", "/api/v1/sessions"), 401);  // one short
+  EXPECT_EQ(as("http-view-token-00002", "GET", "/api/v1/sessions"), 200);
+  EXPECT_EQ(as("http-view-token-00002", "GET", "/metrics"), 200);
+  EXPECT_EQ(as("http-view-token-00002", "POST", "/api/v1/sessions", create), 403);
+  EXPECT_EQ(as("http-control-token-0001", "POST", "/api/v1/sessions", create), 201);
+  EXPECT_EQ(
+      as("", "GET", "/api/v1/sessions/t/snapshot?width=64&height=64&token=http-view-token-00002"),
+      200);  // the query form, as a browser's page uses it
+  EXPECT_EQ(as("http-view-token-00002", "POST", "/api/v1/sessions/t/samples", "{}"), 403);
+
+  // WebSockets: the ingest needs control, a viewer a view token.
+  cli::ServerUrl view = url_, control = url_;
+  view.token = "http-view-token-00002";
+  control.token = "http-control-token-0001";
+  auto refused = cli::IngestStream::open(view, "t", 30s);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error.message.find("HTTP 403"), std::string::npos) << refused.error.message;
+  EXPECT_FALSE(cli::ViewerStream::open(url_, "t", "", 30s).ok());
+  auto viewer = cli::ViewerStream::open(view, "t", "&width=64&height=64", 30s);
+  ASSERT_TRUE(viewer.ok()) << viewer.error.message;
+  std::string frame;
+  EXPECT_TRUE(viewer.value->receive(frame).message.empty());
+  EXPECT_TRUE(frame.starts_with("DXTF"));
+  viewer.value->close();
+
+  // dextwin replay: refused without the token (an error reply: 1), streams with it.
+  const fs::path recording = scratch("tokens.dxr");
+  ASSERT_TRUE(sim::writeRecording(recording.string(), pocketJson(), 0, pocketBatches(3)));
+  const std::string replay = std::string(DEXTWIN_CLI) + " replay " + recording.string() +
+                             " --session t --speed max --server " + serverUrl();
+  EXPECT_EQ(run(replay + " 2> /dev/null"), 1);
+  const fs::path control_file = scratch("control.txt");
+  std::ofstream(control_file) << "http-control-token-0001\n";
+  EXPECT_EQ(run(replay + " --token-file " + control_file.string() + " > /dev/null"), 0);
+}
+
+}  // namespace
+}  // namespace dextwin
