@@ -6,9 +6,6 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 
-#include <sys/socket.h>
-#include <sys/time.h>
-
 #include <cctype>
 
 namespace dextwin::cli {
@@ -20,29 +17,51 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
-// Every later blocking read or write on the socket fails after `timeout` instead of hanging.
-void boundSocket(tcp::socket& socket, std::chrono::milliseconds timeout) {
-  timeval tv{};
-  tv.tv_sec = static_cast<time_t>(timeout.count() / 1000);
-  tv.tv_usec = static_cast<suseconds_t>((timeout.count() % 1000) * 1000);
-  setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  setsockopt(socket.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+// Runs one asynchronous operation on `io` for at most `timeout` (Asio's synchronous calls cannot
+// be bounded: they wait in poll() whatever the socket's timeouts). On timeout the socket's
+// operations are cancelled and beast::error::timeout returned; the stream is then unusable.
+template <typename Start>
+beast::error_code bounded(net::io_context& io, tcp::socket& socket,
+                          std::chrono::milliseconds timeout, Start start) {
+  beast::error_code result;
+  bool done = false;
+  start([&](beast::error_code ec, std::size_t) {
+    result = ec;
+    done = true;
+  });
+  io.restart();
+  io.run_for(timeout);
+  if (done) return result;
+  beast::error_code ignored;
+  socket.cancel(ignored);
+  io.restart();
+  io.run();  // the cancelled handler
+  return beast::error::timeout;
 }
 
 ClientError connectTo(net::io_context& io, beast::tcp_stream& stream, const ServerUrl& url,
-                      std::chrono::milliseconds timeout) {
+                      std::chrono::milliseconds timeout, int receive_buffer_bytes = 0) {
   beast::error_code ec;
   tcp::resolver resolver(io);
   const auto endpoints = resolver.resolve(url.host, url.port, ec);
   if (ec) return {"cannot resolve " + url.host + ": " + ec.message(), true};
-  stream.expires_after(timeout);
-  stream.connect(endpoints, ec);
+  if (receive_buffer_bytes > 0 && !endpoints.empty()) {  // before connecting: the window
+    const tcp::endpoint first = *endpoints.begin();
+    stream.socket().open(first.protocol(), ec);
+    stream.socket().set_option(net::socket_base::receive_buffer_size(receive_buffer_bytes), ec);
+    ec = bounded(io, stream.socket(), timeout, [&](auto handler) {
+      stream.socket().async_connect(first, [handler](beast::error_code e) { handler(e, 0); });
+    });
+  } else {
+    ec = bounded(io, stream.socket(), timeout, [&](auto handler) {
+      stream.async_connect(endpoints,
+                           [handler](beast::error_code e, const tcp::endpoint&) { handler(e, 0); });
+    });
+  }
   if (ec) {
     return {"cannot reach dextwin-server at " + url.host + ":" + url.port + ": " + ec.message(),
             true};
   }
-  stream.expires_never();
-  boundSocket(stream.socket(), timeout);
   return {};
 }
 
@@ -90,15 +109,17 @@ ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& met
     request.body() = body;
   }
   request.prepare_payload();
-  beast::error_code ec;
-  http::write(stream, request, ec);
+  beast::error_code ec = bounded(io, stream.socket(), timeout, [&](auto handler) {
+    http::async_write(stream, request, handler);
+  });
   // A server may answer before it has read the whole body (413: too large) and close: the
   // write then fails, and the answer is still there to read.
   const beast::error_code write_error = ec;
   beast::flat_buffer buffer;
   http::response_parser<http::string_body> parser;
   parser.body_limit(1u << 30);
-  http::read(stream, buffer, parser, ec);
+  ec = bounded(io, stream.socket(), timeout,
+               [&](auto handler) { http::async_read(stream, buffer, parser, handler); });
   if (ec && write_error) ec = write_error;
   if (ec) {
     out.error = {method + " " + target + ": " + ec.message(), true};
@@ -122,12 +143,16 @@ struct WebSocketConnection {
   net::io_context io;
   websocket::stream<beast::tcp_stream> ws{io};
   beast::flat_buffer buffer;
+  std::chrono::milliseconds timeout{30000};
+  tcp::socket& socket() { return beast::get_lowest_layer(ws).socket(); }
 };
 
 // Connects and upgrades; the refusal's HTTP status and body when the server answers one.
 ClientError openWebSocket(WebSocketConnection& c, const ServerUrl& url, const std::string& target,
-                          std::size_t max_message, std::chrono::milliseconds timeout) {
-  if (ClientError e = connectTo(c.io, beast::get_lowest_layer(c.ws), url, timeout);
+                          std::size_t max_message, std::chrono::milliseconds timeout,
+                          int receive_buffer_bytes = 0) {
+  if (ClientError e =
+          connectTo(c.io, beast::get_lowest_layer(c.ws), url, timeout, receive_buffer_bytes);
       !e.message.empty()) {
     return e;
   }
@@ -140,7 +165,11 @@ ClientError openWebSocket(WebSocketConnection& c, const ServerUrl& url, const st
         }));
   }
   websocket::response_type response;
-  c.ws.handshake(response, url.host + ":" + url.port, target, ec);
+  c.timeout = timeout;
+  ec = bounded(c.io, c.socket(), timeout, [&](auto handler) {
+    c.ws.async_handshake(response, url.host + ":" + url.port, target,
+                         [handler](beast::error_code e) { handler(e, 0); });
+  });
   if (ec) {
     std::string why = ec.message();
     if (response.result_int() != 0) {
@@ -152,9 +181,9 @@ ClientError openWebSocket(WebSocketConnection& c, const ServerUrl& url, const st
 }
 
 ClientError readMessage(WebSocketConnection& c, std::string& bytes, const char* what) {
-  beast::error_code ec;
   c.buffer.clear();
-  c.ws.read(c.buffer, ec);
+  const beast::error_code ec = bounded(c.io, c.socket(), c.timeout,
+                                       [&](auto handler) { c.ws.async_read(c.buffer, handler); });
   if (ec) return {std::string("waiting for ") + what + ": " + ec.message(), true};
   bytes = beast::buffers_to_string(c.buffer.data());
   return {};
@@ -162,8 +191,10 @@ ClientError readMessage(WebSocketConnection& c, std::string& bytes, const char* 
 
 void closeWebSocket(WebSocketConnection& c) {
   if (!c.ws.is_open()) return;
-  beast::error_code ec;
-  c.ws.close(websocket::close_code::normal, ec);
+  (void)bounded(c.io, c.socket(), c.timeout, [&](auto handler) {
+    c.ws.async_close(websocket::close_code::normal,
+                     [handler](beast::error_code e) { handler(e, 0); });
+  });
 }
 
 struct IngestStream::Impl : WebSocketConnection {};
@@ -188,8 +219,9 @@ ClientResult<IngestStream> IngestStream::open(const ServerUrl& url, const std::s
 }
 
 ClientError IngestStream::send(const std::string& batch_bytes) {
-  beast::error_code ec;
-  impl_->ws.write(net::buffer(batch_bytes), ec);
+  const beast::error_code ec =
+      bounded(impl_->io, impl_->socket(), impl_->timeout,
+              [&](auto handler) { impl_->ws.async_write(net::buffer(batch_bytes), handler); });
   if (ec) return {"sending a batch: " + ec.message(), true};
   return {};
 }
@@ -211,10 +243,12 @@ ViewerStream& ViewerStream::operator=(ViewerStream&&) noexcept = default;
 
 ClientResult<ViewerStream> ViewerStream::open(const ServerUrl& url, const std::string& session,
                                               const std::string& query,
-                                              std::chrono::milliseconds timeout) {
+                                              std::chrono::milliseconds timeout,
+                                              int receive_buffer_bytes) {
   auto impl = std::make_unique<Impl>();
   ClientResult<ViewerStream> out;
-  out.error = openWebSocket(*impl, url, "/ws?session=" + session + query, 64u << 20, timeout);
+  out.error = openWebSocket(*impl, url, "/ws?session=" + session + query, 64u << 20, timeout,
+                            receive_buffer_bytes);
   if (!out.error.message.empty()) return out;
   out.value = std::unique_ptr<ViewerStream>(new ViewerStream(std::move(impl)));
   return out;
@@ -225,9 +259,10 @@ ClientError ViewerStream::receive(std::string& frame_bytes) {
 }
 
 ClientError ViewerStream::sendText(const std::string& json) {
-  beast::error_code ec;
   impl_->ws.text(true);
-  impl_->ws.write(net::buffer(json), ec);
+  const beast::error_code ec =
+      bounded(impl_->io, impl_->socket(), impl_->timeout,
+              [&](auto handler) { impl_->ws.async_write(net::buffer(json), handler); });
   if (ec) return {"sending to the viewer stream: " + ec.message(), true};
   return {};
 }

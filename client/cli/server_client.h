@@ -72,10 +72,12 @@ class IngestStream {
 // the JPEG), text JSON out (camera and mode).
 class ViewerStream {
  public:
-  // `query`: further parameters, e.g. "&width=320&height=180&mode=metal".
+  // `query`: further parameters, e.g. "&width=320&height=180&mode=metal". A receive buffer
+  // size > 0 makes the socket's that small (a slow viewer's window fills sooner: tests).
   static ClientResult<ViewerStream> open(const ServerUrl& url, const std::string& session,
                                          const std::string& query,
-                                         std::chrono::milliseconds timeout);
+                                         std::chrono::milliseconds timeout,
+                                         int receive_buffer_bytes = 0);
   ~ViewerStream();
   ViewerStream(ViewerStream&&) noexcept;
   ViewerStream& operator=(ViewerStream&&) noexcept;

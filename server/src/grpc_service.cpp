@@ -530,6 +530,14 @@ class FramesStream final : public grpc::ServerWriteReactor<pb::Frame>,
     pump(lock);
   }
 
+  // Busy while a frame waits behind the one being written (the renderer skips this viewer);
+  // under the lock.
+  void updateBusy() {
+    if (!viewer_) return;
+    const bool busy = pending_ != nullptr && !finished_;
+    if (viewer_->setBusy(busy) && !busy) backend_.services.render.wake();
+  }
+
   // Under the lock: the pending frame's write, or the end once no write is in flight.
   void pump(std::unique_lock<std::mutex>& lock) {
     std::shared_ptr<const EncodedFrame> frame;
@@ -548,6 +556,7 @@ class FramesStream final : public grpc::ServerWriteReactor<pb::Frame>,
       }
       if (finish) finished_ = true;
     }
+    updateBusy();
     lock.unlock();
     if (frame) {  // out_ is this write's alone until OnWriteDone
       const FrameHeader& h = frame->header;

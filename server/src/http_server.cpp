@@ -34,6 +34,7 @@ using Response = http::response<http::string_body>;
 using Reply = std::function<void(Response)>;
 
 constexpr std::chrono::seconds kIdleTimeout{120};
+constexpr int kViewerSendBufferBytes = 64 * 1024;
 constexpr std::size_t kMaxViewerMessageBytes = 64 * 1024;
 constexpr std::size_t kMaxQueuedTexts = 16;
 constexpr std::chrono::milliseconds kRetryInterval{2};
@@ -284,7 +285,12 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.read_message_max(kMaxViewerMessageBytes);
     ws_.auto_fragment(false);
-    beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true));
+    auto& socket = beast::get_lowest_layer(ws_).socket();
+    socket.set_option(tcp::no_delay(true));
+    // A small kernel send buffer: a slow viewer's frames wait here, where the newest replaces
+    // the pending one, not in the kernel, where they would queue stale (Linux doubles it).
+    beast::error_code ignored;
+    socket.set_option(net::socket_base::send_buffer_size(kViewerSendBufferBytes), ignored);
     ws_.async_accept(req, [self = shared_from_this(), host = std::move(host),
                            view](beast::error_code ec) mutable {
       if (ec) return;
@@ -362,6 +368,14 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     if (pending_) server_.services.metrics.frames_replaced.fetch_add(1, std::memory_order_relaxed);
     pending_ = std::move(frame);
     if (!writing_) writeNext();
+    updateBusy();
+  }
+
+  // Busy while a frame waits behind the one being written (the renderer skips this viewer).
+  void updateBusy() {
+    if (!viewer_) return;
+    const bool busy = pending_ != nullptr && !closed_;
+    if (viewer_->setBusy(busy) && !busy) server_.services.render.wake();
   }
 
   void writeNext() {
@@ -400,6 +414,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
       if (still) server_.services.metrics.frames_still.fetch_add(1, std::memory_order_relaxed);
     }
     writeNext();
+    updateBusy();
   }
 
   websocket::stream<beast::tcp_stream> ws_;

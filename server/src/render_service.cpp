@@ -244,6 +244,7 @@ void RenderService::frameViewers(Clock::time_point now, Clock::time_point& next_
   };
   std::vector<Group> groups;
   for (const auto& v : viewers) {
+    if (v->busy()) continue;  // its last frame has not gone out: it wakes us when it has
     const std::shared_ptr<const SessionState> state = v->host()->state();
     if (state->snapshot->chunks.empty()) continue;  // the first surface is not published yet
     ViewSettings view;

@@ -59,6 +59,11 @@ class Viewer {
   ViewSettings view() const;
   // Changes the view (from the viewer's messages); the service draws it anew.
   void setView(const ViewSettings& view);
+  // Its connection holds a frame it could not send yet: the service draws nothing new for it
+  // until that has gone (a slow viewer costs no renders; it gets the newest state when it is
+  // ready). Returns whether it was busy before; wake() the service when it stops being busy.
+  bool setBusy(bool busy) { return busy_.exchange(busy, std::memory_order_acq_rel); }
+  bool busy() const { return busy_.load(std::memory_order_acquire); }
 
  private:
   friend class RenderService;
@@ -66,6 +71,7 @@ class Viewer {
   mutable std::mutex mutex_;
   ViewSettings view_;
   bool view_changed_ = true;
+  std::atomic<bool> busy_{false};
   Sink sink_;
   // The render thread's own: what was last drawn for this viewer, and when.
   std::uint64_t drawn_version_ = 0;

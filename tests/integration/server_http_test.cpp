@@ -347,6 +347,89 @@ TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
   EXPECT_EQ(run(cli + " --server " + serverUrl() + " --speed max > /dev/null"), 0);
 }
 
+long rssKiB(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+// Three viewers read every frame while a fourth reads nothing (a 4 KiB receive window): the
+// three see the whole cut, the server's memory stays within a bound, and when the slow one reads
+// again it gets the newest picture after at most the few frames its socket held, not a queue.
+TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
+  makeSession("slow");
+  const fs::path recording = scratch("slow.dxr");
+  const std::vector<sim::SampleBatch> batches = pocketBatches();
+  ASSERT_TRUE(sim::writeRecording(recording.string(), pocketJson(), 0, batches));
+
+  auto throttled = cli::ViewerStream::open(url_, "slow", "&width=640&height=480", 30s, 4096);
+  ASSERT_TRUE(throttled.ok()) << throttled.error.message;
+  std::vector<std::size_t> counts(3, 0);
+  std::vector<std::uint64_t> last_sequence(3, 0);
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> readers;
+  for (int i = 0; i < 3; ++i) {
+    readers.emplace_back([&, i] {
+      auto v = cli::ViewerStream::open(url_, "slow", "&width=160&height=120", 5s);
+      if (!v.ok()) return;
+      while (!stop) {
+        std::string bytes;
+        if (!v.value->receive(bytes).message.empty()) break;
+        auto h = server::readFrameHeader(
+            std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+        if (!h) break;
+        ++counts[static_cast<std::size_t>(i)];
+        last_sequence[static_cast<std::size_t>(i)] = h->last_sequence;
+      }
+    });
+  }
+  std::this_thread::sleep_for(1s);
+  const long rss_before = rssKiB(server_->pid());
+  // About 4 s of cutting (the recording at 4× machine speed).
+  ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + recording.string() + " --server " +
+                serverUrl() + " --session slow --speed 4 > /dev/null"),
+            0);
+  std::this_thread::sleep_for(1s);
+  const long rss_after = rssKiB(server_->pid());
+  stop = true;
+  for (auto& t : readers) t.join();
+
+  const std::uint64_t final_sequence = batches.back().sequence;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(counts[static_cast<std::size_t>(i)], 5u) << "viewer " << i;
+    EXPECT_EQ(last_sequence[static_cast<std::size_t>(i)], final_sequence) << "viewer " << i;
+  }
+  // Bounded: the slow viewer holds at most one frame in the server (64 MiB is far above what
+  // a queue of its 640×480 frames would have needed over the run... and far below a leak's).
+  EXPECT_LT(rss_after - rss_before, 64 * 1024)
+      << rss_before << " KiB before, " << rss_after << " KiB after";
+
+  // The slow viewer now reads: after the frames the sockets held (the server's 64 KiB send
+  // buffer and the client's 4 KiB window, both doubled by Linux) and the one pending in the
+  // server, the newest state.
+  std::size_t stale = 0, smallest = SIZE_MAX;
+  bool newest = false;
+  for (int i = 0; i < 64 && !newest; ++i) {
+    std::string bytes;
+    ASSERT_TRUE(throttled.value->receive(bytes).message.empty());
+    auto h = server::readFrameHeader(
+        std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+    ASSERT_TRUE(h);
+    smallest = std::min(smallest, bytes.size());
+    if (h->last_sequence == final_sequence) {
+      newest = true;
+    } else {
+      ++stale;
+    }
+  }
+  EXPECT_TRUE(newest) << "after " << stale << " older frames";
+  const std::size_t held = (2 * 64 * 1024 + 2 * 4096) / smallest + 2;
+  EXPECT_LE(stale, held) << "frames of at least " << smallest << " bytes";
+}
+
 TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
   const fs::path tokens = scratch("tokens.txt");
   std::ofstream(tokens)
