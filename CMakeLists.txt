@@ -60,13 +60,3 @@ if(DEXTWIN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-
-# `cmake --build --preset release --target demo`: the main job until the service exists — runs
-# the pocket scene offline, renders it into pocket.png and prints its report.
-add_custom_target(demo
-  COMMAND $<TARGET_FILE:dextwin> simulate ${PROJECT_SOURCE_DIR}/server/scenes/pocket.json
-          --report ${PROJECT_BINARY_DIR}/pocket-report.json --print
-          --image ${PROJECT_BINARY_DIR}/pocket.png
-  DEPENDS dextwin
-  WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-  USES_TERMINAL)

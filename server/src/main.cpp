@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
   app.add_option("--session-queue", options.session_queue,
                  "Sample batches a session queues before its producers wait (backpressure)")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--lod", options.lod_errors_mm,
+                 "Levels of detail of live surfaces, mm (e.g. 0.05): faster frames, slower "
+                 "re-meshing (default: none)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--token-file", options.token_file,
                  "Access tokens, lines `control TOKEN` and `view TOKEN` (default: none needed)")
       ->check(CLI::ExistingFile);

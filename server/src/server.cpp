@@ -62,6 +62,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   RegistryOptions registry_options;
   registry_options.max_sessions = options.max_sessions;
   registry_options.threads = options.session_threads;
+  registry_options.lod_errors_mm = options.lod_errors_mm;
   registry_options.host.metrics = &impl->metrics;
   registry_options.host.queue_batches = options.session_queue;
   impl->registry = std::make_unique<SessionRegistry>(

@@ -28,3 +28,13 @@ add_executable(bench_session bench_session.cpp)
 target_link_libraries(bench_session PRIVATE dextwin_sim_scene benchmark::benchmark dextwin_warnings)
 target_include_directories(bench_session PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_session PRIVATE DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+
+# The service from outside: a real dextwin-server, producers over /ws/ingest and gRPC, viewers.
+add_executable(bench_service bench_service.cpp)
+target_link_libraries(bench_service PRIVATE dextwin_server_client dextwin_server_internals
+                      dextwin_sim_scene dextwin_proto_grpc Boost::json dextwin_warnings)
+target_include_directories(bench_service PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_service PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(bench_service dextwin-server)

@@ -134,6 +134,46 @@ BENCHMARK(BM_LiveBatch)
     ->Iterations(1)
     ->UseRealTime();
 
+// The service's own cost per sample: the pocket's samples lifted 20 mm above the stock (no
+// material: validation, planning and the cutter's per-move work only), whole recording in batches
+// of `samples`. samples_per_s is the ingest ceiling of one session.
+void BM_AirSamples(benchmark::State& state) {
+  const auto batch_samples = static_cast<std::size_t>(state.range(0));
+  const Scene scene = pocket(0.25);
+  std::vector<SampleBatch> batches = recordPocket(scene, batch_samples);
+  if (batches.size() > 2000) batches.resize(2000);
+  for (auto& b : batches) {
+    for (auto& s : b.trajectory) s.position_mm.z += 20.0;
+  }
+  std::size_t samples = 0;
+  for (const auto& b : batches) samples += b.trajectory.size();
+  double seconds = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    SessionOptions options;
+    auto session = Session::create(scene, options);
+    state.ResumeTiming();
+    const Clock::time_point t0 = Clock::now();
+    for (const auto& b : batches) {
+      if (!session->apply(b).accepted) state.SkipWithError("refused");
+    }
+    seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    state.PauseTiming();
+    state.counters["removed_mm3"] = removedMm3(*session);  // must be 0: nothing is touched
+    state.ResumeTiming();
+  }
+  state.counters["samples_per_s"] = static_cast<double>(samples) / seconds;
+  state.counters["us_per_batch"] = 1e6 * seconds / static_cast<double>(batches.size());
+}
+BENCHMARK(BM_AirSamples)
+    ->Arg(1)
+    ->Arg(100)
+    ->Arg(10'000)
+    ->ArgName("samples")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+
 }  // namespace
 }  // namespace dextwin::sim
 
