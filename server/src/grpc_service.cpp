@@ -164,9 +164,10 @@ pb::BatchAck ackOf(const sim::BatchOutcome& outcome) {
   return ack;
 }
 
-pb::SessionInfo sessionInfo(const SessionHost& host) {
+pb::SessionInfo sessionInfo(const SessionHost& host, const RenderService& render) {
   const auto state = host.state();
   pb::SessionInfo info;
+  info.set_viewers(render.viewersOf(host));
   info.set_id(host.id());
   info.set_version(state->version);
   info.set_scene_name(host.scene().name);
@@ -676,7 +677,7 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
     }
     auto made = backend.services.registry.create(request.id(), *scene);
     if (auto* e = std::get_if<ServiceError>(&made)) return refusal(context, *e);
-    response = sessionInfo(*std::get<std::shared_ptr<SessionHost>>(made));
+    response = sessionInfo(*std::get<std::shared_ptr<SessionHost>>(made), backend.services.render);
     return grpc::Status::OK;
   }
 
@@ -689,7 +690,7 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
       return reactor;
     }
     if (auto host = backend.services.registry.find(request->id())) {
-      *response = sessionInfo(*host);
+      *response = sessionInfo(*host, backend.services.render);
       reactor->Finish(grpc::Status::OK);
     } else {
       reactor->Finish(refusal(context, noSession(request->id(), "id")));
@@ -706,7 +707,7 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
       return reactor;
     }
     for (const auto& host : backend.services.registry.list()) {
-      *response->add_sessions() = sessionInfo(*host);
+      *response->add_sessions() = sessionInfo(*host, backend.services.render);
     }
     grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
     reactor->Finish(grpc::Status::OK);

@@ -155,13 +155,14 @@ std::uint64_t durableOf(const sim::BatchOutcome& o) {
   return o.accepted ? o.sequence : 0;
 }
 
-boost::json::object sessionInfo(const SessionHost& host) {
+boost::json::object sessionInfo(const SessionHost& host, const RenderService& render) {
   const auto state = host.state();
   return {{"id", host.id()},
           {"version", state->version},
           {"scene", host.scene().name},
           {"trajectory_samples", state->trajectory_samples},
-          {"last_sequence", state->last_sequence}};
+          {"last_sequence", state->last_sequence},
+          {"viewers", render.viewersOf(host)}};
 }
 
 std::optional<std::uint64_t> parseUnsigned(const std::string& text) {
@@ -682,7 +683,8 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
   if (parts.empty()) {
     if (method == http::verb::get) {
       boost::json::array list;
-      for (const auto& host : services.registry.list()) list.push_back(sessionInfo(*host));
+      for (const auto& host : services.registry.list())
+        list.push_back(sessionInfo(*host, services.render));
       return reply(jsonResponse(200, boost::json::object{{"sessions", std::move(list)}}, req));
     }
     if (method != http::verb::post) return wrongMethod();
@@ -719,7 +721,8 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
   std::shared_ptr<SessionHost> host = services.registry.find(parts[0]);
   if (!host) return fail({404, "no_session", "no session \"" + parts[0] + "\"", "id"});
   if (parts.size() == 1) {
-    if (method == http::verb::get) return reply(jsonResponse(200, sessionInfo(*host), req));
+    if (method == http::verb::get)
+      return reply(jsonResponse(200, sessionInfo(*host, services.render), req));
     if (method == http::verb::delete_) {
       services.registry.remove(parts[0]);
       Response r{http::status::no_content, req.version()};

@@ -92,6 +92,12 @@ void RenderService::add(const std::shared_ptr<Viewer>& viewer) {
   wake_.notify_all();
 }
 
+std::size_t RenderService::viewersOf(const SessionHost& host) const {
+  std::lock_guard lock(mutex_);
+  return static_cast<std::size_t>(std::count_if(
+      viewers_.begin(), viewers_.end(), [&](const auto& v) { return v->host().get() == &host; }));
+}
+
 void RenderService::remove(const std::shared_ptr<Viewer>& viewer) {
   std::lock_guard lock(mutex_);
   std::erase(viewers_, viewer);

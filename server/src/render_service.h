@@ -121,6 +121,8 @@ class RenderService {
 
   void add(const std::shared_ptr<Viewer>& viewer);
   void remove(const std::shared_ptr<Viewer>& viewer);
+  // The viewers watching `host` now.
+  std::size_t viewersOf(const SessionHost& host) const;
   // `done` runs on an encoder thread (or at once with the error).
   void snapshot(SnapshotRequest request, std::function<void(sim::Result<SnapshotImage>)> done);
   // A session published a new state, or a viewer's view changed.

@@ -387,6 +387,7 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
     });
   }
   std::this_thread::sleep_for(1s);
+  EXPECT_EQ(json(request("GET", "/api/v1/sessions/slow")).at("viewers").to_number<int>(), 4);
   const long rss_before = rssKiB(server_->pid());
   // About 4 s of cutting (the recording at 4× machine speed).
   ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + recording.string() + " --server " +

@@ -129,7 +129,8 @@ TEST(RecordingFile, BadSceneIsRefusedByField) {
   auto start = encodeRecordingStart(
       R"({"name": "x", "tools": [{"id": 1, "ballEndMill": {"radiusMm": -5}}]})", 0);
   ASSERT_FALSE(start);
-  EXPECT_NE(start.error().message.find("stock: missing"), std::string::npos) << start.error().message;
+  EXPECT_NE(start.error().message.find("stock: missing"), std::string::npos)
+      << start.error().message;
 }
 
 TEST(RecordingFile, WrittenFileReadsBack) {
