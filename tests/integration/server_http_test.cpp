@@ -25,6 +25,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -429,6 +430,96 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
   EXPECT_TRUE(newest) << "after " << stale << " older frames";
   const std::size_t held = (2 * 64 * 1024 + 2 * 4096) / smallest + 2;
   EXPECT_LE(stale, held) << "frames of at least " << smallest << " bytes";
+}
+
+// A bounded fuzz of the protocol handlers: raw bytes on the HTTP port, requests with random
+// methods, paths, queries and bodies, random binary messages on /ws/ingest and random text on
+// /ws. Every request gets an answer or a closed connection; the server stays up and its
+// session keeps serving. Seeded: a failure names the seed.
+TEST_F(ServerHttp, FuzzedRequestsAndMessagesNeverBringItDown) {
+  makeSession("fz");
+  const std::uint32_t seed = ::testing::UnitTest::GetInstance()->random_seed();
+  std::mt19937 rng(seed);
+  const auto randomBytes = [&](std::size_t n) {
+    std::string b(n, '\0');
+    for (char& c : b) c = static_cast<char>(rng() & 0xFF);
+    return b;
+  };
+  const std::vector<std::string> paths{
+      "/",
+      "/healthz",
+      "/metrics",
+      "/api/v1/sessions",
+      "/api/v1/sessions/fz",
+      "/api/v1/sessions/fz/samples",
+      "/api/v1/sessions/fz/snapshot",
+      "/api/v1/sessions/fz/figures",
+      "/api/v1/sessions/fz/params",
+      "/api/v1/sessions/%00/x",
+      "/api/v1/sessions/fz/snapshot?width=-1&height=1e9&mode=%ff",
+      "/api/v1/sessions/fz/snapshot?min_version=99999999999999999999"};
+  const std::vector<std::string> methods{"GET", "POST", "PUT", "DELETE", "PATCH", "HEAD"};
+  const std::string good = sim::sampleBatchJson(pocketBatches(1)[0]);
+  for (int i = 0; i < 150; ++i) {
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", request " + std::to_string(i));
+    std::string body;
+    switch (rng() % 4) {
+      case 0:
+        body = randomBytes(rng() % 512);
+        break;
+      case 1:
+        body = good.substr(0, rng() % good.size());
+        break;  // truncated JSON
+      case 2: {
+        body = good;
+        for (int k = 0; k < 8; ++k) body[rng() % body.size()] = static_cast<char>(rng() & 0xFF);
+        break;
+      }
+      default:
+        body = "{\"id\": " + std::to_string(rng()) + ", \"scene\": [1, {\"x\": null}]}";
+    }
+    std::string path = paths[rng() % paths.size()];
+    if (path.find("snapshot") != std::string::npos)
+      path += (path.find('?') == std::string::npos ? "?" : "&") +
+              std::string("timeout_ms=50&width=32&height=32");
+    const std::string method = methods[rng() % methods.size()];
+    if (method == "DELETE" && path == "/api/v1/sessions/fz") continue;  // the session stays
+    auto r = cli::httpRequest(url_, method, path, body, 30s);
+    if (r.ok()) {
+      EXPECT_GE(r.value->status, 200);
+    }
+  }
+  // Raw garbage on the socket: malformed HTTP.
+  for (int i = 0; i < 20; ++i) {
+    auto r = cli::httpRequest(url_, "GET", "/\r\n" + randomBytes(64), "", 10s);
+    if (r.ok()) {
+      EXPECT_GE(r.value->status, 400);
+    }
+  }
+  // Random binary messages on the ingest stream: each refused in an ack, in order.
+  auto ingest = cli::IngestStream::open(url_, "fz", 30s);
+  ASSERT_TRUE(ingest.ok()) << ingest.error.message;
+  for (int i = 0; i < 50; ++i) {
+    ASSERT_TRUE(ingest.value->send(randomBytes(1 + rng() % 2048)).message.empty());
+    std::string ack;
+    ASSERT_TRUE(ingest.value->receive(ack).message.empty()) << "message " << i;
+    ASSERT_TRUE(sim::parseBatchAck(ack)) << "message " << i;
+  }
+  ingest.value->close();
+  // Random text on a viewer stream.
+  auto viewer = cli::ViewerStream::open(url_, "fz", "&width=32&height=32", 30s);
+  ASSERT_TRUE(viewer.ok()) << viewer.error.message;
+  for (int i = 0; i < 50; ++i) {
+    const std::string text = rng() % 2
+                                 ? "{\"zoom\": " + std::to_string(static_cast<int>(rng())) + "}"
+                                 : randomBytes(rng() % 256);
+    if (!viewer.value->sendText(text).message.empty()) break;  // the server may close on junk
+  }
+  viewer.value->close();
+
+  EXPECT_TRUE(server_->running());
+  EXPECT_EQ(request("GET", "/healthz").status, 200);
+  EXPECT_EQ(request("GET", "/api/v1/sessions/fz/snapshot?width=32&height=32").status, 200);
 }
 
 TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
