@@ -404,9 +404,14 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
     EXPECT_GE(counts[static_cast<std::size_t>(i)], 5u) << "viewer " << i;
     EXPECT_EQ(last_sequence[static_cast<std::size_t>(i)], final_sequence) << "viewer " << i;
   }
-  // Bounded: the slow viewer holds at most one frame in the server (64 MiB is far above what
-  // a queue of its 640×480 frames would have needed over the run... and far below a leak's).
-  EXPECT_LT(rss_after - rss_before, 64 * 1024)
+  // Bounded: the slow viewer holds at most one frame in the server. Under AddressSanitizer the
+  // freed memory it quarantines (256 MiB by default) counts in the RSS too.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr long kAllowedKiB = (64 + 256) * 1024;
+#else
+  constexpr long kAllowedKiB = 64 * 1024;
+#endif
+  EXPECT_LT(rss_after - rss_before, kAllowedKiB)
       << rss_before << " KiB before, " << rss_after << " KiB after";
 
   // The slow viewer now reads: after the frames the sockets held (the server's 64 KiB send
