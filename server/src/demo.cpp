@@ -73,6 +73,7 @@ void Demo::run() {
       if (!sleepUntil(start + std::chrono::nanoseconds(t))) return;
       sim::SampleBatch batch = recorded;
       while (!host->submit(std::move(batch), Clock::now(), {})) {  // full: wait for the writer
+        if (host->stopped()) break;  // deleted (by a client): the next round makes it again
         if (!sleepUntil(Clock::now() + std::chrono::milliseconds(5))) return;
       }
     }

@@ -386,11 +386,12 @@ class IngestStream final : public grpc::ServerBidiReactor<pb::IngestRequest, pb:
       waiting_.reset();
       return true;
     }
-    if (Clock::now() - waiting_arrival_ > kQueueWait) {
+    if (host_->stopped() || Clock::now() - waiting_arrival_ > kQueueWait) {
       sim::BatchOutcome o;
       o.sequence = waiting_->sequence;
       o.field = "batch";
-      o.reason = "the session's queue stayed full for 60 s";
+      o.reason =
+          host_->stopped() ? "the session was deleted" : "the session's queue stayed full for 60 s";
       ready_[index] = ackOf(o);
       waiting_.reset();
       return true;

@@ -572,11 +572,12 @@ void HttpServer::Impl::submit(const std::shared_ptr<SessionHost>& host, sim::Sam
       *attempt = nullptr;  // break the cycle
       return;
     }
-    if (Clock::now() - retry->arrival > kQueueWait) {
+    if (retry->host->stopped() || Clock::now() - retry->arrival > kQueueWait) {
       sim::BatchOutcome o;
       o.sequence = retry->batch.sequence;
       o.field = "batch";
-      o.reason = "the session's queue stayed full for 60 s";
+      o.reason = retry->host->stopped() ? "the session was deleted"
+                                        : "the session's queue stayed full for 60 s";
       retry->done(o);
       *attempt = nullptr;
       return;

@@ -24,12 +24,24 @@ SessionHost::SessionHost(std::string id, sim::Scene scene, sim::Session session,
 }
 
 SessionHost::~SessionHost() {
+  stop();
+  // Only when the last reference went on the writer itself without stop() from elsewhere (the
+  // registry always stops a session it lets go): the writer cannot join itself.
+  if (writer_.joinable()) writer_.detach();
+}
+
+void SessionHost::stop() {
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
   }
   changed_.notify_all();
-  writer_.join();
+  if (writer_.joinable() && writer_.get_id() != std::this_thread::get_id()) writer_.join();
+}
+
+bool SessionHost::stopped() const {
+  std::lock_guard lock(mutex_);
+  return stopping_;
 }
 
 bool SessionHost::submit(sim::SampleBatch&& batch, Clock::time_point arrival, const Done& done) {

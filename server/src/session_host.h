@@ -55,7 +55,12 @@ class SessionHost {
   // Starts the writer; it computes the scene's process analyses (for the renderer's patches),
   // meshes the stock and publishes the first state.
   SessionHost(std::string id, sim::Scene scene, sim::Session session, const HostOptions& options);
-  ~SessionHost();  // finishes what is queued, then stops the writer
+  ~SessionHost();  // stop()
+  // Finishes what is queued and joins the writer; later submits are refused (stopped() tells
+  // why). The registry calls it when the session is deleted, so that the last reference, which
+  // a callback on the writer may hold, never has to join the writer from the writer itself.
+  void stop();
+  bool stopped() const;
   SessionHost(const SessionHost&) = delete;
   SessionHost& operator=(const SessionHost&) = delete;
 
@@ -63,7 +68,8 @@ class SessionHost {
   const sim::Scene& scene() const { return scene_; }
 
   // Queues a batch (moved from only when queued); `done` runs on the writer once it is applied or
-  // refused. False: the queue is full (nothing queued, `batch` as it was; try again later).
+  // refused. False: the queue is full (nothing queued, `batch` as it was; try again later), or
+  // the session is stopped (stopped(): do not try again).
   bool submit(sim::SampleBatch&& batch, Clock::time_point arrival, const Done& done);
   // Runs `task` on the writer, after what is queued (figures, anything that reads the model).
   void post(Task task);

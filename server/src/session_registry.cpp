@@ -85,6 +85,7 @@ bool SessionRegistry::remove(const std::string& id) {
     sessions_.erase(it);
   }
   if (on_remove_) on_remove_(host);
+  host->stop();  // here, not on its writer when a callback lets go of the last reference
   return true;
 }
 
@@ -97,6 +98,7 @@ void SessionRegistry::clear() {
   for (auto& [id, host] : all) {
     host->setPublishListener(nullptr);
     if (on_remove_) on_remove_(host);
+    host->stop();
   }
 }
 
