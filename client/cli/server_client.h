@@ -68,6 +68,7 @@ class IngestStream {
   std::unique_ptr<Impl> impl_;
 };
 
+// A stream is not thread-safe: one thread at a time uses it (each call runs its own I/O).
 // The viewer WebSocket of one session (/ws?session=ID&...): binary frames in (the DXTF header and
 // the JPEG), text JSON out (camera and mode).
 class ViewerStream {

@@ -134,7 +134,9 @@ TEST_F(ServerHttp, ReplayedPocketEqualsTheSameBatchesAppliedInProcess) {
 
   makeSession("pocket");
   // A viewer watches while the batches arrive.
-  auto viewer = cli::ViewerStream::open(url_, "pocket", "&width=320&height=180", 30s);
+  // Each read waits 3 s at most: the watcher sees `stop` once the frames end (a stream is used
+  // by one thread at a time: it is closed only after the watcher has finished).
+  auto viewer = cli::ViewerStream::open(url_, "pocket", "&width=320&height=180", 3s);
   ASSERT_TRUE(viewer.ok()) << viewer.error.message;
   std::vector<server::FrameHeader> headers;
   std::vector<std::string> images;
@@ -201,8 +203,8 @@ TEST_F(ServerHttp, ReplayedPocketEqualsTheSameBatchesAppliedInProcess) {
   // The viewer saw the cut advance: frame numbers and sequences rise, and the image changed.
   std::this_thread::sleep_for(500ms);
   stop = true;
-  viewer.value->close();
   watcher.join();
+  viewer.value->close();
   ASSERT_GE(headers.size(), 2u);
   for (std::size_t i = 1; i < headers.size(); ++i) {
     EXPECT_EQ(headers[i].frame_number, headers[i - 1].frame_number + 1);
