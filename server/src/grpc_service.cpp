@@ -821,13 +821,7 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
     std::shared_ptr<std::atomic<bool>> once = call->once();
     host->post([raw, call, once, response](sim::Session& session) {
       if (once->load()) return;  // cancelled: nobody waits for them
-      const auto analyses = raw->analyses();
-      boost::json::object f = sim::figures(raw->scene(), session.simulation(), nullptr, *analyses,
-                                           1, sim::FigureTimings{});
-      f["session"] = raw->id();
-      f["version"] = session.version();
-      f["trajectory_samples"] = session.trajectorySamples();
-      f["vibration_values"] = session.vibrationValues();
+      const boost::json::object f = raw->figures(session);
       if (once->exchange(true)) return;
       response->set_json(boost::json::serialize(f));
       call->Finish(grpc::Status::OK);

@@ -770,13 +770,7 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
     host->post([raw, reply, version, keep_alive](sim::Session& session) {
-      const auto analyses = raw->analyses();
-      boost::json::object f = sim::figures(raw->scene(), session.simulation(), nullptr, *analyses,
-                                           1, sim::FigureTimings{});
-      f["session"] = raw->id();
-      f["version"] = session.version();
-      f["trajectory_samples"] = session.trajectorySamples();
-      f["vibration_values"] = session.vibrationValues();
+      const boost::json::object f = raw->figures(session);
       Request fake;
       fake.version(version);
       fake.keep_alive(keep_alive);

@@ -63,6 +63,16 @@ void SessionHost::post(Task task) {
   changed_.notify_all();
 }
 
+boost::json::object SessionHost::figures(const sim::Session& session) const {
+  boost::json::object f =
+      sim::figures(scene_, session.simulation(), nullptr, *analyses(), 1, sim::FigureTimings{});
+  f["session"] = id_;
+  f["version"] = session.version();
+  f["trajectory_samples"] = session.trajectorySamples();
+  f["vibration_values"] = session.vibrationValues();
+  return f;
+}
+
 std::size_t SessionHost::queued() const {
   std::lock_guard lock(mutex_);
   return queued_batches_;

@@ -10,6 +10,7 @@
 #include "metrics.h"
 
 #include "dextwin/sim/process/analyses.h"
+#include "dextwin/sim/process/figures.h"
 #include "dextwin/sim/process/session.h"
 
 #include <chrono>
@@ -73,6 +74,9 @@ class SessionHost {
   bool submit(sim::SampleBatch&& batch, Clock::time_point arrival, const Done& done);
   // Runs `task` on the writer, after what is queued (figures, anything that reads the model).
   void post(Task task);
+  // In a task: the session's figures, the keys of `dextwin simulate`'s report with the session's
+  // id, version and sample counts (what REST and gRPC answer).
+  boost::json::object figures(const sim::Session& session) const;
   std::size_t queued() const;
 
   std::shared_ptr<const SessionState> state() const;
