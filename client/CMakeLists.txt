@@ -3,7 +3,8 @@
 # The CLI's client of a running server (REST, /ws/ingest, /ws), also used by the integration tests.
 add_library(dextwin_server_client STATIC cli/server_client.cpp)
 target_include_directories(dextwin_server_client PUBLIC cli)
-target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers dextwin_warnings)
+find_package(OpenSSL REQUIRED)  # Asio's TLS: https:// and wss:// servers
+target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers OpenSSL::SSL dextwin_warnings)
 
 add_executable(dextwin
   cli/main.cpp

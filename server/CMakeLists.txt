@@ -17,6 +17,7 @@ add_custom_command(
   VERBATIM)
 
 find_package(Threads REQUIRED)
+find_package(OpenSSL REQUIRED)  # Asio's TLS (HTTPS, WSS); gRPC brings its own
 
 add_library(dextwin_server STATIC
   src/access_tokens.cpp
@@ -29,13 +30,14 @@ add_library(dextwin_server STATIC
   src/server.cpp
   src/session_host.cpp
   src/session_registry.cpp
+  src/tls_files.cpp
   src/view.cpp
   ${dextwin_server_assets_cpp})
 target_include_directories(dextwin_server PUBLIC include PRIVATE src)
 target_link_libraries(dextwin_server
   PUBLIC dextwin_sim_core spdlog::spdlog
   PRIVATE dextwin_sim_scene dextwin_render dextwin_proto_grpc Boost::headers Boost::json
-          Threads::Threads dextwin_warnings)
+          OpenSSL::SSL Threads::Threads dextwin_warnings)
 # Beast's error codes need no separate library with Boost 1.81 (header-only system).
 
 # Tests reach the internals (frame header, view parsing) through this.

@@ -72,7 +72,11 @@ SessionChoice chooseSession(const ServerUrl& url, const ReplayArgs& args,
 void addReplayCommand(CLI::App& app, ReplayArgs& args, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("replay", "Stream a recording's batches to a dextwin-server");
   cmd->add_option("recording", args.recording_path, "Recording file (dextwin record)")->required();
-  cmd->add_option("--server", args.server_url, "dextwin-server URL (http://HOST:PORT)");
+  cmd->add_option("--server", args.server_url,
+                  "dextwin-server URL (http://HOST:PORT, or https://HOST:PORT with TLS)");
+  cmd->add_option("--ca-file", args.ca_file,
+                  "CA certificates (PEM) to trust for an https:// server, besides the system's")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--speed", args.speed,
                   "Pace: a factor of the recorded time (1: machine speed), or max");
   cmd->add_option("--session", args.session_id,
@@ -97,6 +101,7 @@ int runReplay(const ReplayArgs& args) {
   }
   auto url = parseServerUrl(args.server_url);
   if (!url) return fail(2, url.error().message);
+  url->ca_file = args.ca_file;
   if (!args.token_file.empty()) {
     std::ifstream in(args.token_file);
     if (!in || !std::getline(in, url->token) || url->token.empty()) {

@@ -15,6 +15,7 @@ struct ReplayArgs {
   std::string speed = "1";  // a factor > 0, or "max"
   std::string session_id;   // empty: the server picks one; missing on the server: created
   std::string token_file;   // a file whose first line is a control token ("": none)
+  std::string ca_file;      // PEM certificates trusted for https:// ("": the system's only)
   std::size_t window = 32;  // batches sent and not yet acknowledged, at most
   double timeout_s = 30;
 };

@@ -2,11 +2,17 @@
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
+#include <boost/beast/websocket/ssl.hpp>
 
 #include <cctype>
+#include <optional>
+#include <type_traits>
+#include <variant>
 
 namespace dextwin::cli {
 namespace {
@@ -16,6 +22,8 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+using PlainStream = beast::tcp_stream;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 
 // Runs one asynchronous operation on `io` for at most `timeout` (Asio's synchronous calls cannot
 // be bounded: they wait in poll() whatever the socket's timeouts). On timeout the socket's
@@ -65,41 +73,77 @@ ClientError connectTo(net::io_context& io, beast::tcp_stream& stream, const Serv
   return {};
 }
 
-}  // namespace
-
-sim::Result<ServerUrl> parseServerUrl(const std::string& url) {
-  const std::string scheme = "http://";
-  if (!url.starts_with(scheme)) {
-    return sim::Error{"--server " + url + ": expected http://HOST:PORT"};
+// The client side of TLS: the system's CAs and url.ca_file, the peer verified, its name checked.
+sim::Result<net::ssl::context> tlsContext(const ServerUrl& url) {
+  net::ssl::context context(net::ssl::context::tls_client);
+  beast::error_code ec;
+  context.set_default_verify_paths(ec);
+  if (!url.ca_file.empty()) {
+    context.load_verify_file(url.ca_file, ec);
+    if (ec) return sim::Error{"--ca-file " + url.ca_file + ": " + ec.message()};
   }
-  std::string rest = url.substr(scheme.size());
-  if (const std::size_t slash = rest.find('/'); slash != std::string::npos) {
-    if (rest.substr(slash) != "/") {
-      return sim::Error{"--server " + url + ": expected http://HOST:PORT with no path"};
-    }
-    rest.resize(slash);
-  }
-  const std::size_t colon = rest.rfind(':');
-  ServerUrl out;
-  out.host = colon == std::string::npos ? rest : rest.substr(0, colon);
-  out.port = colon == std::string::npos ? "8080" : rest.substr(colon + 1);
-  if (out.host.empty() || out.port.empty() ||
-      out.port.find_first_not_of("0123456789") != std::string::npos) {
-    return sim::Error{"--server " + url + ": expected http://HOST:PORT"};
-  }
-  return out;
+  context.set_verify_mode(net::ssl::verify_peer);
+  return context;
 }
 
-ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& method,
-                                    const std::string& target, const std::string& body,
-                                    std::chrono::milliseconds timeout) {
+// The transport of one connection: TCP, or TLS over it with its context.
+template <typename Stream>
+struct Transport;
+
+template <>
+struct Transport<PlainStream> {
   net::io_context io;
-  beast::tcp_stream stream(io);
+  PlainStream stream{io};
+};
+
+template <>
+struct Transport<TlsStream> {
+  net::io_context io;
+  net::ssl::context context;
+  TlsStream stream;
+  explicit Transport(net::ssl::context c) : context(std::move(c)), stream(io, context) {}
+};
+
+// Connects (and for TLS shakes hands, checking the certificate against url.host).
+template <typename Stream>
+ClientError open(net::io_context& io, Stream& stream, const ServerUrl& url,
+                 std::chrono::milliseconds timeout, int receive_buffer_bytes = 0) {
+  if (ClientError e =
+          connectTo(io, beast::get_lowest_layer(stream), url, timeout, receive_buffer_bytes);
+      !e.message.empty()) {
+    return e;
+  }
+  if constexpr (std::is_same_v<Stream, TlsStream>) {
+    beast::error_code ec;
+    const auto address = net::ip::make_address(url.host, ec);
+    if (ec) {  // a name: sent (SNI) and matched; an address is matched against the IP SANs
+      // (SSL_set_tlsext_host_name, without its macro's C cast)
+      SSL_ctrl(stream.native_handle(), SSL_CTRL_SET_TLSEXT_HOSTNAME, TLSEXT_NAMETYPE_host_name,
+               const_cast<char*>(url.host.c_str()));
+    }
+    stream.set_verify_callback(net::ssl::host_name_verification(url.host));
+    ec = bounded(io, beast::get_lowest_layer(stream).socket(), timeout, [&](auto handler) {
+      stream.async_handshake(net::ssl::stream_base::client,
+                             [handler](beast::error_code e) { handler(e, 0); });
+    });
+    if (ec) {
+      return {"TLS with dextwin-server at " + url.host + ":" + url.port + ": " + ec.message(),
+              true};
+    }
+  }
+  return {};
+}
+
+template <typename Stream>
+ClientResult<HttpReply> exchange(net::io_context& io, Stream& stream, const ServerUrl& url,
+                                 const std::string& method, const std::string& target,
+                                 const std::string& body, std::chrono::milliseconds timeout) {
   ClientResult<HttpReply> out;
-  if (ClientError e = connectTo(io, stream, url, timeout); !e.message.empty()) {
+  if (ClientError e = open(io, stream, url, timeout); !e.message.empty()) {
     out.error = e;
     return out;
   }
+  tcp::socket& socket = beast::get_lowest_layer(stream).socket();
   http::request<http::string_body> request(http::string_to_verb(method), target, 11);
   request.set(http::field::host, url.host);
   request.set(http::field::user_agent, "dextwin-cli");
@@ -109,16 +153,15 @@ ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& met
     request.body() = body;
   }
   request.prepare_payload();
-  beast::error_code ec = bounded(io, stream.socket(), timeout, [&](auto handler) {
-    http::async_write(stream, request, handler);
-  });
+  beast::error_code ec = bounded(
+      io, socket, timeout, [&](auto handler) { http::async_write(stream, request, handler); });
   // A server may answer before it has read the whole body (413: too large) and close: the
   // write then fails, and the answer is still there to read.
   const beast::error_code write_error = ec;
   beast::flat_buffer buffer;
   http::response_parser<http::string_body> parser;
   parser.body_limit(1u << 30);
-  ec = bounded(io, stream.socket(), timeout,
+  ec = bounded(io, socket, timeout,
                [&](auto handler) { http::async_read(stream, buffer, parser, handler); });
   if (ec && write_error) ec = write_error;
   if (ec) {
@@ -135,24 +178,75 @@ ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& met
     for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     out.value->headers[name] = std::string(field.value());
   }
-  stream.socket().shutdown(tcp::socket::shutdown_both, ec);
+  socket.shutdown(tcp::socket::shutdown_both, ec);
   return out;
 }
 
+}  // namespace
+
+sim::Result<ServerUrl> parseServerUrl(const std::string& url) {
+  ServerUrl out;
+  std::string rest;
+  if (url.starts_with("http://")) {
+    rest = url.substr(7);
+  } else if (url.starts_with("https://")) {
+    rest = url.substr(8);
+    out.tls = true;
+  } else {
+    return sim::Error{"--server " + url + ": expected http://HOST:PORT or https://HOST:PORT"};
+  }
+  if (const std::size_t slash = rest.find('/'); slash != std::string::npos) {
+    if (rest.substr(slash) != "/") {
+      return sim::Error{"--server " + url + ": expected http(s)://HOST:PORT with no path"};
+    }
+    rest.resize(slash);
+  }
+  const std::size_t colon = rest.rfind(':');
+  out.host = colon == std::string::npos ? rest : rest.substr(0, colon);
+  out.port = colon == std::string::npos ? "8080" : rest.substr(colon + 1);
+  if (out.host.empty() || out.port.empty() ||
+      out.port.find_first_not_of("0123456789") != std::string::npos) {
+    return sim::Error{"--server " + url + ": expected http://HOST:PORT or https://HOST:PORT"};
+  }
+  return out;
+}
+
+ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& method,
+                                    const std::string& target, const std::string& body,
+                                    std::chrono::milliseconds timeout) {
+  if (!url.tls) {
+    Transport<PlainStream> t;
+    return exchange(t.io, t.stream, url, method, target, body, timeout);
+  }
+  auto context = tlsContext(url);
+  if (!context) return {nullptr, {context.error().message, false}};
+  Transport<TlsStream> t(std::move(context).value());
+  return exchange(t.io, t.stream, url, method, target, body, timeout);
+}
+
+namespace {
+
+template <typename Stream>
 struct WebSocketConnection {
+  static constexpr bool kTls = std::is_same_v<Stream, TlsStream>;
+  WebSocketConnection() requires(!kTls) : ws(io) {}
+  explicit WebSocketConnection(net::ssl::context c) requires kTls : context(std::move(c)),
+                                                                    ws(io, *context) {}
+
   net::io_context io;
-  websocket::stream<beast::tcp_stream> ws{io};
+  std::optional<net::ssl::context> context;  // TLS only (before ws, which uses it)
+  websocket::stream<Stream> ws;
   beast::flat_buffer buffer;
   std::chrono::milliseconds timeout{30000};
   tcp::socket& socket() { return beast::get_lowest_layer(ws).socket(); }
 };
 
 // Connects and upgrades; the refusal's HTTP status and body when the server answers one.
-ClientError openWebSocket(WebSocketConnection& c, const ServerUrl& url, const std::string& target,
-                          std::size_t max_message, std::chrono::milliseconds timeout,
-                          int receive_buffer_bytes = 0) {
-  if (ClientError e =
-          connectTo(c.io, beast::get_lowest_layer(c.ws), url, timeout, receive_buffer_bytes);
+template <typename Stream>
+ClientError openWebSocket(WebSocketConnection<Stream>& c, const ServerUrl& url,
+                          const std::string& target, std::size_t max_message,
+                          std::chrono::milliseconds timeout, int receive_buffer_bytes) {
+  if (ClientError e = open(c.io, c.ws.next_layer(), url, timeout, receive_buffer_bytes);
       !e.message.empty()) {
     return e;
   }
@@ -180,7 +274,8 @@ ClientError openWebSocket(WebSocketConnection& c, const ServerUrl& url, const st
   return {};
 }
 
-ClientError readMessage(WebSocketConnection& c, std::string& bytes, const char* what) {
+template <typename Stream>
+ClientError readMessage(WebSocketConnection<Stream>& c, std::string& bytes, const char* what) {
   c.buffer.clear();
   const beast::error_code ec = bounded(c.io, c.socket(), c.timeout,
                                        [&](auto handler) { c.ws.async_read(c.buffer, handler); });
@@ -189,7 +284,19 @@ ClientError readMessage(WebSocketConnection& c, std::string& bytes, const char* 
   return {};
 }
 
-void closeWebSocket(WebSocketConnection& c) {
+template <typename Stream>
+ClientError writeMessage(WebSocketConnection<Stream>& c, const std::string& bytes, bool binary,
+                         const char* what) {
+  c.ws.binary(binary);
+  const beast::error_code ec = bounded(c.io, c.socket(), c.timeout, [&](auto handler) {
+    c.ws.async_write(net::buffer(bytes), handler);
+  });
+  if (ec) return {std::string(what) + ": " + ec.message(), true};
+  return {};
+}
+
+template <typename Stream>
+void closeWebSocket(WebSocketConnection<Stream>& c) {
   if (!c.ws.is_open()) return;
   (void)bounded(c.io, c.socket(), c.timeout, [&](auto handler) {
     c.ws.async_close(websocket::close_code::normal,
@@ -197,8 +304,44 @@ void closeWebSocket(WebSocketConnection& c) {
   });
 }
 
-struct IngestStream::Impl : WebSocketConnection {};
-struct ViewerStream::Impl : WebSocketConnection {};
+// A WebSocket over TCP or TLS, whichever the URL asks for.
+struct AnyWebSocket {
+  std::variant<std::unique_ptr<WebSocketConnection<PlainStream>>,
+               std::unique_ptr<WebSocketConnection<TlsStream>>>
+      connection;
+
+  static ClientResult<AnyWebSocket> open(const ServerUrl& url, const std::string& target,
+                                         std::size_t max_message, std::chrono::milliseconds timeout,
+                                         int receive_buffer_bytes) {
+    ClientResult<AnyWebSocket> out;
+    auto ws = std::make_unique<AnyWebSocket>();
+    if (url.tls) {
+      auto context = tlsContext(url);
+      if (!context) {
+        out.error = {context.error().message, false};
+        return out;
+      }
+      auto c = std::make_unique<WebSocketConnection<TlsStream>>(std::move(context).value());
+      out.error = openWebSocket(*c, url, target, max_message, timeout, receive_buffer_bytes);
+      ws->connection = std::move(c);
+    } else {
+      auto c = std::make_unique<WebSocketConnection<PlainStream>>();
+      out.error = openWebSocket(*c, url, target, max_message, timeout, receive_buffer_bytes);
+      ws->connection = std::move(c);
+    }
+    if (out.error.message.empty()) out.value = std::move(ws);
+    return out;
+  }
+  template <typename F>
+  auto visit(F&& f) {
+    return std::visit([&](auto& c) { return f(*c); }, connection);
+  }
+};
+
+}  // namespace
+
+struct IngestStream::Impl : AnyWebSocket {};
+struct ViewerStream::Impl : AnyWebSocket {};
 
 IngestStream::IngestStream(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 IngestStream::~IngestStream() {
@@ -209,29 +352,27 @@ IngestStream& IngestStream::operator=(IngestStream&&) noexcept = default;
 
 ClientResult<IngestStream> IngestStream::open(const ServerUrl& url, const std::string& session,
                                               std::chrono::milliseconds timeout) {
-  auto impl = std::make_unique<Impl>();
   ClientResult<IngestStream> out;
-  out.error = openWebSocket(*impl, url, "/ws/ingest?session=" + session, 1u << 20, timeout);
-  if (!out.error.message.empty()) return out;
-  impl->ws.binary(true);
+  auto ws = AnyWebSocket::open(url, "/ws/ingest?session=" + session, 1u << 20, timeout, 0);
+  out.error = ws.error;
+  if (!ws.ok()) return out;
+  auto impl = std::make_unique<Impl>();
+  impl->connection = std::move(ws.value->connection);
   out.value = std::unique_ptr<IngestStream>(new IngestStream(std::move(impl)));
   return out;
 }
 
 ClientError IngestStream::send(const std::string& batch_bytes) {
-  const beast::error_code ec =
-      bounded(impl_->io, impl_->socket(), impl_->timeout,
-              [&](auto handler) { impl_->ws.async_write(net::buffer(batch_bytes), handler); });
-  if (ec) return {"sending a batch: " + ec.message(), true};
-  return {};
+  return impl_->visit(
+      [&](auto& c) { return writeMessage(c, batch_bytes, true, "sending a batch"); });
 }
 
 ClientError IngestStream::receive(std::string& ack_bytes) {
-  return readMessage(*impl_, ack_bytes, "an acknowledgement");
+  return impl_->visit([&](auto& c) { return readMessage(c, ack_bytes, "an acknowledgement"); });
 }
 
 void IngestStream::close() {
-  if (impl_) closeWebSocket(*impl_);
+  if (impl_) impl_->visit([](auto& c) { closeWebSocket(c); });
 }
 
 ViewerStream::ViewerStream(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -245,30 +386,28 @@ ClientResult<ViewerStream> ViewerStream::open(const ServerUrl& url, const std::s
                                               const std::string& query,
                                               std::chrono::milliseconds timeout,
                                               int receive_buffer_bytes) {
-  auto impl = std::make_unique<Impl>();
   ClientResult<ViewerStream> out;
-  out.error = openWebSocket(*impl, url, "/ws?session=" + session + query, 64u << 20, timeout,
-                            receive_buffer_bytes);
-  if (!out.error.message.empty()) return out;
+  auto ws = AnyWebSocket::open(url, "/ws?session=" + session + query, 64u << 20, timeout,
+                               receive_buffer_bytes);
+  out.error = ws.error;
+  if (!ws.ok()) return out;
+  auto impl = std::make_unique<Impl>();
+  impl->connection = std::move(ws.value->connection);
   out.value = std::unique_ptr<ViewerStream>(new ViewerStream(std::move(impl)));
   return out;
 }
 
 ClientError ViewerStream::receive(std::string& frame_bytes) {
-  return readMessage(*impl_, frame_bytes, "a frame");
+  return impl_->visit([&](auto& c) { return readMessage(c, frame_bytes, "a frame"); });
 }
 
 ClientError ViewerStream::sendText(const std::string& json) {
-  impl_->ws.text(true);
-  const beast::error_code ec =
-      bounded(impl_->io, impl_->socket(), impl_->timeout,
-              [&](auto handler) { impl_->ws.async_write(net::buffer(json), handler); });
-  if (ec) return {"sending to the viewer stream: " + ec.message(), true};
-  return {};
+  return impl_->visit(
+      [&](auto& c) { return writeMessage(c, json, false, "sending to the viewer stream"); });
 }
 
 void ViewerStream::close() {
-  if (impl_) closeWebSocket(*impl_);
+  if (impl_) impl_->visit([](auto& c) { closeWebSocket(c); });
 }
 
 }  // namespace dextwin::cli

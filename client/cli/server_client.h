@@ -1,7 +1,8 @@
-// ServerClient: what the CLI needs of a running dextwin-server — REST calls over HTTP and the
-// binary ingest WebSocket (/ws/ingest) — through Boost.Beast, synchronously, every read and
-// connect bounded by a timeout. Errors say whether the server could not be reached (exit code 3)
-// or answered with an error (1).
+// ServerClient: what the CLI needs of a running dextwin-server — REST calls over HTTP(S) and the
+// binary ingest and viewer WebSockets (WS or WSS) — through Boost.Beast, synchronously, every
+// read and connect bounded by a timeout. TLS verifies the server's certificate and host name
+// against the system's CAs and, when given, a CA file. Errors say whether the server could not be
+// reached (exit code 3) or answered with an error (1).
 #pragma once
 
 #include "dextwin/sim/core/error.h"
@@ -14,11 +15,13 @@
 
 namespace dextwin::cli {
 
-// "http://HOST:PORT[/]" (the only scheme for now).
+// "http://HOST[:PORT][/]" or "https://HOST[:PORT][/]" (PORT: 8080 when left out, the server's).
 struct ServerUrl {
   std::string host;
   std::string port;
-  std::string token;  // sent as "Authorization: Bearer TOKEN" when not empty
+  bool tls = false;     // https://: HTTPS and WSS
+  std::string ca_file;  // PEM certificates trusted besides the system's (a self-signed server)
+  std::string token;    // sent as "Authorization: Bearer TOKEN" when not empty
 };
 sim::Result<ServerUrl> parseServerUrl(const std::string& url);
 

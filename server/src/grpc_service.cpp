@@ -836,7 +836,13 @@ sim::Result<std::unique_ptr<GrpcServer>> GrpcServer::start(const GrpcOptions& op
       std::make_unique<Impl>(Backend{options, std::move(services), std::make_shared<Scheduler>()});
   const std::string where = hostPort(options.address, options.port);
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(where, grpc::InsecureServerCredentials(), &impl->port);
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (options.tls.enabled()) {
+    grpc::SslServerCredentialsOptions tls;
+    tls.pem_key_cert_pairs.push_back({options.tls.key_pem, options.tls.cert_pem});
+    credentials = grpc::SslServerCredentials(tls);
+  }
+  builder.AddListeningPort(where, credentials, &impl->port);
   // The same limit as HTTP ingest: a batch of up to sim::kMaxSampleBatchBytes in its envelope.
   builder.SetMaxReceiveMessageSize(static_cast<int>(kGrpcMaxReceiveBytes));
   // A port in use is an error, not shared (gRPC sets SO_REUSEPORT by default).

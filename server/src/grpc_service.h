@@ -16,6 +16,7 @@
 #include "metrics.h"
 #include "render_service.h"
 #include "session_registry.h"
+#include "tls_files.h"
 
 #include "dextwin/sim/core/error.h"
 #include "dextwin/sim/scene/sample_load.h"
@@ -47,6 +48,7 @@ struct GrpcOptions {
   std::chrono::milliseconds snapshot_timeout{10000};  // default wait for min_version
   // stop(): how long running calls may take to end before they are cancelled.
   std::chrono::milliseconds shutdown_grace{1000};
+  TlsFiles tls;  // enabled: TLS only (no client certificates asked for)
 };
 
 struct GrpcServices {

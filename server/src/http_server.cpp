@@ -8,11 +8,14 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/ssl/context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
+#include <boost/beast/websocket/ssl.hpp>
 #include <boost/json/parse.hpp>
 #include <boost/json/serialize.hpp>
 
@@ -20,6 +23,7 @@
 #include <deque>
 #include <map>
 #include <thread>
+#include <type_traits>
 
 namespace dextwin::server {
 namespace {
@@ -32,6 +36,12 @@ using tcp = net::ip::tcp;
 using Request = http::request<http::string_body>;
 using Response = http::response<http::string_body>;
 using Reply = std::function<void(Response)>;
+// A connection is plain TCP, or TLS over it (--tls-cert): each connection class is written once
+// for both.
+using PlainStream = beast::tcp_stream;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+template <typename Stream>
+constexpr bool kIsTls = std::is_same_v<Stream, TlsStream>;
 
 constexpr std::chrono::seconds kIdleTimeout{120};
 constexpr int kViewerSendBufferBytes = 64 * 1024;
@@ -39,6 +49,7 @@ constexpr std::size_t kMaxViewerMessageBytes = 64 * 1024;
 constexpr std::size_t kMaxQueuedTexts = 16;
 constexpr std::chrono::milliseconds kRetryInterval{2};
 constexpr std::chrono::seconds kQueueWait{60};  // how long a full queue may hold a batch back
+constexpr std::chrono::seconds kHandshakeTimeout{30};  // the TLS handshake, its shutdown
 
 struct Target {
   std::string path;
@@ -181,11 +192,13 @@ struct HttpServer::Impl {
   HttpServices services;
   net::io_context ioc{std::max(1, options.threads)};
   tcp::acceptor acceptor{ioc};
+  std::optional<net::ssl::context> tls;  // set: every connection speaks TLS (HTTPS, WSS)
   std::vector<std::thread> threads;
 
   void accept();
   void route(const Request& req, const Reply& reply, net::any_io_executor executor);
-  void upgrade(tcp::socket socket, Request req);
+  template <typename Stream>
+  void upgrade(Stream stream, Request req);
   // Submits `batch` to `host`, retrying on `executor` while its queue is full; `done` runs on
   // the session's writer.
   void submit(const std::shared_ptr<SessionHost>& host, sim::SampleBatch batch,
@@ -195,15 +208,33 @@ struct HttpServer::Impl {
 
 namespace {
 
+// Ends a stream's sending side: TCP's shutdown, or TLS's close_notify first (bounded).
+template <typename Stream>
+void shutdownStream(std::shared_ptr<Stream> stream) {
+  beast::error_code ignored;
+  if constexpr (kIsTls<Stream>) {
+    beast::get_lowest_layer(*stream).expires_after(kHandshakeTimeout);
+    stream->async_shutdown([stream](beast::error_code) {
+      beast::error_code ignored_too;
+      beast::get_lowest_layer(*stream).socket().shutdown(tcp::socket::shutdown_send, ignored_too);
+    });
+  } else {
+    stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+  }
+}
+
 // One HTTP connection: requests one at a time, each answered (maybe later, from another thread)
-// through its Reply.
-class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
+// through its Reply. A TLS connection's handshake is done (TlsDetector) before it starts.
+template <typename Stream>
+class HttpConnection : public std::enable_shared_from_this<HttpConnection<Stream>> {
  public:
-  HttpConnection(tcp::socket socket, HttpServer::Impl& server)
-      : stream_(std::move(socket)), server_(server) {}
+  HttpConnection(Stream stream, beast::flat_buffer buffer, HttpServer::Impl& server)
+      : stream_(std::make_shared<Stream>(std::move(stream))),
+        buffer_(std::move(buffer)),
+        server_(server) {}
 
   void run() {
-    net::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->read(); });
+    net::dispatch(stream_->get_executor(), [self = this->shared_from_this()] { self->read(); });
   }
 
  private:
@@ -211,16 +242,16 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     parser_.emplace();
     parser_->body_limit(server_.options.max_body_bytes);
     parser_->header_limit(16 * 1024);
-    stream_.expires_after(kIdleTimeout);
+    beast::get_lowest_layer(*stream_).expires_after(kIdleTimeout);
     http::async_read(
-        stream_, buffer_, *parser_,
-        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+        *stream_, buffer_, *parser_,
+        [self = this->shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
   }
 
   void onRead(beast::error_code ec) {
     if (ec == http::error::end_of_stream || ec == net::error::eof || ec == beast::error::timeout ||
         ec == net::error::operation_aborted) {
-      close();
+      shutdownStream(stream_);
       return;
     }
     if (ec) {
@@ -241,13 +272,13 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
     Request req = parser_->release();
     server_.services.metrics.http_requests.fetch_add(1, std::memory_order_relaxed);
     if (websocket::is_upgrade(req)) {
-      stream_.expires_never();
-      server_.upgrade(stream_.release_socket(), std::move(req));
+      beast::get_lowest_layer(*stream_).expires_never();
+      server_.upgrade(std::move(*stream_), std::move(req));
       return;
     }
     // The reply keeps the connection until it is written (it may come from another thread).
-    const net::any_io_executor executor = stream_.get_executor();
-    Reply reply = [self = shared_from_this(), executor](Response r) {
+    const net::any_io_executor executor = stream_->get_executor();
+    Reply reply = [self = this->shared_from_this(), executor](Response r) {
       net::post(executor, [self, r = std::move(r)]() mutable { self->write(std::move(r)); });
     };
     server_.route(req, reply, executor);
@@ -255,32 +286,52 @@ class HttpConnection : public std::enable_shared_from_this<HttpConnection> {
 
   void write(Response r) {
     auto response = std::make_shared<Response>(std::move(r));
-    http::async_write(stream_, *response,
-                      [self = shared_from_this(), response](beast::error_code ec, std::size_t) {
-                        if (ec || !response->keep_alive()) {
-                          self->close();
-                          return;
-                        }
-                        self->read();
-                      });
+    http::async_write(
+        *stream_, *response,
+        [self = this->shared_from_this(), response](beast::error_code ec, std::size_t) {
+          if (ec || !response->keep_alive()) {
+            shutdownStream(self->stream_);
+            return;
+          }
+          self->read();
+        });
   }
 
-  void close() {
-    beast::error_code ignored;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-  }
-
-  beast::tcp_stream stream_;
+  std::shared_ptr<Stream> stream_;  // shared with a TLS shutdown that outlives the connection
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   HttpServer::Impl& server_;
 };
 
-// A viewer on /ws: frames out (the newest only), view changes in.
-class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
+// The first bytes of a connection to a TLS server: a TLS ClientHello gets the handshake and then
+// HTTPS; anything else (plain HTTP to an https:// port) gets a plain 400 that says so.
+class TlsDetector : public std::enable_shared_from_this<TlsDetector> {
  public:
-  ViewerConnection(tcp::socket socket, HttpServer::Impl& server)
-      : ws_(std::move(socket)), server_(server) {}
+  TlsDetector(tcp::socket socket, HttpServer::Impl& server)
+      : stream_(std::move(socket)), server_(server) {}
+
+  void run() {
+    net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+      self->stream_.expires_after(kHandshakeTimeout);
+      beast::async_detect_ssl(self->stream_, self->buffer_,
+                              [self](beast::error_code ec, bool tls) { self->detected(ec, tls); });
+    });
+  }
+
+ private:
+  void detected(beast::error_code ec, bool tls);
+
+  PlainStream stream_;
+  beast::flat_buffer buffer_;
+  HttpServer::Impl& server_;
+};
+
+// A viewer on /ws: frames out (the newest only), view changes in.
+template <typename Stream>
+class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<Stream>> {
+ public:
+  ViewerConnection(Stream stream, HttpServer::Impl& server)
+      : ws_(std::move(stream)), server_(server) {}
 
   void start(Request req, std::shared_ptr<SessionHost> host, ViewSettings view) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -292,7 +343,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     // the pending one, not in the kernel, where they would queue stale (Linux doubles it).
     beast::error_code ignored;
     socket.set_option(net::socket_base::send_buffer_size(kViewerSendBufferBytes), ignored);
-    ws_.async_accept(req, [self = shared_from_this(), host = std::move(host),
+    ws_.async_accept(req, [self = this->shared_from_this(), host = std::move(host),
                            view](beast::error_code ec) mutable {
       if (ec) return;
       self->accepted(std::move(host), view);
@@ -306,7 +357,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
 
  private:
   void accepted(std::shared_ptr<SessionHost> host, ViewSettings view) {
-    std::weak_ptr<ViewerConnection> weak = shared_from_this();
+    std::weak_ptr<ViewerConnection> weak = this->shared_from_this();
     const net::any_io_executor executor = ws_.get_executor();
     viewer_ = std::make_shared<Viewer>(
         std::move(host), view, [weak, executor](std::shared_ptr<const EncodedFrame> frame) {
@@ -320,8 +371,9 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
   }
 
   void read() {
-    ws_.async_read(
-        in_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+    ws_.async_read(in_, [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+      self->onRead(ec);
+    });
   }
 
   void onRead(beast::error_code ec) {
@@ -363,7 +415,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     if (!frame) {  // the session was deleted
       closed_ = true;
       ws_.async_close({websocket::close_code::going_away, "session deleted"},
-                      [self = shared_from_this()](beast::error_code) {});
+                      [self = this->shared_from_this()](beast::error_code) {});
       return;
     }
     if (pending_) server_.services.metrics.frames_replaced.fetch_add(1, std::memory_order_relaxed);
@@ -387,7 +439,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
       texts_.pop_front();
       ws_.text(true);
       ws_.async_write(net::buffer(*text),
-                      [self = shared_from_this(), text](beast::error_code ec, std::size_t) {
+                      [self = this->shared_from_this(), text](beast::error_code ec, std::size_t) {
                         self->written(ec, false, false);
                       });
       return;
@@ -399,9 +451,10 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     ws_.binary(true);
     const std::array<net::const_buffer, 2> buffers{net::buffer(frame->header_bytes),
                                                    net::buffer(*frame->jpeg)};
-    ws_.async_write(buffers, [self = shared_from_this(), frame](beast::error_code ec, std::size_t) {
-      self->written(ec, true, frame->still);
-    });
+    ws_.async_write(buffers,
+                    [self = this->shared_from_this(), frame](beast::error_code ec, std::size_t) {
+                      self->written(ec, true, frame->still);
+                    });
   }
 
   void written(beast::error_code ec, bool frame, bool still) {
@@ -418,7 +471,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
     updateBusy();
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   beast::flat_buffer in_;
   HttpServer::Impl& server_;
   std::shared_ptr<Viewer> viewer_;
@@ -430,17 +483,18 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection> {
 
 // A producer on /ws/ingest: binary SampleBatch messages in, binary BatchAcks out, in order. At
 // most ingest_in_flight batches wait for their acks; then it stops reading (backpressure).
-class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
+template <typename Stream>
+class IngestConnection : public std::enable_shared_from_this<IngestConnection<Stream>> {
  public:
-  IngestConnection(tcp::socket socket, HttpServer::Impl& server, std::shared_ptr<SessionHost> host)
-      : ws_(std::move(socket)), server_(server), host_(std::move(host)) {}
+  IngestConnection(Stream stream, HttpServer::Impl& server, std::shared_ptr<SessionHost> host)
+      : ws_(std::move(stream)), server_(server), host_(std::move(host)) {}
 
   void start(Request req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.read_message_max(server_.options.max_body_bytes);
     ws_.auto_fragment(false);
     beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true));
-    ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
+    ws_.async_accept(req, [self = this->shared_from_this()](beast::error_code ec) {
       if (ec) return;
       self->server_.services.metrics.ingest_connections.fetch_add(1, std::memory_order_relaxed);
       self->counted_ = true;
@@ -458,8 +512,9 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
   void read() {
     if (reading_ || closed_ || in_flight_ >= server_.options.ingest_in_flight) return;
     reading_ = true;
-    ws_.async_read(
-        in_, [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onRead(ec); });
+    ws_.async_read(in_, [self = this->shared_from_this()](beast::error_code ec, std::size_t) {
+      self->onRead(ec);
+    });
   }
 
   void onRead(beast::error_code ec) {
@@ -487,7 +542,7 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
       const net::any_io_executor executor = ws_.get_executor();
       server_.submit(
           host_, std::move(batch).value(), arrival, executor,
-          [self = shared_from_this(), executor, index](const sim::BatchOutcome& outcome) {
+          [self = this->shared_from_this(), executor, index](const sim::BatchOutcome& outcome) {
             net::post(executor, [self, index, outcome] { self->acked(index, outcome); });
           });
     }
@@ -511,7 +566,7 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
     ++next_ack_;
     ws_.binary(true);
     ws_.async_write(net::buffer(*ack),
-                    [self = shared_from_this(), ack](beast::error_code ec, std::size_t) {
+                    [self = this->shared_from_this(), ack](beast::error_code ec, std::size_t) {
                       self->writing_ = false;
                       if (ec) {
                         self->closed_ = true;
@@ -521,7 +576,7 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
                     });
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   beast::flat_buffer in_;
   HttpServer::Impl& server_;
   std::shared_ptr<SessionHost> host_;
@@ -532,14 +587,41 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection> {
 };
 
 // Refuses a WebSocket upgrade with an HTTP error (the client sees the status and the JSON).
-void refuseUpgrade(tcp::socket socket, const Request& req, const ServiceError& e) {
-  auto stream = std::make_shared<beast::tcp_stream>(std::move(socket));
+template <typename Stream>
+void refuseUpgrade(Stream plain_or_tls, const Request& req, const ServiceError& e) {
+  auto stream = std::make_shared<Stream>(std::move(plain_or_tls));
   auto response = std::make_shared<Response>(errorResponse(e, req));
   response->keep_alive(false);
-  http::async_write(*stream, *response, [stream, response](beast::error_code, std::size_t) {
-    beast::error_code ignored;
-    stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
-  });
+  http::async_write(*stream, *response,
+                    [stream, response](beast::error_code, std::size_t) { shutdownStream(stream); });
+}
+
+void TlsDetector::detected(beast::error_code ec, bool tls) {
+  if (ec) return;  // closed, or silent for kHandshakeTimeout
+  if (!tls) {
+    Request req;
+    req.version(11);
+    req.keep_alive(false);
+    refuseUpgrade(std::move(stream_), req,
+                  {400, "tls_required",
+                   "this port speaks TLS (the server has --tls-cert): use https:// or wss://", ""});
+    return;
+  }
+  auto stream = std::make_shared<TlsStream>(std::move(stream_), *server_.tls);
+  // (The default argument satisfies Boost 1.81's constraint on the buffered handshake, which
+  // names the unbuffered signature.)
+  stream->async_handshake(
+      net::ssl::stream_base::server, buffer_.data(),
+      [self = shared_from_this(), stream](beast::error_code e, std::size_t used = 0) {
+        if (e) {
+          self->server_.services.logger->debug("TLS handshake refused: {}", e.message());
+          return;
+        }
+        self->buffer_.consume(used);
+        std::make_shared<HttpConnection<TlsStream>>(std::move(*stream), std::move(self->buffer_),
+                                                    self->server_)
+            ->run();
+      });
 }
 
 }  // namespace
@@ -547,7 +629,13 @@ void refuseUpgrade(tcp::socket socket, const Request& req, const ServiceError& e
 void HttpServer::Impl::accept() {
   acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted) return;
-    if (!ec) std::make_shared<HttpConnection>(std::move(socket), *this)->run();
+    if (!ec && tls) {
+      std::make_shared<TlsDetector>(std::move(socket), *this)->run();
+    } else if (!ec) {
+      std::make_shared<HttpConnection<PlainStream>>(PlainStream(std::move(socket)),
+                                                    beast::flat_buffer(), *this)
+          ->run();
+    }
     accept();
   });
 }
@@ -590,7 +678,8 @@ void HttpServer::Impl::submit(const std::shared_ptr<SessionHost>& host, sim::Sam
   (*attempt)();
 }
 
-void HttpServer::Impl::upgrade(tcp::socket socket, Request req) {
+template <typename Stream>
+void HttpServer::Impl::upgrade(Stream socket, Request req) {
   const Target target = parseTarget(req.target());
   if (target.path != "/ws" && target.path != "/ws/ingest") {
     refuseUpgrade(std::move(socket), req,
@@ -617,7 +706,7 @@ void HttpServer::Impl::upgrade(tcp::socket socket, Request req) {
     return;
   }
   if (target.path == "/ws/ingest") {
-    std::make_shared<IngestConnection>(std::move(socket), *this, std::move(host))
+    std::make_shared<IngestConnection<Stream>>(std::move(socket), *this, std::move(host))
         ->start(std::move(req));
     return;
   }
@@ -635,7 +724,7 @@ void HttpServer::Impl::upgrade(tcp::socket socket, Request req) {
     refuseUpgrade(std::move(socket), req, {400, "bad_view", m, m.substr(0, m.find(':'))});
     return;
   }
-  std::make_shared<ViewerConnection>(std::move(socket), *this)
+  std::make_shared<ViewerConnection<Stream>>(std::move(socket), *this)
       ->start(std::move(req), std::move(host), view);
 }
 
@@ -863,6 +952,24 @@ sim::Result<std::unique_ptr<HttpServer>> HttpServer::create(const HttpOptions& o
                                                             HttpServices services) {
   auto impl = std::make_unique<Impl>(options, std::move(services));
   beast::error_code ec;
+  if (options.tls.enabled()) {
+    net::ssl::context& tls = impl->tls.emplace(net::ssl::context::tls_server);
+    // TLS 1.2 and 1.3 only.
+    tls.set_options(net::ssl::context::default_workarounds | net::ssl::context::no_sslv2 |
+                    net::ssl::context::no_sslv3 | net::ssl::context::no_tlsv1 |
+                    net::ssl::context::no_tlsv1_1 | net::ssl::context::single_dh_use);
+    tls.use_certificate_chain(net::buffer(options.tls.cert_pem), ec);
+    if (ec) return sim::Error{"--tls-cert " + options.tls.cert_path + ": " + ec.message()};
+    tls.use_private_key(net::buffer(options.tls.key_pem), net::ssl::context::pem, ec);
+    // (OpenSSL checks the pair as it loads the key: "key values mismatch".)
+    const bool mismatch = ec ? ec.message().find("mismatch") != std::string::npos
+                             : SSL_CTX_check_private_key(tls.native_handle()) != 1;
+    if (mismatch) {
+      return sim::Error{"--tls-key " + options.tls.key_path +
+                        ": does not match the certificate in " + options.tls.cert_path};
+    }
+    if (ec) return sim::Error{"--tls-key " + options.tls.key_path + ": " + ec.message()};
+  }
   const auto address = net::ip::make_address(options.address, ec);
   if (ec) return sim::Error{"--http " + options.address + ": not an IP address: " + ec.message()};
   const tcp::endpoint endpoint{address, options.port};

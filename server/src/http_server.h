@@ -1,6 +1,6 @@
 // HttpServer: HTTP/1.1 and WebSockets on one port (Boost.Beast) — the browser page, health,
 // readiness and metrics, the REST API of sessions, samples, snapshots and figures, the viewers'
-// /ws and the producers' /ws/ingest — as DESIGN.md lists them. Errors are JSON
+// /ws and the producers' /ws/ingest — as DESIGN.md lists them, over TCP or TLS. Errors are JSON
 // {"error": {"code", "message", "field"}} with a fitting status. Internal to dextwin_server; the
 // only file that includes Beast.
 #pragma once
@@ -9,6 +9,7 @@
 #include "metrics.h"
 #include "render_service.h"
 #include "session_registry.h"
+#include "tls_files.h"
 
 #include <spdlog/logger.h>
 
@@ -27,6 +28,7 @@ struct HttpOptions {
   std::size_t max_viewers = 64;
   std::size_t ingest_in_flight = 8;  // batches one ingest connection has queued before it waits
   std::chrono::milliseconds snapshot_timeout{10000};  // default wait for min_version
+  TlsFiles tls;  // enabled: HTTPS and WSS only (plain HTTP is answered 400 tls_required)
 };
 
 struct HttpServices {

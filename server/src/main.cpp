@@ -78,6 +78,11 @@ int main(int argc, char** argv) {
   app.add_option("--token-file", options.token_file,
                  "Access tokens, lines `control TOKEN` and `view TOKEN` (default: none needed)")
       ->check(CLI::ExistingFile);
+  app.add_option("--tls-cert", options.tls_cert,
+                 "Certificate chain (PEM): serve HTTPS, WSS and gRPC over TLS; needs --tls-key")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", options.tls_key, "Private key (PEM) of --tls-cert")
+      ->check(CLI::ExistingFile);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   try {

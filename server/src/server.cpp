@@ -7,6 +7,7 @@
 #include "metrics.h"
 #include "render_service.h"
 #include "session_registry.h"
+#include "tls_files.h"
 
 #include <spdlog/spdlog.h>
 
@@ -48,10 +49,20 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
     if (!tokens) return tokens.error();
     impl->tokens = std::move(tokens).value();
   } else if (options.http_address != "127.0.0.1" && options.http_address != "localhost" &&
-             options.http_address != "::1") {
+             options.http_address != "::1") {  // (see also the TLS warning below)
     impl->logger->warn(
         "--http {}: reachable from other machines and no --token-file: anyone who can reach it "
         "may feed, delete and watch sessions",
+        options.http_address);
+  }
+  auto tls = loadTlsFiles(options.tls_cert, options.tls_key);
+  if (!tls) return tls.error();
+  const bool local = options.http_address == "127.0.0.1" || options.http_address == "localhost" ||
+                     options.http_address == "::1";
+  if (!local && !options.token_file.empty() && !tls->enabled()) {
+    impl->logger->warn(
+        "--http {}: reachable from other machines without --tls-cert: tokens and frames travel "
+        "in the clear",
         options.http_address);
   }
   RenderOptions render_options;
@@ -81,6 +92,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   http_options.port = options.http_port;
   http_options.threads = options.http_threads;
   http_options.max_viewers = options.max_viewers;
+  http_options.tls = *tls;
   auto http = HttpServer::create(
       http_options, HttpServices{*impl->registry, *impl->render, impl->metrics, impl->logger,
                                  std::string(indexHtml()), [] { return true; }, &impl->tokens});
@@ -93,6 +105,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
     grpc_options.port = options.grpc_port;
     grpc_options.max_viewers = options.max_viewers;
     grpc_options.snapshot_timeout = http_options.snapshot_timeout;
+    grpc_options.tls = *tls;
     auto grpc = GrpcServer::start(
         grpc_options,
         GrpcServices{*impl->registry, *impl->render, impl->metrics, impl->logger, &impl->tokens});
@@ -119,7 +132,9 @@ std::uint16_t Server::grpcPort() const {
 }
 
 std::string Server::url() const {
-  return "http://" + impl_->options.http_address + ":" + std::to_string(httpPort()) + "/";
+  const bool tls = !impl_->options.tls_cert.empty();
+  return (tls ? "https://" : "http://") + impl_->options.http_address + ":" +
+         std::to_string(httpPort()) + "/";
 }
 
 }  // namespace dextwin::server

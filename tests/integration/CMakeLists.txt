@@ -31,3 +31,17 @@ target_compile_definitions(server_grpc_tests PRIVATE
   DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 add_dependencies(server_grpc_tests dextwin-server)
 gtest_discover_tests(server_grpc_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "integration")
+
+# --tls-cert/--tls-key: HTTPS, WSS and gRPC over TLS, and each refusal (certificates by openssl).
+add_executable(server_tls_tests server_tls_test.cpp)
+target_include_directories(server_tls_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(server_tls_tests PRIVATE dextwin_server_client dextwin_server_internals
+                      dextwin_proto_grpc dextwin_sim_scene dextwin_sim_process GTest::gtest_main
+                      Boost::json dextwin_warnings)
+target_compile_definitions(server_tls_tests PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_CLI="$<TARGET_FILE:dextwin>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(server_tls_tests dextwin-server dextwin)
+gtest_discover_tests(server_tls_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "integration;server" TIMEOUT 300)

@@ -1,7 +1,7 @@
 // ServerProcess: a real dextwin-server started by a test on 127.0.0.1, on ports it picks itself
 // (port 0), stopped (SIGTERM, then SIGKILL after a bound) when the object goes. The ports are read
 // from the lines the server prints on stdout:
-//   dextwin-server listening on http://127.0.0.1:PORT/
+//   dextwin-server listening on http://127.0.0.1:PORT/   (https:// with --tls-cert)
 //   dextwin-server gRPC on 127.0.0.1:PORT            (only when it serves gRPC)
 // Its stderr (the logs) goes to a file the test names, for the failure message.
 #pragma once
@@ -133,6 +133,7 @@ class ServerProcess {
       return static_cast<std::uint16_t>(port);
     };
     if (http_port_ == 0) http_port_ = portAfter("listening on http://127.0.0.1:");
+    if (http_port_ == 0) http_port_ = portAfter("listening on https://127.0.0.1:");
     if (grpc_port_ == 0) grpc_port_ = portAfter("gRPC on 127.0.0.1:");
   }
 

@@ -36,6 +36,9 @@ struct ServerOptions {
   // Lines `control TOKEN` / `view TOKEN`: ingest and changes need a control token, reading a
   // view (or control) token; "" : no tokens (bind 127.0.0.1 then).
   std::filesystem::path token_file;
+  // PEM files: with both, HTTP and WebSockets are HTTPS and WSS only, and gRPC uses TLS.
+  std::filesystem::path tls_cert;
+  std::filesystem::path tls_key;
   std::shared_ptr<spdlog::logger> logger;  // null: spdlog's default logger
 };
 
@@ -50,7 +53,7 @@ class Server {
   std::uint16_t httpPort() const;
   // The gRPC port bound (the one picked for port 0); 0 when gRPC is off.
   std::uint16_t grpcPort() const;
-  // "http://127.0.0.1:8080/"
+  // "http://127.0.0.1:8080/" ("https://..." with TLS)
   std::string url() const;
 
  private:
