@@ -25,6 +25,7 @@ add_library(dextwin_server STATIC
   src/frame_header.cpp
   src/grpc_service.cpp
   src/http_server.cpp
+  src/material_settings.cpp
   src/metrics.cpp
   src/render_service.cpp
   src/server.cpp

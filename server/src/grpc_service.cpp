@@ -10,6 +10,7 @@
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/server_callback.h>
 #include <grpcpp/support/status.h>
+#include <boost/json/parse.hpp>
 #include <boost/json/serialize.hpp>
 
 #include <algorithm>
@@ -641,6 +642,8 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
   using pb::Twin::CallbackService::GetSession;
   using pb::Twin::CallbackService::Ingest;
   using pb::Twin::CallbackService::ListSessions;
+  using pb::Twin::CallbackService::Params;
+  using pb::Twin::CallbackService::SetParams;
   using pb::Twin::CallbackService::Snapshot;
 
   Backend backend;
@@ -696,6 +699,56 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
     } else {
       reactor->Finish(refusal(context, noSession(request->id(), "id")));
     }
+    return reactor;
+  }
+
+  grpc::ServerUnaryReactor* Params(grpc::CallbackServerContext* context,
+                                   const pb::ParamsRequest* request,
+                                   pb::ParamsResponse* response) override {
+    grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+    if (auto refused = authorize(backend, context, Access::View)) {
+      reactor->Finish(refusal(context, *refused));
+      return reactor;
+    }
+    if (auto host = backend.services.registry.find(request->session_id())) {
+      response->set_json(
+          boost::json::serialize(host->materials().list(host->scene(), *host->state()->records)));
+      reactor->Finish(grpc::Status::OK);
+    } else {
+      reactor->Finish(refusal(context, noSession(request->session_id(), "session_id")));
+    }
+    return reactor;
+  }
+
+  grpc::ServerUnaryReactor* SetParams(grpc::CallbackServerContext* context,
+                                      const pb::SetParamsRequest* request,
+                                      pb::ParamsResponse* response) override {
+    grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+    if (auto refused = authorize(backend, context, Access::Control)) {
+      reactor->Finish(refusal(context, *refused));
+      return reactor;
+    }
+    auto host = backend.services.registry.find(request->session_id());
+    if (!host) {
+      reactor->Finish(refusal(context, noSession(request->session_id(), "session_id")));
+      return reactor;
+    }
+    boost::system::error_code ec;
+    const boost::json::value body = boost::json::parse(request->json(), ec);
+    if (ec) {
+      reactor->Finish(
+          refusal(context, {400, "bad_json", "json: not JSON: " + ec.message(), "json"}));
+      return reactor;
+    }
+    const std::shared_ptr<const SessionState> state = host->state();
+    if (auto refused = host->materials().update(body, host->scene(), *state->records)) {
+      reactor->Finish(refusal(context, *refused));
+      return reactor;
+    }
+    backend.services.render.wake();
+    response->set_json(
+        boost::json::serialize(host->materials().list(host->scene(), *state->records)));
+    reactor->Finish(grpc::Status::OK);
     return reactor;
   }
 

@@ -941,9 +941,19 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     return;
   }
   if (what == "params") {
-    return fail({501, "not_implemented",
-                 "shader parameters per material are not served yet (the browser client's issue)",
-                 ""});
+    const std::shared_ptr<const SessionState> state = host->state();
+    if (method == http::verb::put) {
+      boost::system::error_code ec;
+      const boost::json::value body = boost::json::parse(req.body(), ec);
+      if (ec) return fail({400, "bad_json", "the body is not JSON: " + ec.message(), ""});
+      if (auto refused = host->materials().update(body, host->scene(), *state->records)) {
+        return fail(*refused);
+      }
+      services.render.wake();
+    } else if (method != http::verb::get) {
+      return wrongMethod();
+    }
+    return reply(jsonResponse(200, host->materials().list(host->scene(), *state->records), req));
   }
   fail({404, "not_found", "no resource at " + path, ""});
 }

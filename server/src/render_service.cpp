@@ -203,6 +203,7 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
                                                    {}});
   }
   graphics->resources.addCutRecords(host.scene(), *state.records);
+  host.materials().apply(graphics->resources.materials());
   auto target_it = graphics->targets.find({view.width_px, view.height_px});
   if (target_it == graphics->targets.end()) {
     render::TargetSettings ts;
@@ -262,6 +263,11 @@ void RenderService::frameViewers(Clock::time_point now, Clock::time_point& next_
       v->view_changed_ = false;
     }
     bool still = false;
+    const std::uint64_t params = v->host()->materials().generation();
+    if (params != v->drawn_params_) {
+      v->drawn_params_ = params;
+      changed = true;
+    }
     if (changed || !v->drawn_any_ || v->drawn_version_ != state->version) {
       v->last_change_ = now;
       v->still_sent_ = false;

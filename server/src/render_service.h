@@ -75,6 +75,7 @@ class Viewer {
   Sink sink_;
   // The render thread's own: what was last drawn for this viewer, and when.
   std::uint64_t drawn_version_ = 0;
+  std::uint64_t drawn_params_ = 0;  // the session's MaterialSettings generation
   bool drawn_any_ = false;
   bool still_sent_ = false;
   Clock::time_point last_change_{};

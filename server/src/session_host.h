@@ -7,6 +7,7 @@
 // the writer thread; callers post what they need back to their own executor.
 #pragma once
 
+#include "material_settings.h"
 #include "metrics.h"
 
 #include "dextwin/sim/process/analyses.h"
@@ -84,6 +85,9 @@ class SessionHost {
   std::shared_ptr<const sim::ProcessAnalyses> analyses() const;
   // Waits until the published version is at least `version`; false on timeout.
   bool waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const;
+  // The shader parameters its viewers set (any thread).
+  MaterialSettings& materials() { return materials_; }
+  const MaterialSettings& materials() const { return materials_; }
   // Called on the writer after each publish (the renderer wakes up).
   void setPublishListener(std::function<void()> listener);
 
@@ -110,6 +114,7 @@ class SessionHost {
   std::shared_ptr<const SessionState> state_;
   std::shared_ptr<const sim::ProcessAnalyses> analyses_;
   std::function<void()> listener_;
+  MaterialSettings materials_;
   std::thread writer_;
 };
 

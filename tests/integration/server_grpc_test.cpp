@@ -610,6 +610,50 @@ namespace {
 
 // With --token-file: calls without a token are UNAUTHENTICATED, a view token reads but may not
 // ingest or create (PERMISSION_DENIED), a control token does everything.
+TEST_F(GrpcService, ParamsAreListedAndSetAllOrNothing) {
+  start();
+  createPocket("look");
+  const auto params = [&](pb::ParamsResponse& response) {
+    grpc::ClientContext context;
+    context.set_deadline(in(30s));
+    pb::ParamsRequest request;
+    request.set_session_id("look");
+    return stub_->Params(&context, request, &response);
+  };
+  const auto setParams = [&](const std::string& json, pb::ParamsResponse& response) {
+    grpc::ClientContext context;
+    context.set_deadline(in(30s));
+    pb::SetParamsRequest request;
+    request.set_session_id("look");
+    request.set_json(json);
+    return stub_->SetParams(&context, request, &response);
+  };
+  pb::ParamsResponse listed;
+  ASSERT_TRUE(params(listed).ok());
+  const boost::json::value before = boost::json::parse(listed.json());
+  EXPECT_EQ(before.at("materials").as_array()[0].at("name").as_string(), "stock");
+  EXPECT_EQ(before.at("generation").to_number<std::uint64_t>(), 0u);
+
+  pb::ParamsResponse reply;
+  grpc::Status status =
+      setParams(R"({"materials": {"stock": {"roughness": 0.2, "noise_octaves": 1.5}}})", reply);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("materials.stock.noise_octaves"), std::string::npos)
+      << status.error_message();
+  EXPECT_EQ(setParams("{", reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(setParams(R"({"materials": {"chrome": {}}})", reply).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  status = setParams(R"({"materials": {"stock": {"roughness": 0.2}}})", reply);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const boost::json::value after = boost::json::parse(reply.json());
+  EXPECT_EQ(after.at("generation").to_number<std::uint64_t>(), 1u);
+  for (const auto& p : after.at("materials").as_array()[0].at("params").as_array()) {
+    if (p.at("name").as_string() == "roughness") {
+      EXPECT_NEAR(p.at("value").to_number<double>(), 0.2, 1e-6);
+    }
+  }
+}
+
 TEST_F(GrpcService, TokensGuardEveryCall) {
   const std::string path = ::testing::TempDir() + "grpc_tokens.txt";
   std::ofstream(path) << "control grpc-control-token-000111\nview grpc-view-token-222333444\n";

@@ -332,6 +332,64 @@ TEST_F(ServerHttp, EveryBadInputIsRefusedByFieldAndTheSessionGoesOn) {
             std::string::npos);
 }
 
+// Shader parameters per material: listed, set all-or-nothing, shown by the next snapshot, and the
+// session's material list grows as tools cut.
+TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
+  const auto errorOf = [&](const cli::HttpReply& r) { return json(r).at("error").as_object(); };
+  makeSession("look");
+  const std::string snapshot = "/api/v1/sessions/look/snapshot?width=160&height=90&mode=tool";
+  cli::HttpReply params = request("GET", "/api/v1/sessions/look/params");
+  ASSERT_EQ(params.status, 200) << params.body;
+  EXPECT_EQ(json(params).at("materials").as_array().size(), 1u);  // the stock, nothing cut yet
+
+  // Two batches cut: the tool's material is listed too.
+  const std::vector<sim::SampleBatch> batches = pocketBatches(2);
+  for (const sim::SampleBatch& b : batches) {
+    const cli::HttpReply r =
+        request("POST", "/api/v1/sessions/look/samples", sim::sampleBatchJson(b));
+    ASSERT_EQ(r.status, 200) << r.body;
+  }
+  params = request("GET", "/api/v1/sessions/look/params");
+  const boost::json::value listed = json(params);
+  const boost::json::array& materials = listed.at("materials").as_array();
+  ASSERT_EQ(materials.size(), 2u) << params.body;
+  EXPECT_EQ(materials[1].at("name").as_string(), "milled tool 1 tooth 0");
+  // (An ack may come before the state showing it is published: wait for its sequence.)
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (json(request("GET", "/api/v1/sessions/look"))
+                 .at("last_sequence")
+                 .to_number<std::uint64_t>() != batches.back().sequence &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  const std::string before = request("GET", snapshot).body;
+  EXPECT_TRUE(request("GET", snapshot).body == before) << "the same state drawn twice differs";
+
+  // Refused whole: a bad value among good ones changes nothing, naming the field.
+  cli::HttpReply refused =
+      request("PUT", "/api/v1/sessions/look/params",
+              R"({"materials": {"stock": {"tag_color": [0.9, 0.1, 0.1], "roughness": 7}}})");
+  EXPECT_EQ(refused.status, 400) << refused.body;
+  EXPECT_EQ(errorOf(refused).at("field").as_string(), "materials.stock.roughness") << refused.body;
+  refused = request("PUT", "/api/v1/sessions/look/params", R"({"materials": {"steel": {}}})");
+  EXPECT_EQ(refused.status, 404) << refused.body;
+  EXPECT_EQ(request("PUT", "/api/v1/sessions/look/params", "{not json").status, 400);
+  EXPECT_EQ(request("POST", "/api/v1/sessions/look/params", "{}").status, 405);
+  EXPECT_TRUE(request("GET", snapshot).body == before) << "a refused change was drawn";
+
+  // Set: the reply and the next GET carry it, and the stock is drawn in its new colour.
+  const cli::HttpReply set = request("PUT", "/api/v1/sessions/look/params",
+                                     R"({"materials": {"stock": {"tag_color": [0.9, 0.1, 0.1]}}})");
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_EQ(json(set).at("generation").to_number<std::uint64_t>(), 1u);
+  const boost::json::value now = json(request("GET", "/api/v1/sessions/look/params"));
+  for (const auto& p : now.at("materials").as_array()[0].at("params").as_array()) {
+    if (p.at("name").as_string() != "tag_color") continue;
+    EXPECT_NEAR(p.at("value").as_array()[0].to_number<double>(), 0.9, 1e-6);
+  }
+  EXPECT_TRUE(request("GET", snapshot).body != before) << "the change was not drawn";
+}
+
 TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
   const fs::path recording = scratch("short.dxr");
   ASSERT_TRUE(sim::writeRecording(recording.string(), pocketJson(), 0, pocketBatches(2)));
