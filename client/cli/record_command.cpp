@@ -13,13 +13,19 @@ namespace dextwin::cli {
 
 void addRecordCommand(CLI::App& app, RecordArgs& args, int& exit_code) {
   CLI::App* cmd = app.add_subcommand(
-      "record", "Turn a scene's toolpaths into timed sample batches (a recording to replay)");
+      "record",
+      "Turn a scene's toolpaths and turning/grinding passes (with their vibration) into timed "
+      "sample batches (a recording to replay)");
   cmd->add_option("scene", args.scene_path, "Scene JSON (dextwin.v1.Scene)")->required();
   cmd->add_option("--out", args.out_path, "Recording file to write")->required();
   cmd->add_option("--rate-hz", args.rate_hz, "Trajectory samples per second")
       ->check(CLI::Range(1.0, 1e7));
-  cmd->add_option("--feed-mm-min", args.feed_mm_per_min, "Feed along every path, mm/min")
+  cmd->add_option("--feed-mm-min", args.feed_mm_per_min,
+                  "Feed along every toolpath, mm/min (passes keep their own feed per revolution)")
       ->check(CLI::Range(1e-3, 1e7));
+  cmd->add_option("--vibration-rate-hz", args.vibration_rate_hz,
+                  "Samples per second of the passes' vibration series")
+      ->check(CLI::Range(1.0, 1e7));
   cmd->add_option("--batch-samples", args.batch_samples, "Samples per batch")
       ->check(CLI::Range(1, 10'000'000));
   cmd->add_option("--producer", args.producer_id, "Producer id of the batches");
@@ -43,8 +49,9 @@ int runRecord(const RecordArgs& args) {
   options.rate_hz = args.rate_hz;
   options.feed_mm_per_min = args.feed_mm_per_min;
   options.batch_samples = args.batch_samples;
+  options.vibration_rate_hz = args.vibration_rate_hz;
   options.producer_id = args.producer_id;
-  auto batches = sim::recordToolpaths(*scene, options);
+  auto batches = sim::recordScene(*scene, options);
   if (!batches) {
     std::cerr << "dextwin record: " << batches.error().message << "\n";
     return 2;
@@ -58,14 +65,18 @@ int runRecord(const RecordArgs& args) {
     return 1;
   }
   std::size_t samples = 0;
-  for (const auto& b : *batches) samples += b.trajectory.size();
+  std::size_t vibration_values = 0;
+  for (const auto& b : *batches) {
+    samples += b.trajectory.size();
+    for (const auto& v : b.vibration) vibration_values += v.values.size();
+  }
   const double seconds =
       batches->empty() ? 0.0
                        : 1e-9 * static_cast<double>(batches->back().trajectory.back().time_ns -
                                                     batches->front().trajectory.front().time_ns);
   std::cout << "dextwin record: " << batches->size() << " batches, " << samples << " samples, "
-            << seconds << " s of machining at " << args.rate_hz << " Hz -> " << args.out_path
-            << "\n";
+            << vibration_values << " vibration values, " << seconds << " s of machining at "
+            << args.rate_hz << " Hz -> " << args.out_path << "\n";
   return 0;
 }
 

@@ -1,4 +1,5 @@
-// `dextwin record`: a scene's toolpaths as the timed sample batches a machine would stream,
+// `dextwin record`: a scene's toolpaths and revolving passes (their vibration as series) as the
+// timed sample batches a machine would stream,
 // written as a recording file (sim/scene/recording_file.h) for `dextwin replay`.
 #pragma once
 
@@ -14,6 +15,7 @@ struct RecordArgs {
   std::string out_path;
   double rate_hz = 2000;
   double feed_mm_per_min = 3000;
+  double vibration_rate_hz = 10000;
   std::size_t batch_samples = 100;
   std::string producer_id = "recording";
 };

@@ -24,7 +24,7 @@ sim::Result<std::unique_ptr<Demo>> Demo::start(SessionRegistry& registry,
   scene->settings.resolution_mm = kDemoResolutionMm;
   sim::RecordOptions options;
   options.producer_id = "demo";
-  auto batches = sim::recordToolpaths(*scene, options);
+  auto batches = sim::recordScene(*scene, options);
   if (!batches) return sim::Error{"the demo recording: " + batches.error().message};
   return std::unique_ptr<Demo>(new Demo(registry, std::move(logger), std::move(id),
                                         std::move(scene).value(), std::move(batches).value()));

@@ -68,7 +68,7 @@ std::vector<sim::SampleBatch> record(const std::string& scene_json, std::size_t 
   sim::RecordOptions options;
   options.batch_samples = batch_samples;
   options.producer_id = "bench";
-  auto batches = sim::recordToolpaths(*scene, options);
+  auto batches = sim::recordScene(*scene, options);
   if (!batches) {
     std::fprintf(stderr, "%s\n", batches.error().message.c_str());
     std::exit(1);

@@ -48,7 +48,7 @@ Scene pocket(double h) {
 std::vector<SampleBatch> recordPocket(const Scene& scene, std::size_t batch_samples) {
   RecordOptions options;
   options.batch_samples = batch_samples;
-  auto batches = recordToolpaths(scene, options);
+  auto batches = recordScene(scene, options);
   if (!batches) {
     std::fprintf(stderr, "%s\n", batches.error().message.c_str());
     std::exit(1);

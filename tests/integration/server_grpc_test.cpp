@@ -63,7 +63,7 @@ sim::Scene pocketScene() {
 std::vector<sim::SampleBatch> pocketBatches(const sim::Scene& scene) {
   sim::RecordOptions options;
   options.rate_hz = 2000;
-  auto batches = sim::recordToolpaths(scene, options);
+  auto batches = sim::recordScene(scene, options);
   EXPECT_TRUE(batches.ok()) << (batches.ok() ? "" : batches.error().message);
   return std::move(batches).value();
 }

@@ -114,7 +114,7 @@ std::vector<sim::SampleBatch> pocketBatches(std::size_t count = SIZE_MAX) {
   EXPECT_TRUE(scene) << scene.error().message;
   sim::RecordOptions options;
   options.producer_id = "test";
-  auto batches = sim::recordToolpaths(*scene, options);
+  auto batches = sim::recordScene(*scene, options);
   EXPECT_TRUE(batches) << batches.error().message;
   if (batches->size() > count) batches->resize(count);
   return *batches;

@@ -132,7 +132,7 @@ TEST_F(ServerTls, ServesHttpsWssAndGrpcOverTls) {
   ASSERT_TRUE(scene) << scene.error().message;
   sim::RecordOptions options;
   options.producer_id = "tls";
-  auto batches = sim::recordToolpaths(*scene, options);
+  auto batches = sim::recordScene(*scene, options);
   ASSERT_TRUE(batches) << batches.error().message;
   batches->resize(40);
   const fs::path recording = scratch("pocket.dxrec");

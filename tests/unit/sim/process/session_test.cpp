@@ -32,7 +32,7 @@ double removedMm3(const Session& s) {
 std::vector<SampleBatch> record(const Scene& scene, std::size_t batch_samples) {
   RecordOptions o;
   o.batch_samples = batch_samples;
-  auto batches = recordToolpaths(scene, o);
+  auto batches = recordScene(scene, o);
   EXPECT_TRUE(batches.ok()) << (batches.ok() ? "" : batches.error().message);
   return std::move(batches).value();
 }
@@ -68,7 +68,7 @@ TEST(Recording, SamplesThePathAtTheFeedAndEndsOnItsLastPose) {
   o.rate_hz = 2000;
   o.feed_mm_per_min = 3000;  // 50 mm/s: 0.025 mm between samples
   o.batch_samples = 100;
-  auto batches = recordToolpaths(scene, o);
+  auto batches = recordScene(scene, o);
   ASSERT_TRUE(batches.ok()) << batches.error().message;
   const std::vector<Pose>& poses = scene.processes[0].toolpath.poses;
   double length = 0;
@@ -89,9 +89,89 @@ TEST(Recording, SamplesThePathAtTheFeedAndEndsOnItsLastPose) {
   EXPECT_NEAR(glm::length(t[1].position_mm - t[0].position_mm), 0.025, 1e-12);
 
   o.rate_hz = 0;
-  auto bad = recordToolpaths(scene, o);
+  auto bad = recordScene(scene, o);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.error().message.find("rate_hz: 0"), std::string::npos);
+}
+
+// A turning pass is recorded at its own spindle speed and feed: the nose centre on the finished
+// radius plus the nose radius, the spindle angle rising 2 pi a revolution, and its vibration as
+// displacement series that tile the batches' time without gaps; streamed, it removes what the
+// offline pass removes.
+TEST(Recording, TurningPassesCarryTheSpindleAngleAndTheirVibration) {
+  const Scene scene = loadScene("turning.json");
+  const TurningProcess& t = *scene.processes[0].turning;
+  RecordOptions o;
+  o.rate_hz = 2000;
+  o.vibration_rate_hz = 10000;
+  auto batches = recordScene(scene, o);
+  ASSERT_TRUE(batches.ok()) << batches.error().message;
+  const double rev_s = 60.0 / t.pass.spindle_rpm;
+  // A revolution of dwell, the feed, a revolution of dwell.
+  const double duration_s =
+      rev_s + std::abs(t.pass.end_mm - t.pass.start_mm) / t.pass.feed_mm_per_rev * rev_s + rev_s;
+  std::size_t n = 0;
+  for (const SampleBatch& b : *batches) n += b.trajectory.size();
+  EXPECT_EQ(n, static_cast<std::size_t>(std::ceil(duration_s * 2000)) + 1);
+  const TrajectorySample& first = batches->front().trajectory.front();
+  const TrajectorySample& later = batches->at(1).trajectory[50];  // 75 ms in: feeding
+  ASSERT_TRUE(first.spindle_angle_rad && later.spindle_angle_rad);
+  EXPECT_NEAR(*later.spindle_angle_rad - *first.spindle_angle_rad,
+              2 * std::numbers::pi * 0.075 / rev_s, 1e-9);
+  EXPECT_NEAR(first.position_mm.x, t.pass.finished_radius_mm + t.nose_radius_mm, 1e-12);
+  EXPECT_NEAR(
+      later.position_mm.z - first.position_mm.z,
+      (t.pass.end_mm > t.pass.start_mm ? 1 : -1) * t.pass.feed_mm_per_rev * (0.075 - rev_s) / rev_s,
+      1e-9);
+
+  // The scene's two modes are radial (x): one series a batch, 5 values per trajectory sample, each
+  // the pass's displacement at its time, the blocks back to back.
+  std::int64_t next_ns = 0;
+  for (const SampleBatch& b : *batches) {
+    ASSERT_EQ(b.vibration.size(), 1u);
+    const VibrationSeries& v = b.vibration[0];
+    EXPECT_EQ(v.axis, 0);
+    EXPECT_EQ(v.kind, VibrationQuantity::DisplacementUm);
+    EXPECT_EQ(v.start_time_ns, b.trajectory.front().time_ns);
+    EXPECT_EQ(v.start_time_ns, next_ns);
+    next_ns =
+        v.start_time_ns + std::llround(1e9 * static_cast<double>(v.values.size()) / v.rate_hz);
+    const double t_s = 1e-9 * static_cast<double>(v.start_time_ns) + 3 / v.rate_hz - rev_s;
+    EXPECT_NEAR(v.values[3], t.pass.vibration.displacementUm(t.pass.start_s + t_s).x, 1e-9);
+  }
+  // The last block ends a sample interval after the last sample (the pass ends inside it).
+  EXPECT_NEAR(static_cast<double>(next_ns),
+              static_cast<double>(batches->back().trajectory.back().time_ns + 500000), 500000.0);
+
+  // Streamed into a session, the pass removes what the offline pass removes.
+  auto live = Session::create(scene, options());
+  ASSERT_TRUE(live.ok());
+  for (const SampleBatch& b : *batches) {
+    const BatchOutcome outcome = live->apply(b);
+    ASSERT_TRUE(outcome.accepted) << outcome.field << ": " << outcome.reason;
+  }
+  EXPECT_NEAR(static_cast<double>(live->vibrationValues()), static_cast<double>(n * 5), 5.0);
+  const Simulation offline = run(scene, kH);
+  const double offline_mm3 = offline.stock_volume.mean_mm3 - measureVolume(offline.model).mean_mm3;
+  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-3);
+}
+
+// The grinding scene's traverses (three wheels on three zones, 5 mm a revolution) recorded and
+// streamed remove what the offline passes remove (with the recording's spark-out revolution).
+TEST(Recording, GrindingTraversesStreamAsTheOfflinePasses) {
+  const Scene scene = loadScene("grinding.json");
+  auto batches = recordScene(scene, RecordOptions{});
+  ASSERT_TRUE(batches.ok()) << batches.error().message;
+  auto live = Session::create(scene, options());
+  ASSERT_TRUE(live.ok());
+  for (const SampleBatch& b : *batches) {
+    const BatchOutcome outcome = live->apply(b);
+    ASSERT_TRUE(outcome.accepted) << outcome.field << ": " << outcome.reason;
+  }
+  const Simulation offline = run(scene, kH);
+  const double offline_mm3 = offline.stock_volume.mean_mm3 - measureVolume(offline.model).mean_mm3;
+  ASSERT_GT(offline_mm3, 0.0);
+  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-3);
 }
 
 // The pocket streamed as 2 kHz samples in batches of 100 cuts what the offline run of the same

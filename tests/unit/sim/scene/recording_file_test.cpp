@@ -30,7 +30,7 @@ std::vector<SampleBatch> pocketBatches(std::size_t count) {
   EXPECT_TRUE(scene) << scene.error().message;
   RecordOptions options;
   options.producer_id = "test";
-  auto batches = recordToolpaths(*scene, options);
+  auto batches = recordScene(*scene, options);
   EXPECT_TRUE(batches) << batches.error().message;
   batches->resize(std::min(count, batches->size()));
   return *batches;

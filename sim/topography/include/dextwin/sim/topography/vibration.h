@@ -61,6 +61,7 @@ class Vibration {
   Vec3 displacementUm(double t_s) const;
 
   bool empty() const { return modes_.empty() && samples_.empty(); }
+  bool hasSamples() const { return !samples_.empty(); }
   const std::vector<VibrationMode>& modes() const { return modes_; }
 
  private:
