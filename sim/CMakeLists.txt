@@ -61,7 +61,7 @@ dextwin_sim_room(topography
 # live turning, the analyses of each process and the figures (JSON, through Boost.JSON).
 dextwin_sim_room(process
   SOURCES analyses.cpp broaching_analysis.cpp figures.cpp live_turning.cpp mesh_figures.cpp
-          motion_plan.cpp patch_source.cpp recording.cpp revolving_pass.cpp session.cpp
+          chord_fit.cpp motion_plan.cpp patch_source.cpp recording.cpp revolving_pass.cpp session.cpp
           simulation.cpp turning_analysis.cpp
   PUBLIC dextwin_sim_kernel dextwin_sim_surface dextwin_sim_topography Boost::json)
 

@@ -15,8 +15,13 @@
 //                         and report the difference to the same batches applied in one go,
 //                         which must be 0: incremental equals batch)
 //
+// ChordFit/bounded:0|1: the motion planner's merge test alone over the same samples (tolerance
+// h / 20 at h = 0.1), the exact test of every point against the bounds that decide most points
+// in O(1); ns_per_point, exact_tests, and differing_answers against the exact run (must be 0).
+//
 //   build/release/tests/bench/bench_session [--benchmark_filter=Live]
 #include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/process/chord_fit.h"
 #include "dextwin/sim/process/recording.h"
 #include "dextwin/sim/process/session.h"
 #include "dextwin/sim/scene/scene_load.h"
@@ -133,6 +138,52 @@ BENCHMARK(BM_LiveBatch)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
+
+// The merge decisions over a path as the planner makes them (a point that does not fit ends the
+// chord at the one before; chords hold at most 1024 points).
+std::vector<char> mergeAnswers(const std::vector<Vec3>& path, double tol, bool bounded,
+                               std::size_t& exact_tests) {
+  ChordFit fit(tol, bounded);
+  fit.start(path[0]);
+  fit.add(path[1]);
+  std::vector<char> answers;
+  answers.reserve(path.size());
+  exact_tests = 0;
+  for (std::size_t i = 2; i < path.size(); ++i) {
+    const bool fits = fit.points().size() < 1024 && fit.fits(path[i]);
+    answers.push_back(fits ? 1 : 0);
+    if (!fits) {
+      exact_tests += fit.exactTests();
+      const Vec3 end = fit.points().back();
+      fit = ChordFit(tol, bounded);
+      fit.start(end);
+    }
+    fit.add(path[i]);
+  }
+  exact_tests += fit.exactTests();
+  return answers;
+}
+
+void BM_ChordFit(benchmark::State& state) {
+  const bool bounded = state.range(0) != 0;
+  const Scene scene = pocket(0.1);
+  std::vector<Vec3> path;
+  for (const SampleBatch& b : recordPocket(scene, 10'000))
+    for (const TrajectorySample& t : b.trajectory) path.push_back(t.position_mm);
+  const double tol = 0.1 / 20;
+  std::size_t exact_tests = 0, reference_tests = 0;
+  const std::vector<char> reference = mergeAnswers(path, tol, false, reference_tests);
+  std::vector<char> answers;
+  for (auto _ : state) answers = mergeAnswers(path, tol, bounded, exact_tests);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < answers.size(); ++i) differing += answers[i] != reference[i];
+  state.counters["ns_per_point"] = benchmark::Counter(
+      static_cast<double>(path.size()),
+      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["exact_tests"] = static_cast<double>(exact_tests);
+  state.counters["differing_answers"] = static_cast<double>(differing);
+}
+BENCHMARK(BM_ChordFit)->Arg(0)->Arg(1)->ArgName("bounded")->Unit(benchmark::kMillisecond);
 
 // The service's own cost per sample: the pocket's samples lifted 20 mm above the stock (no
 // material: validation, planning and the cutter's per-move work only), whole recording in batches

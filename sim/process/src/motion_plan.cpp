@@ -24,7 +24,7 @@ Vec3 slerp(const Vec3& a, const Vec3& b, double s) {
 
 PathPlanner::PathPlanner(std::uint32_t tool_index, std::uint32_t process, double tool_reach_mm,
                          const MotionPlanOptions& options)
-    : options_(options), reach_mm_(tool_reach_mm) {
+    : options_(options), reach_mm_(tool_reach_mm), chord_(options.merge_tolerance_mm) {
   proto_.tool_index = tool_index;
   proto_.process = process;
   stats_.merge_tolerance_mm = options.merge_tolerance_mm;
@@ -46,7 +46,7 @@ void PathPlanner::add(const Pose& pose, std::vector<ToolMove>& out) {
   last_ = pose;
   const double theta = std::acos(std::clamp(glm::dot(a.axis, b.axis), -1.0, 1.0));
   if (theta < 1e-12) {
-    if (points_.empty()) {
+    if (chord_.points().empty()) {
       proto_.axis = a.axis;
       startChord(a.position_mm, index - 1);
     }
@@ -88,7 +88,7 @@ void PathPlanner::finish(std::vector<ToolMove>& out) {
 }
 
 std::optional<ToolMove> PathPlanner::pending() const {
-  if (points_.size() >= 2) return chordMove();
+  if (chord_.points().size() >= 2) return chordMove();
   if (poses_ == 1) {
     ToolMove m = proto_;
     m.from_mm = m.to_mm = last_.position_mm;
@@ -99,34 +99,34 @@ std::optional<ToolMove> PathPlanner::pending() const {
 }
 
 void PathPlanner::startChord(const Vec3& p, std::uint32_t pose) {
-  points_.assign(1, p);
+  chord_.start(p);
   first_pose_ = last_pose_ = pose;
 }
 
 void PathPlanner::addToChord(const Vec3& p, std::uint32_t pose, std::vector<ToolMove>& out) {
-  if (points_.size() == 1) {  // the start point alone: the first move always extends it
-    points_.push_back(p);
+  if (chord_.points().size() == 1) {  // the start point alone: the first move always extends it
+    chord_.add(p);
     last_pose_ = pose;
     return;
   }
-  if (options_.merge_tolerance_mm >= 0.0 && points_.size() < kMaxChain && fits(p)) {
+  if (options_.merge_tolerance_mm >= 0.0 && chord_.points().size() < kMaxChain && chord_.fits(p)) {
     ++stats_.merged_moves;
-    points_.push_back(p);
+    chord_.add(p);
     last_pose_ = pose;
     return;
   }
-  const Vec3 end = points_.back();
+  const Vec3 end = chord_.points().back();
   const std::uint32_t end_pose = last_pose_;
   flushChord(out);
   startChord(end, end_pose);
-  points_.push_back(p);
+  chord_.add(p);
   last_pose_ = pose;
 }
 
 ToolMove PathPlanner::chordMove() const {
   ToolMove m = proto_;
-  m.from_mm = points_.front();
-  m.to_mm = points_.back();
+  m.from_mm = chord_.points().front();
+  m.to_mm = chord_.points().back();
   m.first_move = first_pose_ + 1;
   m.last_move = last_pose_;
   return m;
@@ -134,32 +134,8 @@ ToolMove PathPlanner::chordMove() const {
 
 // Emits the chord as one move; a chord holding only its start point emits nothing.
 void PathPlanner::flushChord(std::vector<ToolMove>& out) {
-  if (points_.size() >= 2) out.push_back(chordMove());
-  points_.clear();
-}
-
-bool PathPlanner::fits(const Vec3& p) const {
-  const double tol = options_.merge_tolerance_mm;
-  const Vec3 s = points_.front();
-  const Vec3 d = p - s;
-  const double len = glm::length(d);
-  if (!(len > 0.0)) {
-    for (const Vec3& q : points_) {
-      if (glm::length(q - s) > tol) return false;
-    }
-    return true;
-  }
-  const Vec3 u = d / len;
-  double last = -tol;
-  for (std::size_t i = 1; i < points_.size(); ++i) {
-    const Vec3 r = points_[i] - s;
-    const double along = glm::dot(r, u);
-    if (along < last - tol || along > len + tol) return false;  // turns back or overshoots
-    const double c = std::clamp(along, 0.0, len);
-    if (glm::length(r - c * u) > tol) return false;
-    last = std::max(last, along);
-  }
-  return true;
+  if (chord_.points().size() >= 2) out.push_back(chordMove());
+  chord_.clear();
 }
 
 std::vector<ToolMove> planMoves(const Scene& scene, const MotionPlanOptions& options,

@@ -44,7 +44,7 @@ dextwin_sim_test(sim_topography_tests
 # by samples.
 dextwin_sim_test(sim_process_tests
   SOURCES process/motion_plan_test.cpp process/live_turning_test.cpp process/grinding_test.cpp
-          process/broaching_scene_test.cpp process/session_test.cpp
+          process/broaching_scene_test.cpp process/session_test.cpp process/chord_fit_test.cpp
   LIBS dextwin_sim_process dextwin_sim_scene)
 
 # Scene and sample loading: field-naming errors, the wire forms of sample batches and their

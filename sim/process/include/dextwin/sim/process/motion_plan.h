@@ -4,6 +4,7 @@
 // (PathPlanner), with the same moves either way.
 #pragma once
 
+#include "dextwin/sim/process/chord_fit.h"
 #include "dextwin/sim/process/scene.h"
 
 #include <cstdint>
@@ -72,8 +73,6 @@ class PathPlanner {
   const MotionPlanStats& stats() const { return stats_; }
 
  private:
-  // Can the chord from the first point to p replace the path through all points so far?
-  bool fits(const Vec3& p) const;
   void startChord(const Vec3& p, std::uint32_t pose);
   void addToChord(const Vec3& p, std::uint32_t pose, std::vector<ToolMove>& out);
   void flushChord(std::vector<ToolMove>& out);
@@ -86,7 +85,7 @@ class PathPlanner {
   std::uint32_t poses_ = 0;
   Pose last_;
   // The open chord: its points (start first) and the poses it spans.
-  std::vector<Vec3> points_;
+  ChordFit chord_;
   std::uint32_t first_pose_ = 0, last_pose_ = 0;
 };
 
