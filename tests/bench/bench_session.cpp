@@ -7,7 +7,9 @@
 // A batch's cost is counted from a point where the tool is in the material (the first 20 % of
 // the path are applied untimed), over a fixed number of batches. Counters:
 //   apply_ms, mesh_ms     mean per batch (wall); batch_ms their sum; target for 2-sample
-//                         batches at h = 0.1: <= 2 ms (issue 12)
+//                         batches at h = 0.1: <= 2 ms (issue 12). mesh_every:40 re-meshes once
+//                         every 40 batches, as the server does (its 40 ms mesh interval):
+//                         mesh_ms is then the re-mesh cost shared out per batch
 //   samples_per_s         trajectory samples applied (and meshed) per second of wall time
 //   chunks_per_batch      mesh chunks contoured again per batch
 //   removed_rel_err       the 10 000-sample runs go through the whole pocket: their removed
@@ -69,11 +71,13 @@ double ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
-// args: batch samples, h in µm, mesh chunk edge in cells.
+// args: batch samples, h in µm, mesh chunk edge in cells, batches per re-mesh (1: every batch;
+// 40: the server's cadence for 1 ms batches, SessionHost's 40 ms mesh_interval).
 void BM_LiveBatch(benchmark::State& state) {
   const auto batch_samples = static_cast<std::size_t>(state.range(0));
   const double h = 1e-3 * static_cast<double>(state.range(1));
   const int chunk_cells = static_cast<int>(state.range(2));
+  const auto mesh_every = static_cast<std::size_t>(state.range(3));
   const Scene scene = pocket(h);
   const std::vector<SampleBatch> batches = recordPocket(scene, batch_samples);
   const bool whole = batch_samples >= 10'000;
@@ -102,7 +106,8 @@ void BM_LiveBatch(benchmark::State& state) {
       const Clock::time_point t0 = Clock::now();
       const BatchOutcome o = session->apply(batches[i]);
       const Clock::time_point t1 = Clock::now();
-      const MeshUpdateStats m = session->updateMesh();
+      const bool mesh = (i - warm + 1) % mesh_every == 0 || i + 1 == warm + timed;
+      const MeshUpdateStats m = mesh ? session->updateMesh() : MeshUpdateStats{};
       const Clock::time_point t2 = Clock::now();
       if (!o.accepted) {
         state.SkipWithError(o.reason.c_str());
@@ -133,8 +138,10 @@ void BM_LiveBatch(benchmark::State& state) {
             : std::abs(removed - reference) / std::max(reference, 1e-300);
 }
 BENCHMARK(BM_LiveBatch)
-    ->ArgsProduct({{2, 100, 10'000}, {100, 250}, {16, 24, 48}})
-    ->ArgNames({"samples", "h_um", "chunk"})
+    ->ArgsProduct({{2, 100, 10'000}, {100, 250}, {16, 24, 48}, {1}})
+    ->Args({2, 100, 48, 40})
+    ->Args({2, 250, 48, 40})
+    ->ArgNames({"samples", "h_um", "chunk", "mesh_every"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();
