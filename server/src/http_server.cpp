@@ -333,7 +333,9 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
   ViewerConnection(Stream stream, HttpServer::Impl& server)
       : ws_(std::move(stream)), server_(server) {}
 
-  void start(Request req, std::shared_ptr<SessionHost> host, ViewSettings view) {
+  // `may_control`: its token (or no token file) allows setting the session's parameters.
+  void start(Request req, std::shared_ptr<SessionHost> host, ViewSettings view, bool may_control) {
+    may_control_ = may_control;
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.read_message_max(kMaxViewerMessageBytes);
     ws_.auto_fragment(false);
@@ -392,8 +394,13 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
            "a viewer message must be a JSON object: " + (jec ? jec.message() : "not an object"),
            ""}));
     } else {
+      boost::json::object camera = message.as_object();
+      if (const boost::json::value* params = camera.if_contains("params")) {
+        setParams(*params);
+        camera.erase("params");
+      }
       ViewSettings view = viewer_->view();
-      if (auto s = applyJson(message.as_object(), view); !s) {
+      if (auto s = applyJson(camera, view); !s) {
         const std::string& m = s.error().message;
         sendText(errorBody({400, "bad_view", m, m.substr(0, m.find(':'))}));
       } else {
@@ -402,6 +409,22 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
       }
     }
     read();
+  }
+
+  // {"params": {"materials": {...}}}: what PUT /params takes, for the whole session.
+  void setParams(const boost::json::value& params) {
+    if (!may_control_) {
+      sendText(errorBody(
+          {403, "forbidden", "params: setting shader parameters needs a control token", "params"}));
+      return;
+    }
+    const std::shared_ptr<SessionHost>& host = viewer_->host();
+    if (auto refused = host->materials().update(params, host->scene(), *host->state()->records)) {
+      refused->field = "params." + refused->field;
+      sendText(errorBody(*refused));
+      return;
+    }
+    server_.services.render.wake();
   }
 
   void sendText(const boost::json::object& body) {
@@ -479,6 +502,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
   std::deque<std::string> texts_;
   bool writing_ = false;
   bool closed_ = false;
+  bool may_control_ = false;
 };
 
 // A producer on /ws/ingest: binary SampleBatch messages in, binary BatchAcks out, in order. At
@@ -724,8 +748,10 @@ void HttpServer::Impl::upgrade(Stream socket, Request req) {
     refuseUpgrade(std::move(socket), req, {400, "bad_view", m, m.substr(0, m.find(':'))});
     return;
   }
+  const bool may_control =
+      !services.tokens || !services.tokens->check(presentedToken(req, target), Access::Control);
   std::make_shared<ViewerConnection<Stream>>(std::move(socket), *this)
-      ->start(std::move(req), std::move(host), view);
+      ->start(std::move(req), std::move(host), view, may_control);
 }
 
 void HttpServer::Impl::route(const Request& req, const Reply& reply,

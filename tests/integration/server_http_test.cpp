@@ -388,6 +388,32 @@ TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
     EXPECT_NEAR(p.at("value").as_array()[0].to_number<double>(), 0.9, 1e-6);
   }
   EXPECT_TRUE(request("GET", snapshot).body != before) << "the change was not drawn";
+
+  // A viewer sets them too ({"params": what PUT takes}); a refusal comes back as text, by field.
+  auto viewer = cli::ViewerStream::open(url_, "look", "&width=64&height=36", 30s);
+  ASSERT_TRUE(viewer.ok()) << viewer.error.message;
+  ASSERT_TRUE(viewer.value->sendText(R"({"params": {"materials": {"stock": {"shininess": 0}}}})")
+                  .message.empty());
+  std::string text;
+  for (int i = 0; i < 20 && !text.starts_with("{"); ++i) {
+    ASSERT_TRUE(viewer.value->receive(text).message.empty());
+  }
+  EXPECT_NE(text.find("params.materials.stock.shininess"), std::string::npos) << text;
+  ASSERT_TRUE(
+      viewer.value
+          ->sendText(R"({"zoom": 1.5, "params": {"materials": {"stock": {"shininess": 300}}}})")
+          .message.empty());
+  const auto deadline2 = std::chrono::steady_clock::now() + 30s;
+  double shininess = 0;
+  while (shininess != 300 && std::chrono::steady_clock::now() < deadline2) {
+    const boost::json::value p = json(request("GET", "/api/v1/sessions/look/params"));
+    for (const auto& q : p.at("materials").as_array()[0].at("params").as_array()) {
+      if (q.at("name").as_string() == "shininess") shininess = q.at("value").to_number<double>();
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(shininess, 300.0);
+  viewer.value->close();
 }
 
 TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
@@ -627,6 +653,17 @@ TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
   std::string frame;
   EXPECT_TRUE(viewer.value->receive(frame).message.empty());
   EXPECT_TRUE(frame.starts_with("DXTF"));
+  // A view token may watch, not set the session's parameters (over /ws or REST).
+  ASSERT_TRUE(viewer.value->sendText(R"({"params": {"materials": {"stock": {"roughness": 0.4}}}})")
+                  .message.empty());
+  std::string text;
+  for (int i = 0; i < 20 && !text.starts_with("{"); ++i) {
+    ASSERT_TRUE(viewer.value->receive(text).message.empty());
+  }
+  EXPECT_NE(text.find("\"forbidden\""), std::string::npos) << text;
+  EXPECT_EQ(as("http-view-token-00002", "PUT", "/api/v1/sessions/t/params",
+               R"({"materials": {"stock": {"roughness": 0.4}}})"),
+            403);
   viewer.value->close();
 
   // dextwin replay: refused without the token (an error reply: 1), streams with it.
