@@ -349,11 +349,6 @@ TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
         request("POST", "/api/v1/sessions/look/samples", sim::sampleBatchJson(b));
     ASSERT_EQ(r.status, 200) << r.body;
   }
-  params = request("GET", "/api/v1/sessions/look/params");
-  const boost::json::value listed = json(params);
-  const boost::json::array& materials = listed.at("materials").as_array();
-  ASSERT_EQ(materials.size(), 2u) << params.body;
-  EXPECT_EQ(materials[1].at("name").as_string(), "milled tool 1 tooth 0");
   // (An ack may come before the state showing it is published: wait for its sequence.)
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (json(request("GET", "/api/v1/sessions/look"))
@@ -362,6 +357,11 @@ TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
          std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(10ms);
   }
+  params = request("GET", "/api/v1/sessions/look/params");
+  const boost::json::value listed = json(params);
+  const boost::json::array& materials = listed.at("materials").as_array();
+  ASSERT_EQ(materials.size(), 2u) << params.body;
+  EXPECT_EQ(materials[1].at("name").as_string(), "milled tool 1 tooth 0");
   const std::string before = request("GET", snapshot).body;
   EXPECT_TRUE(request("GET", snapshot).body == before) << "the same state drawn twice differs";
 

@@ -156,9 +156,15 @@ TEST_F(ServerTls, ServesHttpsWssAndGrpcOverTls) {
   EXPECT_NE(readFile(scratch("untrusted.out")).find("certificate verify failed"), std::string::npos)
       << readFile(scratch("untrusted.out"));
 
-  const cli::HttpReply info = request(url_, "GET", "/api/v1/sessions/pocket");
-  ASSERT_EQ(info.status, 200) << info.body;
-  const boost::json::value session = boost::json::parse(info.body);
+  // (The last ack may come before the state showing it is published: wait for its sequence.)
+  boost::json::value session;
+  const auto published = std::chrono::steady_clock::now() + 30s;
+  do {
+    const cli::HttpReply info = request(url_, "GET", "/api/v1/sessions/pocket");
+    ASSERT_EQ(info.status, 200) << info.body;
+    session = boost::json::parse(info.body);
+  } while (session.at("last_sequence").to_number<std::uint64_t>() != batches->back().sequence &&
+           std::chrono::steady_clock::now() < published);
   EXPECT_EQ(session.at("last_sequence").to_number<std::uint64_t>(), batches->back().sequence);
   std::uint64_t samples = 0;
   for (const auto& b : *batches) samples += b.trajectory.size();
