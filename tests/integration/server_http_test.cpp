@@ -108,6 +108,17 @@ class ServerHttp : public ::testing::Test {
   cli::ServerUrl url_;
 };
 
+// The next text (JSON) message a viewer gets, skipping frames
+// ("" after 20 messages without one, or when the stream fails).
+std::string textReply(cli::ViewerStream& viewer) {
+  std::string message;
+  for (int i = 0; i < 20; ++i) {
+    if (!viewer.receive(message).message.empty()) return "";
+    if (message.starts_with("{")) return message;
+  }
+  return "";
+}
+
 // The first `count` batches of the pocket recorded at 2 kHz, 100 samples a batch.
 std::vector<sim::SampleBatch> pocketBatches(std::size_t count = SIZE_MAX) {
   auto scene = sim::loadSceneJson(pocketJson());
@@ -394,10 +405,7 @@ TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
   ASSERT_TRUE(viewer.ok()) << viewer.error.message;
   ASSERT_TRUE(viewer.value->sendText(R"({"params": {"materials": {"stock": {"shininess": 0}}}})")
                   .message.empty());
-  std::string text;
-  for (int i = 0; i < 20 && !text.starts_with("{"); ++i) {
-    ASSERT_TRUE(viewer.value->receive(text).message.empty());
-  }
+  const std::string text = textReply(*viewer.value);
   EXPECT_NE(text.find("params.materials.stock.shininess"), std::string::npos) << text;
   ASSERT_TRUE(
       viewer.value
@@ -656,10 +664,7 @@ TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
   // A view token may watch, not set the session's parameters (over /ws or REST).
   ASSERT_TRUE(viewer.value->sendText(R"({"params": {"materials": {"stock": {"roughness": 0.4}}}})")
                   .message.empty());
-  std::string text;
-  for (int i = 0; i < 20 && !text.starts_with("{"); ++i) {
-    ASSERT_TRUE(viewer.value->receive(text).message.empty());
-  }
+  const std::string text = textReply(*viewer.value);
   EXPECT_NE(text.find("\"forbidden\""), std::string::npos) << text;
   EXPECT_EQ(as("http-view-token-00002", "PUT", "/api/v1/sessions/t/params",
                R"({"materials": {"stock": {"roughness": 0.4}}})"),
