@@ -711,8 +711,7 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
       return reactor;
     }
     if (auto host = backend.services.registry.find(request->session_id())) {
-      response->set_json(
-          boost::json::serialize(host->materials().list(host->scene(), *host->state()->records)));
+      response->set_json(boost::json::serialize(host->params()));
       reactor->Finish(grpc::Status::OK);
     } else {
       reactor->Finish(refusal(context, noSession(request->session_id(), "session_id")));
@@ -740,14 +739,12 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
           refusal(context, {400, "bad_json", "json: not JSON: " + ec.message(), "json"}));
       return reactor;
     }
-    const std::shared_ptr<const SessionState> state = host->state();
-    if (auto refused = host->materials().update(body, host->scene(), *state->records)) {
+    if (auto refused = host->setParams(body)) {
       reactor->Finish(refusal(context, *refused));
       return reactor;
     }
     backend.services.render.wake();
-    response->set_json(
-        boost::json::serialize(host->materials().list(host->scene(), *state->records)));
+    response->set_json(boost::json::serialize(host->params()));
     reactor->Finish(grpc::Status::OK);
     return reactor;
   }

@@ -211,14 +211,14 @@ namespace {
 // Ends a stream's sending side: TCP's shutdown, or TLS's close_notify first (bounded).
 template <typename Stream>
 void shutdownStream(std::shared_ptr<Stream> stream) {
-  beast::error_code ignored;
   if constexpr (kIsTls<Stream>) {
     beast::get_lowest_layer(*stream).expires_after(kHandshakeTimeout);
     stream->async_shutdown([stream](beast::error_code) {
-      beast::error_code ignored_too;
-      beast::get_lowest_layer(*stream).socket().shutdown(tcp::socket::shutdown_send, ignored_too);
+      beast::error_code ignored;
+      beast::get_lowest_layer(*stream).socket().shutdown(tcp::socket::shutdown_send, ignored);
     });
   } else {
+    beast::error_code ignored;
     stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
   }
 }
@@ -419,7 +419,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
       return;
     }
     const std::shared_ptr<SessionHost>& host = viewer_->host();
-    if (auto refused = host->materials().update(params, host->scene(), *host->state()->records)) {
+    if (auto refused = host->setParams(params)) {
       refused->field = "params." + refused->field;
       sendText(errorBody(*refused));
       return;
@@ -967,19 +967,18 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     return;
   }
   if (what == "params") {
-    const std::shared_ptr<const SessionState> state = host->state();
     if (method == http::verb::put) {
       boost::system::error_code ec;
       const boost::json::value body = boost::json::parse(req.body(), ec);
       if (ec) return fail({400, "bad_json", "the body is not JSON: " + ec.message(), ""});
-      if (auto refused = host->materials().update(body, host->scene(), *state->records)) {
+      if (auto refused = host->setParams(body)) {
         return fail(*refused);
       }
       services.render.wake();
     } else if (method != http::verb::get) {
       return wrongMethod();
     }
-    return reply(jsonResponse(200, host->materials().list(host->scene(), *state->records), req));
+    return reply(jsonResponse(200, host->params(), req));
   }
   fail({404, "not_found", "no resource at " + path, ""});
 }

@@ -15,6 +15,13 @@ render::MaterialTable defaults(const sim::Scene& scene, std::span<const sim::Cut
   return table;
 }
 
+std::optional<double> number(const boost::json::value& v) {
+  if (v.is_double()) return v.as_double();
+  if (v.is_int64()) return static_cast<double>(v.as_int64());
+  if (v.is_uint64()) return static_cast<double>(v.as_uint64());
+  return std::nullopt;
+}
+
 ServiceError badParam(const std::string& field, const std::string& message) {
   return {400, "bad_param", message, field};
 }
@@ -84,12 +91,6 @@ std::optional<ServiceError> MaterialSettings::update(const boost::json::value& b
         return badParam(param_field, param_field + ": not a material parameter");
       }
       std::vector<double> numbers;
-      const auto number = [](const boost::json::value& v) -> std::optional<double> {
-        if (v.is_double()) return v.as_double();
-        if (v.is_int64()) return static_cast<double>(v.as_int64());
-        if (v.is_uint64()) return static_cast<double>(v.as_uint64());
-        return std::nullopt;
-      };
       if (const auto n = number(value)) {
         numbers.push_back(*n);
       } else if (value.is_array()) {

@@ -44,22 +44,21 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   impl->logger = options.logger ? options.logger : spdlog::default_logger();
-  if (!options.token_file.empty()) {
-    auto tokens = AccessTokens::load(options.token_file.string());
-    if (!tokens) return tokens.error();
-    impl->tokens = std::move(tokens).value();
-  } else if (options.http_address != "127.0.0.1" && options.http_address != "localhost" &&
-             options.http_address != "::1") {  // (see also the TLS warning below)
-    impl->logger->warn(
-        "--http {}: reachable from other machines and no --token-file: anyone who can reach it "
-        "may feed, delete and watch sessions",
-        options.http_address);
-  }
   auto tls = loadTlsFiles(options.tls_cert, options.tls_key);
   if (!tls) return tls.error();
   const bool local = options.http_address == "127.0.0.1" || options.http_address == "localhost" ||
                      options.http_address == "::1";
-  if (!local && !options.token_file.empty() && !tls->enabled()) {
+  if (!options.token_file.empty()) {
+    auto tokens = AccessTokens::load(options.token_file.string());
+    if (!tokens) return tokens.error();
+    impl->tokens = std::move(tokens).value();
+  }
+  if (!local && options.token_file.empty()) {
+    impl->logger->warn(
+        "--http {}: reachable from other machines and no --token-file: anyone who can reach it "
+        "may feed, delete and watch sessions",
+        options.http_address);
+  } else if (!local && !tls->enabled()) {
     impl->logger->warn(
         "--http {}: reachable from other machines without --tls-cert: tokens and frames travel "
         "in the clear",

@@ -21,6 +21,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -85,9 +86,14 @@ class SessionHost {
   std::shared_ptr<const sim::ProcessAnalyses> analyses() const;
   // Waits until the published version is at least `version`; false on timeout.
   bool waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const;
-  // The shader parameters its viewers set (any thread).
-  MaterialSettings& materials() { return materials_; }
+  // The shader parameters its viewers set (any thread; the renderer applies them).
   const MaterialSettings& materials() const { return materials_; }
+  // What /params answers: the published surfaces' materials with their parameters (any thread).
+  boost::json::object params() const { return materials_.list(scene_, *state()->records); }
+  // PUT /params's body, all of it or nothing (MaterialSettings::update; any thread).
+  std::optional<ServiceError> setParams(const boost::json::value& body) {
+    return materials_.update(body, scene_, *state()->records);
+  }
   // Called on the writer after each publish (the renderer wakes up).
   void setPublishListener(std::function<void()> listener);
 

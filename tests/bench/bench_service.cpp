@@ -79,15 +79,6 @@ std::vector<sim::SampleBatch> record(const std::string& scene_json, std::size_t 
   return std::move(batches).value();
 }
 
-long rssKiB(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
-  }
-  return -1;
-}
-
 struct Server {
   std::unique_ptr<test::ServerProcess> process;
   cli::ServerUrl url;
@@ -318,10 +309,10 @@ void latencyAndFpsTables(bool quick) {
     const int viewers = c.viewers;
     const std::string id = "watch" + std::to_string(n++);
     server.create(id, pocketJson(0.25));
-    const long rss0 = rssKiB(server.process->pid());
+    const long rss0 = server.process->rssKiB();
     const auto stats =
         watch(server, id, viewers, c.shared, [&] { feedAtMachineSpeed(server, id, seconds); });
-    const long rss1 = rssKiB(server.process->pid());
+    const long rss1 = server.process->rssKiB();
     std::vector<double> latency, render, encode;
     std::size_t frames = 0;
     double fps_min = 1e30, fps_sum = 0;

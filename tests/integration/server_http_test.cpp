@@ -442,15 +442,6 @@ TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
   EXPECT_EQ(run(cli + " --server " + serverUrl() + " --speed max > /dev/null"), 0);
 }
 
-long rssKiB(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
-  }
-  return -1;
-}
-
 // Three viewers read every frame while a fourth reads nothing (a 4 KiB receive window): the
 // three see the whole cut, the server's memory stays within a bound, and when the slow one reads
 // again it gets the newest picture after at most the few frames its socket held, not a queue.
@@ -483,13 +474,13 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
   }
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(json(request("GET", "/api/v1/sessions/slow")).at("viewers").to_number<int>(), 4);
-  const long rss_before = rssKiB(server_->pid());
+  const long rss_before = server_->rssKiB();
   // About 4 s of cutting (the recording at 4× machine speed).
   ASSERT_EQ(run(std::string(DEXTWIN_CLI) + " replay " + recording.string() + " --server " +
                 serverUrl() + " --session slow --speed 4 > /dev/null"),
             0);
   std::this_thread::sleep_for(1s);
-  const long rss_after = rssKiB(server_->pid());
+  const long rss_after = server_->rssKiB();
   stop = true;
   for (auto& t : readers) t.join();
 

@@ -78,6 +78,15 @@ class ServerProcess {
     int status = 0;
     return waitpid(pid_, &status, WNOHANG) == 0;
   }
+  // Its resident memory (VmRSS, KiB), or -1 when it is not running.
+  long rssKiB() const {
+    std::ifstream in("/proc/" + std::to_string(pid_) + "/status");
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
+    }
+    return -1;
+  }
   std::string log() const {
     std::ifstream in(log_path_);
     std::stringstream s;

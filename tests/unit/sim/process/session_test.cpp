@@ -97,7 +97,7 @@ TEST(Recording, SamplesThePathAtTheFeedAndEndsOnItsLastPose) {
 // A turning pass is recorded at its own spindle speed and feed: the nose centre on the finished
 // radius plus the nose radius, the spindle angle rising 2 pi a revolution, and its vibration as
 // displacement series that tile the batches' time without gaps; streamed, it removes what the
-// offline pass removes.
+// offline pass removes (to 1e-12 relative: the same revolved cuts, measured equal here).
 TEST(Recording, TurningPassesCarryTheSpindleAngleAndTheirVibration) {
   const Scene scene = loadScene("turning.json");
   const TurningProcess& t = *scene.processes[0].turning;
@@ -153,11 +153,12 @@ TEST(Recording, TurningPassesCarryTheSpindleAngleAndTheirVibration) {
   EXPECT_NEAR(static_cast<double>(live->vibrationValues()), static_cast<double>(n * 5), 5.0);
   const Simulation offline = run(scene, kH);
   const double offline_mm3 = offline.stock_volume.mean_mm3 - measureVolume(offline.model).mean_mm3;
-  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-3);
+  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-12);
 }
 
 // The grinding scene's traverses (three wheels on three zones, 5 mm a revolution) recorded and
-// streamed remove what the offline passes remove (with the recording's spark-out revolution).
+// streamed remove what the offline passes remove (with the recording's dwell revolutions; equal
+// to 1e-12 relative at h = 0.25).
 TEST(Recording, GrindingTraversesStreamAsTheOfflinePasses) {
   const Scene scene = loadScene("grinding.json");
   auto batches = recordScene(scene, RecordOptions{});
@@ -171,7 +172,7 @@ TEST(Recording, GrindingTraversesStreamAsTheOfflinePasses) {
   const Simulation offline = run(scene, kH);
   const double offline_mm3 = offline.stock_volume.mean_mm3 - measureVolume(offline.model).mean_mm3;
   ASSERT_GT(offline_mm3, 0.0);
-  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-3);
+  EXPECT_NEAR(removedMm3(*live) / offline_mm3, 1.0, 1e-12);
 }
 
 // The pocket streamed as 2 kHz samples in batches of 100 cuts what the offline run of the same

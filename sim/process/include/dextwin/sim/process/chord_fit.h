@@ -10,7 +10,8 @@
 // last, moves a point at distance r from the start by at most r e along it and 2 r e across it.
 // When these bounds prove the fit, it is accepted without the visit; when they cannot, the exact
 // test decides (and renews the bounds). The answers are the exact test's: the bounds only ever
-// accept what it accepts (with a margin of 1e-9 of the tolerance for rounding).
+// accept what it accepts (with a margin of 1e-9 of the tolerance plus 1e-12 mm for rounding, so
+// that a tolerance of 0 always takes the exact test).
 #pragma once
 
 #include "dextwin/sim/core/math.h"
