@@ -30,7 +30,8 @@ void ChunkFlags::markRays(int k, int iu0, int iu1, int iv, int idx0, int idx1) {
   for (c[v] = v0; c[v] <= v1; ++c[v]) {
     for (c[u] = u0; c[u] <= u1; ++c[u]) {
       for (c[k] = k0; c[k] <= k1; ++c[k]) {
-        std::atomic_ref<std::uint8_t>(flags_[index(c)]).store(1, std::memory_order_relaxed);
+        std::atomic_ref<std::uint8_t>(flags_[index(c)])
+            .store(kDirty | kChanged, std::memory_order_relaxed);
       }
     }
   }
@@ -44,29 +45,45 @@ void ChunkFlags::markSpan(int k, int iu0, int iu1, int iv, double t_lo_mm, doubl
 }
 
 bool ChunkFlags::dirty(const glm::ivec3& chunk) const {
-  return flags_[index(chunk)] != 0;
+  return (flags_[index(chunk)] & kDirty) != 0;
 }
 
-std::vector<glm::ivec3> ChunkFlags::dirtyChunks() const {
+bool ChunkFlags::changed(const glm::ivec3& chunk) const {
+  return (flags_[index(chunk)] & kChanged) != 0;
+}
+
+std::vector<glm::ivec3> ChunkFlags::chunksWith(std::uint8_t flag) const {
   std::vector<glm::ivec3> out;
   for (int z = 0; z < dims_.z; ++z) {
     for (int y = 0; y < dims_.y; ++y) {
       for (int x = 0; x < dims_.x; ++x) {
-        if (flags_[index({x, y, z})] != 0) out.emplace_back(x, y, z);
+        if ((flags_[index({x, y, z})] & flag) != 0) out.emplace_back(x, y, z);
       }
     }
   }
   return out;
 }
 
+std::vector<glm::ivec3> ChunkFlags::dirtyChunks() const {
+  return chunksWith(kDirty);
+}
+
+std::vector<glm::ivec3> ChunkFlags::changedChunks() const {
+  return chunksWith(kChanged);
+}
+
 std::size_t ChunkFlags::dirtyCount() const {
-  std::size_t n = 0;
-  for (std::uint8_t f : flags_) n += f != 0;
-  return n;
+  return static_cast<std::size_t>(std::count_if(flags_.begin(), flags_.end(),
+                                                [](std::uint8_t f) { return (f & kDirty) != 0; }));
+}
+
+std::size_t ChunkFlags::changedCount() const {
+  return static_cast<std::size_t>(std::count_if(
+      flags_.begin(), flags_.end(), [](std::uint8_t f) { return (f & kChanged) != 0; }));
 }
 
 void ChunkFlags::clear() {
-  std::fill(flags_.begin(), flags_.end(), 0);
+  for (std::uint8_t& f : flags_) f &= static_cast<std::uint8_t>(~kDirty);
 }
 
 }  // namespace dextwin::sim

@@ -4,6 +4,9 @@
 // change to the dexels on some rays between some nodes marks every chunk whose mesh window
 // (chunk_window.h) reaches them, so re-meshing the marked chunks gives the same surface as
 // meshing everything. Marking is thread-safe.
+//
+// A second flag per chunk remembers every chunk ever marked (clear() leaves it): outside those
+// chunks the dexels, and so the mesh, are still the stock's (removed_volume.h measures only them).
 #pragma once
 
 #include "dextwin/sim/core/math.h"
@@ -31,9 +34,18 @@ class ChunkFlags {
   bool dirty(const glm::ivec3& chunk) const;
   std::vector<glm::ivec3> dirtyChunks() const;
   std::size_t dirtyCount() const;
+  // Marks no chunk dirty; the chunks changed since the stock stay so.
   void clear();
 
+  // Marked at least once since the stock.
+  bool changed(const glm::ivec3& chunk) const;
+  std::vector<glm::ivec3> changedChunks() const;
+  std::size_t changedCount() const;
+
  private:
+  static constexpr std::uint8_t kDirty = 1, kChanged = 2;
+
+  std::vector<glm::ivec3> chunksWith(std::uint8_t flag) const;
   std::size_t index(const glm::ivec3& c) const {
     return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x;
   }

@@ -36,6 +36,9 @@ class TriDexel {
   // The stock, as a lattice over its bounds; only a slot per ray is set up (no intervals stored).
   static Result<TriDexel> create(const Stock& stock, const TriDexelSettings& settings);
 
+  // The same lattice over the untouched stock: no cut records, no chunk changed.
+  TriDexel pristine() const { return TriDexel(stock_, frame_, chunks_.chunkCells()); }
+
   const GridFrame& frame() const { return frame_; }
   // The stock in lattice-local coordinates (workpiece position minus frame().origin_mm).
   const Stock& localStock() const { return local_stock_; }
