@@ -14,7 +14,9 @@
 #include "dextwin/sim/process/motion_plan.h"
 #include "dextwin/sim/process/simulation.h"
 #include "dextwin/sim/scene/scene_load.h"
+#include "dextwin/sim/surface/removed_volume.h"
 #include "exact_solid.h"
+#include "swept_tool_volume.h"
 
 #include <benchmark/benchmark.h>
 
@@ -83,6 +85,16 @@ CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel*
   return r;
 }
 
+// The removed volume as the report gives it (removed_volume.h) ...
+double removedVolume(const TriDexel& model, const Scene&, double, double) {
+  return measureRemovedVolume(model).removed_mm3;
+}
+
+// ... and as it gave it before: the mean of the three grids' midpoint rules.
+double dexelMeanRemoved(const TriDexel& model) {
+  return measureVolume(model.pristine()).mean_mm3 - measureVolume(model).mean_mm3;
+}
+
 // Set-up and cut times are the means over the benchmark's iterations.
 void report(benchmark::State& state, const CutRun& r, const TriDexel& model, double removed,
             double exact) {
@@ -96,12 +108,7 @@ void report(benchmark::State& state, const CutRun& r, const TriDexel& model, dou
   state.counters["B_per_dexel"] =
       static_cast<double>(model.bytes()) / static_cast<double>(model.dexelCount());
   state.counters["vol_err"] = (removed - exact) / exact;
-}
-
-double removedVolume(const TriDexel& model, const Scene& sc, double h, double offset) {
-  auto pristine =
-      TriDexel::create(sc.stock, {.resolution_mm = h, .grid_offset_cells = Vec3(offset)});
-  return measureVolume(*pristine).mean_mm3 - measureVolume(model).mean_mm3;
+  state.counters["dexel_mean_vol_err"] = (dexelMeanRemoved(model) - exact) / exact;
 }
 
 // Cuts the scene once per benchmark iteration; the model of the last run is left in `model`,
@@ -262,6 +269,58 @@ void BM_TiltedGeneralMethod(benchmark::State& state) {
   state.SetLabel("h=" + std::to_string(h).substr(0, 5));
 }
 BENCHMARK(BM_TiltedGeneralMethod)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Wherever the part sits: each end-mill kind slotting 19.4 mm along x across the top of a box
+// whose faces lie at no multiple of h, 3.173 mm deep, straight or tilted 20 degrees in the y-z
+// plane, at lattice offsets 0, 0.25, 0.5 and 0.75 (h = 0.1). The exact answer is
+// swept_tool_volume.h's; vol_err is the report's estimator, dexel_mean_vol_err the old one.
+void BM_OffsetTilt(benchmark::State& state) {
+  const double h = 0.1, depth = 3.173, from_x = 12.3, to_x = 31.7, y = 14.77, length = 20;
+  const double offset = 0.25 * static_cast<double>(state.range(2));
+  const double theta = state.range(1) != 0 ? 20 * std::numbers::pi / 180 : 0.0;
+  const double taper = 10 * std::numbers::pi / 180;
+  const Tool tools[] = {makeFlatEndMill(1, 4, length), makeBallEndMill(1, 4, length),
+                        makeBullNoseEndMill(1, 4, 1.5, length),
+                        makeTaperedEndMill(1, 1.5, taper, length)};
+  const RevolvedProfile profiles[] = {flatProfile(4, length), ballProfile(4, length),
+                                      bullNoseProfile(4, 1.5, length),
+                                      taperedProfile(1.5, taper, length)};
+  const auto kind = static_cast<std::size_t>(state.range(0));
+  const Stock stock(BoxShape{Vec3(1.37, 2.113, 0.71), Vec3(41.93, 27.457, 17.289)});
+  const Vec3 axis(0, -std::sin(theta), std::cos(theta));
+  const double tip_z = 17.289 - depth;
+  const std::vector<PlacedMove> placed = {{&tools[kind], rotationFromZ(axis),
+                                           Vec3(from_x, y, tip_z), Vec3(to_x, y, tip_z),
+                                           kFirstCutTag}};
+  double cut_ms = 0;
+  int runs = 0;
+  CutStats stats;
+  TriDexel model =
+      TriDexel::create(stock, {.resolution_mm = h, .grid_offset_cells = Vec3(offset)}).value();
+  for (auto _ : state) {
+    model =
+        TriDexel::create(stock, {.resolution_mm = h, .grid_offset_cells = Vec3(offset)}).value();
+    const auto t0 = std::chrono::steady_clock::now();
+    stats = Cutter().cut(model, placed);
+    cut_ms += ms(std::chrono::steady_clock::now() - t0);
+    ++runs;
+  }
+  const double exact = sweptRemovedMm3(profiles[kind], theta, depth, to_x - from_x);
+  const RemovedVolume removed = measureRemovedVolume(model);
+  state.counters["cut_ms"] = cut_ms / runs;
+  state.counters["general_rays"] = static_cast<double>(stats.general_rays);
+  state.counters["vol_err"] = (removed.removed_mm3 - exact) / exact;
+  state.counters["vol_bound"] = removed.error_bound_mm3 / exact;
+  state.counters["measure_ms"] = removed.ms;
+  state.counters["dexel_mean_vol_err"] = (dexelMeanRemoved(model) - exact) / exact;
+  static const char* const kNames[] = {"flat", "ball", "bull-nose", "tapered"};
+  state.SetLabel(std::string(kNames[kind]) + " tilt=" + (theta > 0 ? "20" : "0") +
+                 " offset=" + std::to_string(offset).substr(0, 4));
+}
+BENCHMARK(BM_OffsetTilt)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 1, 2, 3}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Moves that cut nothing: 10^4 short moves 10 mm above the pocket's stock.
 void BM_EmptyMoves(benchmark::State& state) {

@@ -3,6 +3,7 @@
 #include "dextwin/sim/kernel/surface_area.h"
 #include "dextwin/sim/kernel/volume.h"
 #include "dextwin/sim/surface/cluster_lod.h"
+#include "dextwin/sim/surface/removed_volume.h"
 #include "dextwin/sim/surface/surface_mesher.h"
 
 #include <boost/json/array.hpp>
@@ -125,6 +126,9 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
   const VolumeEstimate final = measureVolume(model);
   std::array<double, 3> removed;
   for (int k = 0; k < 3; ++k) removed[k] = stock.grid_mm3[k] - final.grid_mm3[k];
+  // The reported removed volume: second order wherever the part sits (removed_volume.h).
+  const RemovedVolume mesh_removed = measureRemovedVolume(model, {}, threads);
+  const double stock_mm3 = scene.stock.volumeMm3();
 
   std::size_t stored = 0;
   for (int k = 0; k < 3; ++k) stored += model.grid(k).storedIntervals();
@@ -146,10 +150,17 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
   r["axis_tolerance_mm"] = run.axis_tolerance_mm;
   r["axis_split_moves"] = run.plan.split_moves;
   r["axis_deviation_mm"] = run.plan.axis_deviation_mm;
-  r["stock_volume_mm3"] = stock.mean_mm3;
-  r["stock_volume_exact_mm3"] = scene.stock.volumeMm3();
-  r["removed_volume_mm3"] = stock.mean_mm3 - final.mean_mm3;
-  r["final_volume_mm3"] = final.mean_mm3;
+  r["stock_volume_mm3"] = stock_mm3;
+  r["stock_volume_exact_mm3"] = stock_mm3;
+  r["removed_volume_mm3"] = mesh_removed.removed_mm3;
+  r["final_volume_mm3"] = stock_mm3 - mesh_removed.removed_mm3;
+  r["volume_estimator"] =
+      boost::json::object{{"name", kRemovedVolumeEstimator},
+                          {"removed_error_bound_mm3", mesh_removed.error_bound_mm3},
+                          {"changed_chunks", mesh_removed.chunks},
+                          {"ms", mesh_removed.ms},
+                          {"dexel_mean_removed_mm3", stock.mean_mm3 - final.mean_mm3},
+                          {"dexel_stock_mm3", stock.mean_mm3}};
   r["removed_volume_by_grid_mm3"] = byGrid(removed);
   r["final_volume_by_grid_mm3"] = byGrid(final.grid_mm3);
   r["dexels"] = model.dexelCount();

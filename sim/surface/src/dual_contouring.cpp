@@ -4,12 +4,18 @@
 #include "qef.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace dextwin::sim {
 namespace {
+
+struct QuadVolumeTerms {
+  double gap_mm3 = 0, sag_mm3 = 0;
+};
 
 // In-place transpose of a 64 x 64 bit matrix: afterwards bit i of a[j] is what bit j of a[i] was.
 void transpose64(std::uint64_t a[64]) {
@@ -74,6 +80,44 @@ struct CornerComponentTable {
   }
 };
 constexpr CornerComponentTable kCornerComponents;
+
+// What a quad (triangles (a, b, c) and (a, c, d) of vertices with unit normals na ... nd) says
+// about the volume between itself and the true surface near the exact end it was made from
+// (`end`, outward normal `normal`, on an edge along k facing `outward` along it).
+//  - gap: the quad's area seen along the edge times the signed distance from the end to the quad
+//    along the edge, positive where the quad lies outside the material.
+//  - sag: the surface curves away from the quad by half its second fundamental form II(t) at a
+//    tangential offset t from the end; the vertex normals give II(t_i) ~ t_i . (n_i - n) at the
+//    corners, and over a quad the integral of t t^T is its area times the sum of t_i t_i^T over
+//    12, so the material the quad holds beyond the surface is area / 24 * sum t_i . (n_i - n)
+//    (positive where the material is convex, the quad then lying outside it).
+QuadVolumeTerms quadVolumeTerms(const Vec3& end, const Vec3& normal, int k, int outward,
+                                const std::array<Vec3, 4>& pos, const std::array<Vec3, 4>& nrm) {
+  QuadVolumeTerms out;
+  const int u = axisU(k), v = axisV(k);
+  double area_k = 0, area = 0, nearest = std::numeric_limits<double>::infinity(), inside = NAN;
+  for (const auto& [p, q, r] :
+       {std::tuple(pos[0], pos[1], pos[2]), std::tuple(pos[0], pos[2], pos[3])}) {
+    const Vec3 n = glm::cross(q - p, r - p);
+    area_k += 0.5 * std::abs(n[k]);
+    area += 0.5 * glm::length(n);
+    if (n[k] == 0.0) continue;
+    const double t = glm::dot(n, p - end) / n[k];
+    if (std::abs(t) < std::abs(nearest)) nearest = t;
+    // The end's projection inside the triangle (signed areas about it of one sign).
+    const auto side = [&](const Vec3& e0, const Vec3& e1) {
+      return (e0[u] - end[u]) * (e1[v] - end[v]) - (e0[v] - end[v]) * (e1[u] - end[u]);
+    };
+    const double s0 = side(p, q), s1 = side(q, r), s2 = side(r, p);
+    if ((s0 >= 0 && s1 >= 0 && s2 >= 0) || (s0 <= 0 && s1 <= 0 && s2 <= 0)) inside = t;
+  }
+  if (std::isfinite(nearest))
+    out.gap_mm3 = area_k * (std::isnan(inside) ? nearest : inside) * outward;
+  double bend = 0;
+  for (int i = 0; i < 4; ++i) bend += glm::dot(pos[i] - end, nrm[i] - normal);
+  out.sag_mm3 = area / 24.0 * bend;
+  return out;
+}
 
 }  // namespace
 
@@ -523,11 +567,22 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
     };
     const double split02 = std::min(agreement(0, 1, 2), agreement(0, 2, 3));
     const double split13 = std::min(agreement(0, 1, 3), agreement(1, 2, 3));
+    std::array<Vec3, 4> corner, corner_normal;
+    const int first = split02 >= split13 ? 0 : 1;  // the triangles fan from this corner
+    for (int d = 0; d < 4; ++d) {
+      corner[d] = pos[(first + d) % 4];
+      corner_normal[d] = glm::normalize(vertex_normals_[q[(first + d) % 4]]);
+    }
     if (split02 >= split13) {
       triangles_.insert(triangles_.end(), {x.tag, q[0], q[1], q[2], x.tag, q[0], q[2], q[3]});
     } else {
       triangles_.insert(triangles_.end(), {x.tag, q[0], q[1], q[3], x.tag, q[1], q[2], q[3]});
     }
+    const QuadVolumeTerms terms =
+        quadVolumeTerms(x.point, x.normal, x.axis, x.outward, corner, corner_normal);
+    mesh.volume_gap_mm3 += terms.gap_mm3;
+    mesh.volume_sag_mm3 += terms.sag_mm3;
+    mesh.volume_terms_abs_mm3 += std::abs(terms.gap_mm3) + std::abs(terms.sag_mm3);
     ++stats.quads;
   }
 

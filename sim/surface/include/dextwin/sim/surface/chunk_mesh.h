@@ -75,6 +75,15 @@ struct ChunkMesh {
   std::vector<std::uint32_t> indices;  // 3 per triangle, counter-clockwise seen from outside
   std::vector<TagRange> groups;        // the triangles by tag, ascending
   std::vector<MeshLod> lods;           // coarser levels, by increasing error
+  // How far the quads are from the true surface, as volume (mm^3, positive: the mesh holds
+  // material the solid does not), summed over the quads: `gap` at the exact dexel end each quad
+  // was made from (the quad's area seen along its edge times its distance from the end), `sag`
+  // from the surface's curvature across the quad (its vertex normals). Subtracting both from the
+  // mesh's volume leaves an error of higher order in h; abs sums their magnitudes per quad
+  // (removed_volume.h).
+  double volume_gap_mm3 = 0;
+  double volume_sag_mm3 = 0;
+  double volume_terms_abs_mm3 = 0;
 
   std::size_t triangleCount() const { return indices.size() / 3; }
   std::size_t vertexCount() const { return positions.size(); }

@@ -1,0 +1,50 @@
+// RemovedVolume: the volume a TriDexel lost to its cuts, measured on its dual-contouring mesh
+// (divergence theorem) over the chunks a cut changed, and only those.
+//
+// A chunk's mesh is a function of the dexels in its window (chunk_window.h), so outside the
+// changed chunks (ChunkFlags::changed) the model's mesh is the stock's. The stock's mesh volume
+// minus the model's is then the sum over the changed chunks of each chunk's signed volume
+// (triangles against one reference point) on the pristine lattice minus on the model; the stock's
+// faces and everything the cuts left alone cancel exactly.
+//
+// Why the mesh and not the dexel lengths: each grid's h^2 * (summed lengths) is the midpoint rule
+// across its rays, off by about h/2 times the area of every face that runs parallel to its rays
+// between two ray rows (an O(h) bias that depends on where the part sits in the lattice). The mesh
+// puts each vertex at the QEF minimiser of the exact ends and normals around it, so a flat face
+// sits where it is whatever its offset, sharp edges stay sharp, and curved faces are off by
+// O(h^2). error_bound_mm3 measures that directly: over every quad of the changed chunks (on both
+// lattices), the quad's area seen along its edge times the distance from the exact end it was
+// made from to the quad (ChunkMesh::end_gap_mm3). To leading order in h the volume between a
+// mesh and the true surface is the sum of those signed terms, so their absolute sum bounds it.
+#pragma once
+
+#include "dextwin/sim/kernel/tri_dexel.h"
+#include "dextwin/sim/surface/chunk_mesh.h"
+#include "dextwin/sim/surface/dual_contouring.h"
+
+#include <cstddef>
+
+namespace dextwin::sim {
+
+inline constexpr const char* kRemovedVolumeEstimator =
+    "dual-contouring mesh of the changed chunks, stock minus model (divergence theorem)";
+
+struct RemovedVolume {
+  double removed_mm3 = 0;       // corrected by the quads' gap and sag terms
+  double error_bound_mm3 = 0;   // see above
+  double mesh_removed_mm3 = 0;  // the meshes' volumes alone, uncorrected
+  double stock_mesh_mm3 = 0;    // the changed chunks' signed volume on the pristine lattice
+  double model_mesh_mm3 = 0;    // and on the model
+  std::size_t chunks = 0;       // changed chunks measured
+  double ms = 0;                // wall time
+};
+
+// `threads` workers contour the changed chunks, each twice (pristine and model).
+RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour = {},
+                                   int threads = 1);
+
+// The signed volume of a chunk mesh's triangles about reference_mm (world), mm^3: over chunks
+// that together close a surface, the volume it encloses whatever the reference.
+double chunkVolume(const ChunkMesh& mesh, const Vec3& reference_mm);
+
+}  // namespace dextwin::sim

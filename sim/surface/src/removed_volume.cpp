@@ -1,0 +1,76 @@
+#include "dextwin/sim/surface/removed_volume.h"
+
+#include "dextwin/sim/core/stopwatch.h"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
+namespace dextwin::sim {
+
+double chunkVolume(const ChunkMesh& mesh, const Vec3& reference_mm) {
+  const Vec3 shift = mesh.origin_mm - reference_mm;
+  double six_volume = 0.0;
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const Vec3 a = shift + Vec3(mesh.positions[mesh.indices[t]]);
+    const Vec3 b = shift + Vec3(mesh.positions[mesh.indices[t + 1]]);
+    const Vec3 c = shift + Vec3(mesh.positions[mesh.indices[t + 2]]);
+    six_volume += glm::dot(a, glm::cross(b, c));
+  }
+  return six_volume / 6.0;
+}
+
+RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour,
+                                   int threads) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RemovedVolume out;
+  const std::vector<glm::ivec3> changed = model.chunks().changedChunks();
+  out.chunks = changed.size();
+  if (changed.empty()) return out;
+  const TriDexel stock = model.pristine();
+  // The lattice's centre as the reference keeps the terms small wherever the part sits.
+  const Vec3 reference =
+      model.frame().origin_mm + 0.5 * Vec3(model.frame().cells) * model.frame().h_mm;
+
+  // Per chunk, summed in chunk order afterwards: the same figures whatever the thread count.
+  struct Sums {
+    double stock = 0, model = 0, stock_terms = 0, model_terms = 0, bound = 0;
+  };
+  std::vector<Sums> per_chunk(changed.size());
+  tbb::enumerable_thread_specific<ChunkContourer> contourers(
+      [&] { return ChunkContourer(contour); });
+  tbb::task_arena arena(std::max(1, threads));
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, changed.size(), 1), [&](const auto& r) {
+      ChunkContourer& contourer = contourers.local();
+      ContourStats stats;
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const ChunkMesh before = contourer.contour(stock, changed[i], stats);
+        const ChunkMesh after = contourer.contour(model, changed[i], stats);
+        per_chunk[i] = {chunkVolume(before, reference), chunkVolume(after, reference),
+                        before.volume_gap_mm3 + before.volume_sag_mm3,
+                        after.volume_gap_mm3 + after.volume_sag_mm3,
+                        before.volume_terms_abs_mm3 + after.volume_terms_abs_mm3};
+      }
+    });
+  });
+  double stock_terms = 0, model_terms = 0;
+  for (const Sums& s : per_chunk) {
+    out.stock_mesh_mm3 += s.stock;
+    out.model_mesh_mm3 += s.model;
+    stock_terms += s.stock_terms;
+    model_terms += s.model_terms;
+    out.error_bound_mm3 += s.bound;
+  }
+  out.mesh_removed_mm3 = out.stock_mesh_mm3 - out.model_mesh_mm3;
+  out.removed_mm3 = (out.stock_mesh_mm3 - stock_terms) - (out.model_mesh_mm3 - model_terms);
+  out.ms = msSince(t0);
+  return out;
+}
+
+}  // namespace dextwin::sim

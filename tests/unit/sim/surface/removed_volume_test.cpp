@@ -1,0 +1,129 @@
+// The removed volume (removed_volume.h) against exact answers wherever the part sits in the
+// lattice: every end-mill kind, straight and tilted, at lattice offsets 0, 0.25, 0.5 and 0.75,
+// with the box's faces and the tool's depth at heights that are no multiple of h.
+#include "dextwin/sim/surface/removed_volume.h"
+
+#include "dextwin/sim/kernel/volume.h"
+#include "dextwin/sim/process/simulation.h"
+#include "scene_runs.h"
+#include "swept_tool_volume.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+namespace dextwin::sim {
+namespace {
+
+// A box whose faces sit at no multiple of any h tried, and a move across its top.
+const Vec3 kBoxLo(1.37, 2.113, 0.71), kBoxHi(41.93, 27.457, 17.289);
+constexpr double kDepthMm = 3.173, kMoveY = 14.77, kFromX = 12.3, kToX = 31.7;
+constexpr double kToolLength = 20;
+
+struct ToolCase {
+  const char* name;
+  Tool tool;
+  RevolvedProfile profile;
+};
+
+std::vector<ToolCase> toolCases() {
+  return {
+      {"flat R4", makeFlatEndMill(1, 4, kToolLength), flatProfile(4, kToolLength)},
+      {"ball R4", makeBallEndMill(1, 4, kToolLength), ballProfile(4, kToolLength)},
+      {"bull-nose R4 r1.5", makeBullNoseEndMill(1, 4, 1.5, kToolLength),
+       bullNoseProfile(4, 1.5, kToolLength)},
+      {"tapered r1.5 10 deg", makeTaperedEndMill(1, 1.5, 10 * std::numbers::pi / 180, kToolLength),
+       taperedProfile(1.5, 10 * std::numbers::pi / 180, kToolLength)}};
+}
+
+struct Measured {
+  double exact_mm3 = 0, mesh_mm3 = 0, bound_mm3 = 0, dexel_mean_mm3 = 0;
+};
+
+Measured cutOnce(const ToolCase& c, double theta_rad, double h, double offset) {
+  Scene scene;
+  scene.name = "removed-volume";
+  scene.stock = Stock(BoxShape{kBoxLo, kBoxHi});
+  scene.tools.push_back(c.tool);
+  scene.processes.push_back({"cut", {1, {}}, std::nullopt, std::nullopt, std::nullopt});
+  const Vec3 axis(0, -std::sin(theta_rad), std::cos(theta_rad));
+  const double tip_z = kBoxHi.z - kDepthMm;
+  scene.processes[0].toolpath.poses = {{{kFromX, kMoveY, tip_z}, axis},
+                                       {{kToX, kMoveY, tip_z}, axis}};
+  const Simulation s = run(scene, h, 1, Vec3(offset));
+  Measured m;
+  m.exact_mm3 = sweptRemovedMm3(c.profile, theta_rad, kDepthMm, kToX - kFromX);
+  const RemovedVolume r = measureRemovedVolume(s.model);
+  m.mesh_mm3 = r.removed_mm3;
+  m.bound_mm3 = r.error_bound_mm3;
+  m.dexel_mean_mm3 = s.stock_volume.mean_mm3 - measureVolume(s.model).mean_mm3;
+  return m;
+}
+
+void expectWithin(double h, double tolerance) {
+  for (const ToolCase& c : toolCases()) {
+    for (const double theta_deg : {0.0, 20.0}) {
+      for (const double offset : {0.0, 0.25, 0.5, 0.75}) {
+        const Measured m = cutOnce(c, theta_deg * std::numbers::pi / 180, h, offset);
+        const double err = (m.mesh_mm3 - m.exact_mm3) / m.exact_mm3;
+        std::printf(
+            "h %.2f %-20s tilt %4.1f offset %.2f: exact %.4f mm^3, mesh %+.2e, "
+            "bound %.2e, dexel mean %+.2e (relative)\n",
+            h, c.name, theta_deg, offset, m.exact_mm3, err, m.bound_mm3 / m.exact_mm3,
+            (m.dexel_mean_mm3 - m.exact_mm3) / m.exact_mm3);
+        EXPECT_LT(std::abs(err), tolerance)
+            << c.name << ", tilt " << theta_deg << " deg, offset " << offset << ", h " << h;
+        // The bound the report gives holds (it is the uncorrected mesh's error, to leading order).
+        EXPECT_LE(std::abs(m.mesh_mm3 - m.exact_mm3), m.bound_mm3)
+            << c.name << ", tilt " << theta_deg << " deg, offset " << offset << ", h " << h;
+      }
+    }
+  }
+}
+
+TEST(RemovedVolume, WithinOneInTenThousandAtATenthOfAMillimetreWhereverThePartSits) {
+  expectWithin(0.1, 1e-4);
+}
+
+TEST(RemovedVolume, WithinFourInTenThousandAtTwoTenths) {
+  expectWithin(0.2, 4e-4);
+}
+
+TEST(RemovedVolume, TheDexelMeanIsBiasedWhenFacesFallBetweenRayRows) {
+  // What the report gave before: the mean of the three grids' midpoint rules. A flat floor and
+  // walls between ray rows leave it off by about h/2 times their area (here 5e-4 ... 2e-3).
+  const ToolCase flat = toolCases()[0];
+  const Measured m = cutOnce(flat, 0.0, 0.1, 0.5);
+  EXPECT_GT(std::abs(m.dexel_mean_mm3 - m.exact_mm3) / m.exact_mm3, 3e-4);
+  EXPECT_LT(std::abs(m.mesh_mm3 - m.exact_mm3) / m.exact_mm3, 1e-4);
+}
+
+TEST(RemovedVolume, NothingCutNothingRemoved) {
+  auto model = TriDexel::create(Stock(BoxShape{kBoxLo, kBoxHi}), {.resolution_mm = 0.25});
+  ASSERT_TRUE(model);
+  const RemovedVolume r = measureRemovedVolume(*model);
+  EXPECT_EQ(r.chunks, 0u);
+  EXPECT_EQ(r.removed_mm3, 0.0);
+}
+
+TEST(RemovedVolume, TheSameWhateverTheThreadCount) {
+  const ToolCase ball = toolCases()[1];
+  Scene scene;
+  scene.stock = Stock(BoxShape{kBoxLo, kBoxHi});
+  scene.tools.push_back(ball.tool);
+  scene.processes.push_back({"cut", {1, {}}, std::nullopt, std::nullopt, std::nullopt});
+  scene.processes[0].toolpath.poses = {{{kFromX, kMoveY, kBoxHi.z - kDepthMm}},
+                                       {{kToX, kMoveY + 5, kBoxHi.z - kDepthMm}}};
+  const Simulation s = run(scene, 0.2);
+  const RemovedVolume one = measureRemovedVolume(s.model, {}, 1);
+  const RemovedVolume four = measureRemovedVolume(s.model, {}, 4);
+  EXPECT_GT(one.chunks, 1u);
+  EXPECT_EQ(one.removed_mm3, four.removed_mm3);
+  EXPECT_EQ(one.error_bound_mm3, four.error_bound_mm3);
+}
+
+}  // namespace
+}  // namespace dextwin::sim
