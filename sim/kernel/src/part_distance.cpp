@@ -5,8 +5,14 @@
 namespace dextwin::sim {
 namespace {
 
+// The radial distance from the tool axis (std::hypot guards against overflow that no part in
+// this kernel's range can reach, and costs a third of the general method's time).
+double radialOf(const Vec3& x) {
+  return std::sqrt(x.x * x.x + x.y * x.y);
+}
+
 double distance(const Frustum& f, const Vec3& x, Vec3& grad) {
-  const double rho = std::hypot(x.x, x.y);
+  const double rho = radialOf(x);
   const Vec2 u = rho > 0.0 ? Vec2(x.x, x.y) / rho : Vec2(1, 0);
   // Outward unit normal of the lateral surface in (radial, axial) and its signed distance.
   const Vec2 n = glm::normalize(Vec2(f.z1 - f.z0, -(f.r1 - f.r0)));
@@ -26,10 +32,10 @@ double distance(const Frustum& f, const Vec3& x, Vec3& grad) {
 }
 
 double distance(const TorusDisk& t, const Vec3& x, Vec3& grad) {
-  const double rho = std::hypot(x.x, x.y);
+  const double rho = radialOf(x);
   const double radial = std::max(0.0, rho - t.a);
   const double h = x.z - t.zc;
-  const double d = std::hypot(radial, h);
+  const double d = std::sqrt(radial * radial + h * h);
   if (d > 0.0) {
     const Vec2 u = rho > 0.0 ? Vec2(x.x, x.y) / rho : Vec2(0.0);
     grad = Vec3(radial * u.x / d, radial * u.y / d, h / d);

@@ -579,13 +579,30 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       return n;
     }
     case Method::Capsule:
-    case Method::Polytope:
-    case Method::General: {
+    case Method::Polytope: {
       Vec3 p(0.0);
       p[gv] = v;
       for (int iu = lo; iu <= hi; ++iu) {
         p[gu] = frame.node(iu);
         if (intersect(p, out[n].hit)) out[n++].iu = iu;
+      }
+      return n;
+    }
+    case Method::General: {
+      // The row's plane meets the convex sweep in a convex set, so the rays that hit are
+      // consecutive: stop at the first miss after a hit. Each ray's search starts from its
+      // neighbour's span (warm start).
+      Vec3 p(0.0);
+      p[gv] = v;
+      const double a = bounds_.lo[ga] - 1.0, b = bounds_.hi[ga] + 1.0;
+      for (int iu = lo; iu <= hi; ++iu) {
+        p[gu] = frame.node(iu);
+        const SweepHit* near = n > 0 && out[n - 1].iu == iu - 1 ? &out[n - 1].hit : nullptr;
+        if (general_.intersect(p, ga, a, b, out[n].hit, near, 2.0 * frame.h_mm)) {
+          out[n++].iu = iu;
+        } else if (n > 0) {
+          break;
+        }
       }
       return n;
     }

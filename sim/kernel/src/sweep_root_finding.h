@@ -22,11 +22,19 @@ class SweepRootFinder {
   double value(const Vec3& x, Vec3& gradient) const;
 
   // The span of the ray through `point` along axis k inside the sweep, searched within [lo, hi],
-  // both outside the sweep.
-  bool intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit) const;
+  // both outside the sweep. With `near` (a neighbouring ray's span) each end's search starts
+  // `margin` beyond that span's end instead, moved further out until it is outside on the right
+  // side (G > 0 and falling toward the sweep), so Newton's method takes a few steps instead of
+  // many; the ends found are the same to the method's tolerance (1e-13 mm in G).
+  bool intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit,
+                 const SweepHit* near = nullptr, double margin = 0.0) const;
 
  private:
   bool end(Vec3 point, int k, double start, double stop, double dir, double& t, Vec3& n) const;
+  // A start for end(): `guess` moved by dir * margin away from the sweep, farther while it is
+  // not outside below the end searched (`bound` if that is never found).
+  double outsideStart(Vec3 point, int k, double guess, double bound, double dir,
+                      double margin) const;
 
   const ConvexPart* part_;
   Mat3 rotation_;

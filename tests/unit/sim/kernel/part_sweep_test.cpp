@@ -121,7 +121,8 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
 }
 
 // The cutter works row by row (intersectRow, with per-row invariants and reused spans); every ray
-// must get exactly what intersect() gives it, and no ray that intersect() hits may be skipped.
+// must get what intersect() gives it (exactly, or to 1e-10 mm for the warm-started general method),
+// and no ray that intersect() hits may be skipped.
 TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
   const std::vector<Case> cases = {
       {"planar", {0, 0, 1}, {12, 5, 0}},         {"plunge", {0, 0, 1}, {0, 0, -6}},
@@ -153,10 +154,20 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
               if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
                 const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
                 ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
-                EXPECT_EQ(h.t0, one.t0);
-                EXPECT_EQ(h.t1, one.t1);
-                EXPECT_EQ(h.n0, one.n0);
-                EXPECT_EQ(h.n1, one.n1);
+                if (sweep.method() == PartSweep::Method::General) {
+                  // A row's rays start their searches from their neighbour's span: the same
+                  // ends to the method's tolerance, not to the last bit (positions are stored
+                  // in steps of 3e-8 mm and more).
+                  EXPECT_NEAR(h.t0, one.t0, 1e-10);
+                  EXPECT_NEAR(h.t1, one.t1, 1e-10);
+                  EXPECT_LT(glm::length(h.n0 - one.n0), 1e-7);
+                  EXPECT_LT(glm::length(h.n1 - one.n1), 1e-7);
+                } else {
+                  EXPECT_EQ(h.t0, one.t0);
+                  EXPECT_EQ(h.t1, one.t1);
+                  EXPECT_EQ(h.n0, one.n0);
+                  EXPECT_EQ(h.n1, one.n1);
+                }
                 ++hits;
               } else {
                 EXPECT_FALSE(got) << toolKindName(tool.kind) << " " << c.name << " grid " << k
