@@ -12,10 +12,14 @@
 // between two ray rows (an O(h) bias that depends on where the part sits in the lattice). The mesh
 // puts each vertex at the QEF minimiser of the exact ends and normals around it, so a flat face
 // sits where it is whatever its offset, sharp edges stay sharp, and curved faces are off by
-// O(h^2). error_bound_mm3 measures that directly: over every quad of the changed chunks (on both
-// lattices), the quad's area seen along its edge times the distance from the exact end it was
-// made from to the quad (ChunkMesh::end_gap_mm3). To leading order in h the volume between a
-// mesh and the true surface is the sum of those signed terms, so their absolute sum bounds it.
+// O(h^2). Each quad then says how far it is from the true surface (ChunkMesh::volume_gap_mm3 and
+// volume_sag_mm3: its distance from the exact end it was made from, and the surface's curvature
+// across it); both are subtracted. error_bound_mm3 is the sum of their magnitudes over every quad
+// of the changed chunks on both lattices: the uncorrected mesh's error to leading order, which
+// the corrected figure is well inside.
+//
+// What the bound does not cover: features thinner than h (a wall or a sliver between two ray
+// rows), which the mesh can close over or drop; there the figure is the mesh's, not the bound's.
 #pragma once
 
 #include "dextwin/sim/kernel/tri_dexel.h"
