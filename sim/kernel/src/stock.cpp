@@ -299,6 +299,22 @@ Aabb Stock::bounds() const {
   return b;
 }
 
+std::map<std::uint32_t, double> Stock::faceAreasMm2() const {
+  if (const auto* box = std::get_if<BoxShape>(&shape_)) {
+    const Vec3 d = box->max_mm - box->min_mm;
+    return {{kBoxXMin, d.y * d.z}, {kBoxXMax, d.y * d.z}, {kBoxYMin, d.x * d.z},
+            {kBoxYMax, d.x * d.z}, {kBoxZMin, d.x * d.y}, {kBoxZMax, d.x * d.y}};
+  }
+  const auto& cyl = std::get<CylinderShape>(shape_);
+  const double r = cyl.radius_mm, ri = cyl.inner_radius_mm,
+               cap = std::numbers::pi * (r * r - ri * ri);
+  std::map<std::uint32_t, double> out{{kCylinderSide, 2 * std::numbers::pi * r * cyl.length_mm},
+                                      {kCylinderBase, cap},
+                                      {kCylinderTop, cap}};
+  if (ri > 0) out[kTubeBore] = 2 * std::numbers::pi * ri * cyl.length_mm;
+  return out;
+}
+
 double Stock::volumeMm3() const {
   if (const auto* box = std::get_if<BoxShape>(&shape_)) {
     const Vec3 d = box->max_mm - box->min_mm;

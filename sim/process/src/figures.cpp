@@ -1,6 +1,5 @@
 #include "dextwin/sim/process/figures.h"
 
-#include "dextwin/sim/kernel/surface_area.h"
 #include "dextwin/sim/kernel/volume.h"
 #include "dextwin/sim/surface/cluster_lod.h"
 #include "dextwin/sim/surface/removed_volume.h"
@@ -10,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <string_view>
 #include <utility>
@@ -127,13 +127,18 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
   std::array<double, 3> removed;
   for (int k = 0; k < 3; ++k) removed[k] = stock.grid_mm3[k] - final.grid_mm3[k];
   // The reported removed volume: second order wherever the part sits (removed_volume.h).
-  const RemovedVolume mesh_removed = measureRemovedVolume(model, {}, threads);
+  const RemovedVolume mesh_removed =
+      measureRemovedVolume(model, {}, threads, mesh != nullptr ? mesh->snapshot.get() : nullptr);
   const double stock_mm3 = scene.stock.volumeMm3();
 
   std::size_t stored = 0;
   for (int k = 0; k < 3; ++k) stored += model.grid(k).storedIntervals();
 
-  boost::json::array areas = areaReport(model, surfaceAreaByTag(model));
+  // Surface areas the same way: the stock's exact faces, changed where the cuts changed the mesh.
+  std::map<std::uint32_t, double> area_by_tag = scene.stock.faceAreasMm2();
+  for (const auto& [tag, change] : mesh_removed.area_change_mm2) area_by_tag[tag] += change;
+  std::erase_if(area_by_tag, [](const auto& a) { return std::abs(a.second) < 1e-9; });
+  boost::json::array areas = areaReport(model, area_by_tag);
 
   // Measuring: the stock's volume before the cut (in simulate) and the queries above.
   const double report_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

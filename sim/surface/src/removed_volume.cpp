@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <vector>
 
 namespace dextwin::sim {
@@ -25,8 +26,20 @@ double chunkVolume(const ChunkMesh& mesh, const Vec3& reference_mm) {
   return six_volume / 6.0;
 }
 
+void addChunkAreas(const ChunkMesh& mesh, double sign, std::map<std::uint32_t, double>& out) {
+  for (const TagRange& g : mesh.groups) {
+    double area = 0;
+    for (std::uint32_t t = g.first_index; t + 2 < g.first_index + g.index_count; t += 3) {
+      const Vec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
+          c(mesh.positions[mesh.indices[t + 2]]);
+      area += 0.5 * glm::length(glm::cross(b - a, c - a));
+    }
+    out[g.tag] += sign * area;
+  }
+}
+
 RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour,
-                                   int threads) {
+                                   int threads, const MeshSnapshot* current) {
   const auto t0 = std::chrono::steady_clock::now();
   RemovedVolume out;
   const std::vector<glm::ivec3> changed = model.chunks().changedChunks();
@@ -40,8 +53,25 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
   // Per chunk, summed in chunk order afterwards: the same figures whatever the thread count.
   struct Sums {
     double stock = 0, model = 0, stock_terms = 0, model_terms = 0, bound = 0;
+    std::map<std::uint32_t, double> areas;
+    bool reused = false;
+  };
+  // The current mesh's chunk at a chunk coordinate (its chunks are in chunk index order), or null
+  // when that chunk has no surface.
+  const glm::ivec3 dims = model.chunks().dims();
+  const auto indexOf = [&](const glm::ivec3& c) {
+    return (static_cast<std::size_t>(c.z) * dims.y + c.y) * dims.x + c.x;
+  };
+  const auto currentChunk = [&](const glm::ivec3& c) -> const ChunkMesh* {
+    const auto& list = current->chunks;
+    const auto it = std::lower_bound(list.begin(), list.end(), indexOf(c),
+                                     [&](const std::shared_ptr<const ChunkMesh>& m, std::size_t i) {
+                                       return indexOf(m->chunk) < i;
+                                     });
+    return it != list.end() && (*it)->chunk == c ? it->get() : nullptr;
   };
   std::vector<Sums> per_chunk(changed.size());
+  const ChunkMesh no_surface;  // a changed chunk the current mesh has no surface in
   tbb::enumerable_thread_specific<ChunkContourer> contourers(
       [&] { return ChunkContourer(contour); });
   tbb::task_arena arena(std::max(1, threads));
@@ -51,11 +81,22 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
       ContourStats stats;
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
         const ChunkMesh before = contourer.contour(stock, changed[i], stats);
-        const ChunkMesh after = contourer.contour(model, changed[i], stats);
-        per_chunk[i] = {chunkVolume(before, reference), chunkVolume(after, reference),
-                        before.volume_gap_mm3 + before.volume_sag_mm3,
-                        after.volume_gap_mm3 + after.volume_sag_mm3,
-                        before.volume_terms_abs_mm3 + after.volume_terms_abs_mm3};
+        ChunkMesh fresh;
+        const ChunkMesh* after = current != nullptr ? currentChunk(changed[i]) : nullptr;
+        if (current != nullptr && after == nullptr) after = &no_surface;
+        if (after == nullptr) {
+          fresh = contourer.contour(model, changed[i], stats);
+          after = &fresh;
+        }
+        Sums& out_i = per_chunk[i];
+        out_i.stock = chunkVolume(before, reference);
+        out_i.model = chunkVolume(*after, reference);
+        out_i.stock_terms = before.volume_gap_mm3 + before.volume_sag_mm3;
+        out_i.model_terms = after->volume_gap_mm3 + after->volume_sag_mm3;
+        out_i.bound = before.volume_terms_abs_mm3 + after->volume_terms_abs_mm3;
+        addChunkAreas(before, -1.0, out_i.areas);
+        addChunkAreas(*after, 1.0, out_i.areas);
+        out_i.reused = current != nullptr;
       }
     });
   });
@@ -66,6 +107,8 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
     stock_terms += s.stock_terms;
     model_terms += s.model_terms;
     out.error_bound_mm3 += s.bound;
+    for (const auto& [tag, area] : s.areas) out.area_change_mm2[tag] += area;
+    out.reused_chunks += s.reused ? 1 : 0;
   }
   out.mesh_removed_mm3 = out.stock_mesh_mm3 - out.model_mesh_mm3;
   out.removed_mm3 = (out.stock_mesh_mm3 - stock_terms) - (out.model_mesh_mm3 - model_terms);

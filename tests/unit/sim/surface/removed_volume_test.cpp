@@ -3,6 +3,7 @@
 // with the box's faces and the tool's depth at heights that are no multiple of h.
 #include "dextwin/sim/surface/removed_volume.h"
 
+#include "dextwin/sim/kernel/surface_area.h"
 #include "dextwin/sim/kernel/volume.h"
 #include "dextwin/sim/process/simulation.h"
 #include "scene_runs.h"
@@ -99,6 +100,44 @@ TEST(RemovedVolume, TheDexelMeanIsBiasedWhenFacesFallBetweenRayRows) {
   const Measured m = cutOnce(flat, 0.0, 0.1, 0.5);
   EXPECT_GT(std::abs(m.dexel_mean_mm3 - m.exact_mm3) / m.exact_mm3, 3e-4);
   EXPECT_LT(std::abs(m.mesh_mm3 - m.exact_mm3) / m.exact_mm3, 1e-4);
+}
+
+TEST(RemovedVolume, SurfaceAreasOfAFlatSlotWhereverItSits) {
+  // The flat end mill's slot: its floor is a stadium (2 R L + pi R^2), its walls 2 L d + 2 pi R d,
+  // and the box's top loses the stadium. Mesh areas of the changed chunks, the stock's exact
+  // faces elsewhere.
+  const ToolCase flat = toolCases()[0];
+  const double R = 4, L = kToX - kFromX, d = kDepthMm;
+  const double stadium = 2 * R * L + std::numbers::pi * R * R;
+  const double cut = stadium + 2 * L * d + 2 * std::numbers::pi * R * d;
+  const Vec3 box = kBoxHi - kBoxLo;
+  for (const double offset : {0.0, 0.25, 0.5, 0.75}) {
+    Scene scene;
+    scene.stock = Stock(BoxShape{kBoxLo, kBoxHi});
+    scene.tools.push_back(flat.tool);
+    scene.processes.push_back({"cut", {1, {}}, std::nullopt, std::nullopt, std::nullopt});
+    scene.processes[0].toolpath.poses = {{{kFromX, kMoveY, kBoxHi.z - d}},
+                                         {{kToX, kMoveY, kBoxHi.z - d}}};
+    const Simulation s = run(scene, 0.1, 1, Vec3(offset));
+    const RemovedVolume r = measureRemovedVolume(s.model);
+    double cut_area = 0;
+    for (const auto& [tag, area] : r.area_change_mm2) {
+      if (tag >= kFirstCutTag) cut_area += area;
+    }
+    const double top = box.x * box.y + r.area_change_mm2.at(kBoxZMax);
+    double dexel_cut = 0;  // what the report gave before: normal-weighted dexel ends
+    for (const auto& [tag, area] : surfaceAreaByTag(s.model)) {
+      if (tag >= kFirstCutTag) dexel_cut += area;
+    }
+    std::printf("offset %.2f: dexel-end cut area %+.2e\n", offset, (dexel_cut - cut) / cut);
+    std::printf("offset %.2f: cut %.5f (exact %.5f, %+.2e), top %.5f (exact %.5f, %+.2e)\n", offset,
+                cut_area, cut, (cut_area - cut) / cut, top, box.x * box.y - stadium,
+                (top - (box.x * box.y - stadium)) / (box.x * box.y - stadium));
+    EXPECT_NEAR(cut_area, cut, 2e-4 * cut) << offset;
+    EXPECT_NEAR(top, box.x * box.y - stadium, 1e-4 * (box.x * box.y - stadium)) << offset;
+    // The untouched faces are not in the change at all.
+    EXPECT_EQ(r.area_change_mm2.count(kBoxZMin), 0u);
+  }
 }
 
 TEST(RemovedVolume, NothingCutNothingRemoved) {

@@ -4,6 +4,7 @@
 #include "dextwin/sim/core/math.h"
 
 #include <cstdint>
+#include <map>
 #include <variant>
 
 namespace dextwin::sim {
@@ -61,6 +62,8 @@ class Stock {
   int latticeAxis() const { return lattice_axis_; }
   Aabb bounds() const;
   double volumeMm3() const;
+  // The exact area of each face, mm^2, by tag (StockFace).
+  std::map<std::uint32_t, double> faceAreasMm2() const;
   // The same stock moved by `offset_mm`.
   Stock translated(const Vec3& offset_mm) const;
 

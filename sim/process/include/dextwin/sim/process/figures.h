@@ -22,7 +22,8 @@ struct FigureTimings {
   double total_ms = 0;
 };
 
-// `mesh` may be null (no surface was measured).
+// `mesh` may be null (no surface was measured); when given it was measured on the run's model as
+// it is (measureMesh, default contour settings), and the removed volume reuses its chunks.
 boost::json::object figures(const Scene& scene, const Simulation& run, const MeshFigures* mesh,
                             const ProcessAnalyses& analyses, int threads,
                             const FigureTimings& timings);

@@ -27,6 +27,8 @@
 #include "dextwin/sim/surface/dual_contouring.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <map>
 
 namespace dextwin::sim {
 
@@ -39,13 +41,23 @@ struct RemovedVolume {
   double mesh_removed_mm3 = 0;  // the meshes' volumes alone, uncorrected
   double stock_mesh_mm3 = 0;    // the changed chunks' signed volume on the pristine lattice
   double model_mesh_mm3 = 0;    // and on the model
-  std::size_t chunks = 0;       // changed chunks measured
-  double ms = 0;                // wall time
+  // Per tag (stock face or cut record): the model's mesh area minus the pristine one's over the
+  // changed chunks, mm^2. The stock's exact face areas plus these are the part's surface areas,
+  // as second order as the volume (flat faces exact wherever they sit).
+  std::map<std::uint32_t, double> area_change_mm2;
+  std::size_t chunks = 0;         // changed chunks measured
+  std::size_t reused_chunks = 0;  // the model's side taken from `current`
+  double ms = 0;                  // wall time
 };
 
-// `threads` workers contour the changed chunks, each twice (pristine and model).
+// `threads` workers contour the changed chunks, each twice (pristine and model). `current`, when
+// given, must be the model's mesh as it is now, contoured with `contour` (a mesher's snapshot
+// with no chunk dirty since): its chunks stand in for the model's side, with the same figures.
 RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour = {},
-                                   int threads = 1);
+                                   int threads = 1, const MeshSnapshot* current = nullptr);
+
+// Triangle area per tag of a chunk mesh, added into `out`, mm^2, times `sign`.
+void addChunkAreas(const ChunkMesh& mesh, double sign, std::map<std::uint32_t, double>& out);
 
 // The signed volume of a chunk mesh's triangles about reference_mm (world), mm^3: over chunks
 // that together close a surface, the volume it encloses whatever the reference.
