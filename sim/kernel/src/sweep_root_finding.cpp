@@ -288,7 +288,7 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
       from_(from),
       move_tool_(glm::transpose(rotation) * move) {}
 
-double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
+double SweepRootFinder::value(const Vec3& x, Vec3& gradient, double* s_hint) const {
   const Vec3 y0 = inverse_ * (x - from_);
   if (const auto* f = std::get_if<Frustum>(&part_->shape)) {
     Vec3 grad;
@@ -308,22 +308,34 @@ double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
     q.slope = -glm::dot(q.grad, move_tool_);
     return q;
   };
-  Sample a = at(0.0);
-  if (!(glm::dot(move_tool_, move_tool_) > 0.0) || a.slope >= 0.0) {
-    gradient = rotation_ * a.grad;
-    return a.value;
+  Sample a{}, b{};
+  bool bracketed = false;
+  if (s_hint != nullptr && *s_hint > 0.0 && *s_hint < 1.0) {
+    constexpr double kHintBracket = 1e-3;
+    a = at(std::max(0.0, *s_hint - kHintBracket));
+    b = at(std::min(1.0, *s_hint + kHintBracket));
+    bracketed = a.slope < 0.0 && b.slope > 0.0;
   }
-  Sample b = at(1.0);
-  if (b.slope <= 0.0) {
-    gradient = rotation_ * b.grad;
-    return b.value;
+  if (!bracketed) {
+    a = at(0.0);
+    if (!(glm::dot(move_tool_, move_tool_) > 0.0) || a.slope >= 0.0) {
+      if (s_hint != nullptr) *s_hint = 0.0;
+      gradient = rotation_ * a.grad;
+      return a.value;
+    }
+    b = at(1.0);
+    if (b.slope <= 0.0) {
+      if (s_hint != nullptr) *s_hint = 1.0;
+      gradient = rotation_ * b.grad;
+      return b.value;
+    }
   }
   // Illinois regula falsi on the derivative, with a bisection step whenever the bracket fails to
   // halve in two steps: superlinear where phi is smooth, still bracketing where it is kinked.
   const double tiny_slope = 1e-14 * glm::length(move_tool_);
   double wa = a.slope, wb = b.slope;  // the secant's (Illinois-halved) end weights
   int side = 0;
-  double width = 1.0;
+  double width = b.s - a.s;
   for (int i = 0; i < kInnerIterations && b.s - a.s > 1e-15; ++i) {
     double c = (a.s * wb - b.s * wa) / (wb - wa);
     if (i % 2 == 1) {
@@ -352,6 +364,7 @@ double SweepRootFinder::value(const Vec3& x, Vec3& gradient) const {
   // mix of the two sides' gradients that keeps d/ds at zero (Danskin's theorem).
   const double lambda =
       b.slope - a.slope > 0.0 ? std::clamp(b.slope / (b.slope - a.slope), 0.0, 1.0) : 0.5;
+  if (s_hint != nullptr) *s_hint = 0.5 * (a.s + b.s);
   gradient = rotation_ * (lambda * a.grad + (1.0 - lambda) * b.grad);
   return std::min(a.value, b.value);
 }
@@ -361,7 +374,8 @@ bool SweepRootFinder::end(Vec3 point, int k, double start, double stop, double d
   t = start;
   point[k] = t;
   Vec3 grad;
-  double g = value(point, grad);
+  double s_hint = -1.0;  // the minimising s moves little between Newton steps
+  double g = value(point, grad, &s_hint);
   for (int i = 0; i < kOuterIterations && g > kConvergedMm; ++i) {
     const double slope = dir * grad[k];  // dG/dt along the search direction
     if (!(slope < 0.0)) return false;    // G no longer falls: the ray misses
@@ -369,7 +383,7 @@ bool SweepRootFinder::end(Vec3 point, int k, double start, double stop, double d
     if ((next - stop) * dir > 0.0) return false;
     point[k] = next;
     Vec3 grad_next;
-    const double g_next = value(point, grad_next);
+    const double g_next = value(point, grad_next, &s_hint);
     if (g_next < -1e-9) {
       // Rounding made the step overshoot: bisect between the last outside point and this one.
       double out = t, in = next;

@@ -19,7 +19,9 @@ class SweepRootFinder {
   SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& move);
 
   // G at x and its gradient (in the rays' frame).
-  double value(const Vec3& x, Vec3& gradient) const;
+  // s_hint, when given, carries the minimising s between calls at nearby points: a bracket of
+  // +-1e-3 about it is tried first (falling back to [0, 1]), and the new minimiser is left in it.
+  double value(const Vec3& x, Vec3& gradient, double* s_hint = nullptr) const;
 
   // The span of the ray through `point` along axis k inside the sweep, searched within [lo, hi],
   // both outside the sweep. With `near` (a neighbouring ray's span) each end's search starts
