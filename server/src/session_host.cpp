@@ -64,8 +64,12 @@ void SessionHost::post(Task task) {
 }
 
 boost::json::object SessionHost::figures(const sim::Session& session) const {
-  boost::json::object f =
-      sim::figures(scene_, session.simulation(), nullptr, *analyses(), 1, sim::FigureTimings{});
+  // The published surface is the model's own when no chunk is dirty since: the removed volume
+  // then contours only the pristine side.
+  const std::shared_ptr<const sim::MeshSnapshot> surface =
+      session.model().chunks().dirtyCount() == 0 ? session.snapshot() : nullptr;
+  boost::json::object f = sim::figures(scene_, session.simulation(), nullptr, *analyses(), 1,
+                                       sim::FigureTimings{}, surface.get());
   f["session"] = id_;
   f["version"] = session.version();
   f["trajectory_samples"] = session.trajectorySamples();

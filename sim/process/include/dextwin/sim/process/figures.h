@@ -24,8 +24,10 @@ struct FigureTimings {
 
 // `mesh` may be null (no surface was measured); when given it was measured on the run's model as
 // it is (measureMesh, default contour settings), and the removed volume reuses its chunks.
+// `surface`, when given (and `mesh` is not), is the model's current mesh as a session's mesher
+// published it (no chunk dirty since); the removed volume reuses its chunks the same way.
 boost::json::object figures(const Scene& scene, const Simulation& run, const MeshFigures* mesh,
                             const ProcessAnalyses& analyses, int threads,
-                            const FigureTimings& timings);
+                            const FigureTimings& timings, const MeshSnapshot* surface = nullptr);
 
 }  // namespace dextwin::sim
