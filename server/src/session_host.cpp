@@ -69,7 +69,7 @@ boost::json::object SessionHost::figures(const sim::Session& session) const {
   const std::shared_ptr<const sim::MeshSnapshot> surface =
       session.model().chunks().dirtyCount() == 0 ? session.snapshot() : nullptr;
   boost::json::object f = sim::figures(scene_, session.simulation(), nullptr, *analyses(), 1,
-                                       sim::FigureTimings{}, surface.get());
+                                       sim::FigureTimings{}, surface.get(), &pristine_chunks_);
   f["session"] = id_;
   f["version"] = session.version();
   f["trajectory_samples"] = session.trajectorySamples();

@@ -111,6 +111,8 @@ class SessionHost {
   const sim::Scene scene_;
   const HostOptions options_;
   sim::Session session_;  // the writer's alone
+  // The pristine lattice's chunk figures for the removed volume; figures() runs on the writer.
+  mutable sim::PristineChunkCache pristine_chunks_;
 
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;

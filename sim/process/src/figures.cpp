@@ -115,7 +115,8 @@ boost::json::array perProfile(const std::vector<ProfileTrace>& traces,
 
 boost::json::object figures(const Scene& scene, const Simulation& run, const MeshFigures* mesh,
                             const ProcessAnalyses& analyses, int threads,
-                            const FigureTimings& timings, const MeshSnapshot* surface) {
+                            const FigureTimings& timings, const MeshSnapshot* surface,
+                            PristineChunkCache* pristine) {
   const std::vector<RevolvingRun>& turning = analyses.revolving;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -127,8 +128,8 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
   std::array<double, 3> removed;
   for (int k = 0; k < 3; ++k) removed[k] = stock.grid_mm3[k] - final.grid_mm3[k];
   // The reported removed volume: second order wherever the part sits (removed_volume.h).
-  const RemovedVolume mesh_removed =
-      measureRemovedVolume(model, {}, threads, mesh != nullptr ? mesh->snapshot.get() : surface);
+  const RemovedVolume mesh_removed = measureRemovedVolume(
+      model, {}, threads, mesh != nullptr ? mesh->snapshot.get() : surface, pristine);
   const double stock_mm3 = scene.stock.volumeMm3();
 
   std::size_t stored = 0;
@@ -164,6 +165,7 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
                           {"removed_error_bound_mm3", mesh_removed.error_bound_mm3},
                           {"changed_chunks", mesh_removed.chunks},
                           {"reused_chunks", mesh_removed.reused_chunks},
+                          {"cached_chunks", mesh_removed.cached_chunks},
                           {"ms", mesh_removed.ms},
                           {"dexel_mean_removed_mm3", stock.mean_mm3 - final.mean_mm3},
                           {"dexel_stock_mm3", stock.mean_mm3}};

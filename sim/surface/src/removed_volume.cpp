@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace dextwin::sim {
@@ -39,23 +40,33 @@ void addChunkAreas(const ChunkMesh& mesh, double sign, std::map<std::uint32_t, d
 }
 
 RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour,
-                                   int threads, const MeshSnapshot* current) {
+                                   int threads, const MeshSnapshot* current,
+                                   PristineChunkCache* cache) {
   const auto t0 = std::chrono::steady_clock::now();
   RemovedVolume out;
   const std::vector<glm::ivec3> changed = model.chunks().changedChunks();
   out.chunks = changed.size();
   if (changed.empty()) return out;
-  const TriDexel stock = model.pristine();
   // The lattice's centre as the reference keeps the terms small wherever the part sits.
   const Vec3 reference =
       model.frame().origin_mm + 0.5 * Vec3(model.frame().cells) * model.frame().h_mm;
 
   // Per chunk, summed in chunk order afterwards: the same figures whatever the thread count.
   struct Sums {
-    double stock = 0, model = 0, stock_terms = 0, model_terms = 0, bound = 0;
-    std::map<std::uint32_t, double> areas;
-    bool reused = false;
+    double model = 0, model_terms = 0, model_abs = 0;
+    std::map<std::uint32_t, double> areas;  // the model's side
+    PristineChunk pristine;
+    bool reused = false, cached = false;
   };
+  if (cache != nullptr) {
+    const GridFrame& f = model.frame();
+    if (cache->frame.origin_mm != f.origin_mm || cache->frame.h_mm != f.h_mm ||
+        cache->frame.cells != f.cells || cache->chunk_cells != model.chunks().chunkCells()) {
+      cache->frame = f;
+      cache->chunk_cells = model.chunks().chunkCells();
+      cache->chunks.clear();
+    }
+  }
   // The current mesh's chunk at a chunk coordinate (its chunks are in chunk index order), or null
   // when that chunk has no surface.
   const glm::ivec3 dims = model.chunks().dims();
@@ -70,6 +81,13 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
                                      });
     return it != list.end() && (*it)->chunk == c ? it->get() : nullptr;
   };
+  // The pristine lattice costs a slot per ray: set up only when a chunk is not in the cache.
+  const bool all_cached =
+      cache != nullptr && std::all_of(changed.begin(), changed.end(), [&](const glm::ivec3& c) {
+        return cache->chunks.count(indexOf(c)) != 0;
+      });
+  const std::optional<TriDexel> stock =
+      all_cached ? std::nullopt : std::optional<TriDexel>(model.pristine());
   std::vector<Sums> per_chunk(changed.size());
   const ChunkMesh no_surface;  // a changed chunk the current mesh has no surface in
   tbb::enumerable_thread_specific<ChunkContourer> contourers(
@@ -80,7 +98,22 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
       ChunkContourer& contourer = contourers.local();
       ContourStats stats;
       for (std::size_t i = r.begin(); i != r.end(); ++i) {
-        const ChunkMesh before = contourer.contour(stock, changed[i], stats);
+        Sums& out_i = per_chunk[i];
+        const PristineChunk* known = nullptr;
+        if (cache != nullptr) {
+          const auto hit = cache->chunks.find(indexOf(changed[i]));
+          if (hit != cache->chunks.end()) known = &hit->second;
+        }
+        if (known != nullptr) {
+          out_i.pristine = *known;
+          out_i.cached = true;
+        } else {
+          const ChunkMesh before = contourer.contour(*stock, changed[i], stats);
+          out_i.pristine.volume_mm3 = chunkVolume(before, reference);
+          out_i.pristine.terms_mm3 = before.volume_gap_mm3 + before.volume_sag_mm3;
+          out_i.pristine.terms_abs_mm3 = before.volume_terms_abs_mm3;
+          addChunkAreas(before, 1.0, out_i.pristine.area_mm2);
+        }
         ChunkMesh fresh;
         const ChunkMesh* after = current != nullptr ? currentChunk(changed[i]) : nullptr;
         if (current != nullptr && after == nullptr) after = &no_surface;
@@ -88,27 +121,28 @@ RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings&
           fresh = contourer.contour(model, changed[i], stats);
           after = &fresh;
         }
-        Sums& out_i = per_chunk[i];
-        out_i.stock = chunkVolume(before, reference);
         out_i.model = chunkVolume(*after, reference);
-        out_i.stock_terms = before.volume_gap_mm3 + before.volume_sag_mm3;
         out_i.model_terms = after->volume_gap_mm3 + after->volume_sag_mm3;
-        out_i.bound = before.volume_terms_abs_mm3 + after->volume_terms_abs_mm3;
-        addChunkAreas(before, -1.0, out_i.areas);
+        out_i.model_abs = after->volume_terms_abs_mm3;
         addChunkAreas(*after, 1.0, out_i.areas);
         out_i.reused = current != nullptr;
       }
     });
   });
   double stock_terms = 0, model_terms = 0;
-  for (const Sums& s : per_chunk) {
-    out.stock_mesh_mm3 += s.stock;
+  for (std::size_t i = 0; i < per_chunk.size(); ++i) {
+    Sums& s = per_chunk[i];
+    out.stock_mesh_mm3 += s.pristine.volume_mm3;
     out.model_mesh_mm3 += s.model;
-    stock_terms += s.stock_terms;
+    stock_terms += s.pristine.terms_mm3;
     model_terms += s.model_terms;
-    out.error_bound_mm3 += s.bound;
+    out.error_bound_mm3 += s.pristine.terms_abs_mm3 + s.model_abs;
+    for (const auto& [tag, area] : s.pristine.area_mm2) out.area_change_mm2[tag] -= area;
     for (const auto& [tag, area] : s.areas) out.area_change_mm2[tag] += area;
     out.reused_chunks += s.reused ? 1 : 0;
+    out.cached_chunks += s.cached ? 1 : 0;
+    if (cache != nullptr && !s.cached)
+      cache->chunks.emplace(indexOf(changed[i]), std::move(s.pristine));
   }
   out.mesh_removed_mm3 = out.stock_mesh_mm3 - out.model_mesh_mm3;
   out.removed_mm3 = (out.stock_mesh_mm3 - stock_terms) - (out.model_mesh_mm3 - model_terms);

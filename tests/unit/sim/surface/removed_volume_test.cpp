@@ -140,6 +140,36 @@ TEST(RemovedVolume, SurfaceAreasOfAFlatSlotWhereverItSits) {
   }
 }
 
+TEST(RemovedVolume, ThePristineCacheGivesTheSameFigures) {
+  // A session keeps the pristine chunks' figures: after one move and then a second, the cached
+  // run reuses the first's chunks and gives exactly what measuring from scratch gives.
+  Scene scene;
+  scene.stock = Stock(BoxShape{kBoxLo, kBoxHi});
+  scene.tools.push_back(toolCases()[1].tool);
+  scene.processes.push_back({"cut", {1, {}}, std::nullopt, std::nullopt, std::nullopt});
+  const double z = kBoxHi.z - kDepthMm;
+  scene.processes[0].toolpath.poses = {{{kFromX, kMoveY, z}}, {{kToX, kMoveY, z}}};
+  const Simulation first = run(scene, 0.2);
+  scene.processes[0].toolpath.poses.push_back({{kToX, kMoveY + 6, z}});
+  const Simulation second = run(scene, 0.2);
+  PristineChunkCache cache;
+  const RemovedVolume a = measureRemovedVolume(first.model, {}, 1, nullptr, &cache);
+  EXPECT_EQ(a.cached_chunks, 0u);
+  EXPECT_EQ(cache.chunks.size(), a.chunks);
+  const RemovedVolume b = measureRemovedVolume(second.model, {}, 1, nullptr, &cache);
+  const RemovedVolume fresh = measureRemovedVolume(second.model);
+  EXPECT_GT(b.cached_chunks, 0u);
+  EXPECT_LT(b.cached_chunks, b.chunks);
+  EXPECT_EQ(b.removed_mm3, fresh.removed_mm3);
+  EXPECT_EQ(b.error_bound_mm3, fresh.error_bound_mm3);
+  EXPECT_EQ(b.area_change_mm2, fresh.area_change_mm2);
+  // Another lattice empties it.
+  const Simulation shifted = run(scene, 0.2, 1, Vec3(0.5));
+  const RemovedVolume c = measureRemovedVolume(shifted.model, {}, 1, nullptr, &cache);
+  EXPECT_EQ(c.cached_chunks, 0u);
+  EXPECT_EQ(cache.chunks.size(), c.chunks);
+}
+
 TEST(RemovedVolume, NothingCutNothingRemoved) {
   auto model = TriDexel::create(Stock(BoxShape{kBoxLo, kBoxHi}), {.resolution_mm = 0.25});
   ASSERT_TRUE(model);

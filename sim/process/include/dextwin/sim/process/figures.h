@@ -9,6 +9,7 @@
 #include "dextwin/sim/process/mesh_figures.h"
 #include "dextwin/sim/process/scene.h"
 #include "dextwin/sim/process/simulation.h"
+#include "dextwin/sim/surface/removed_volume.h"
 
 #include <boost/json/object.hpp>
 
@@ -26,8 +27,10 @@ struct FigureTimings {
 // it is (measureMesh, default contour settings), and the removed volume reuses its chunks.
 // `surface`, when given (and `mesh` is not), is the model's current mesh as a session's mesher
 // published it (no chunk dirty since); the removed volume reuses its chunks the same way.
+// `pristine`, when given, keeps the pristine lattice's chunk figures between calls (a session's).
 boost::json::object figures(const Scene& scene, const Simulation& run, const MeshFigures* mesh,
                             const ProcessAnalyses& analyses, int threads,
-                            const FigureTimings& timings, const MeshSnapshot* surface = nullptr);
+                            const FigureTimings& timings, const MeshSnapshot* surface = nullptr,
+                            PristineChunkCache* pristine = nullptr);
 
 }  // namespace dextwin::sim

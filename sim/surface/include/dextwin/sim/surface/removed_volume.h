@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <unordered_map>
 
 namespace dextwin::sim {
 
@@ -47,14 +48,33 @@ struct RemovedVolume {
   std::map<std::uint32_t, double> area_change_mm2;
   std::size_t chunks = 0;         // changed chunks measured
   std::size_t reused_chunks = 0;  // the model's side taken from `current`
+  std::size_t cached_chunks = 0;  // the pristine side taken from `cache`
   double ms = 0;                  // wall time
+};
+
+// What one chunk measures on the pristine lattice: it never changes, so a live session keeps it.
+struct PristineChunk {
+  double volume_mm3 = 0;     // signed, about the lattice's centre
+  double terms_mm3 = 0;      // its quads' gap + sag
+  double terms_abs_mm3 = 0;  // their magnitudes
+  std::map<std::uint32_t, double> area_mm2;
+};
+
+// The pristine chunks measured so far on one lattice, by chunk index; measureRemovedVolume
+// empties it when the lattice is another.
+struct PristineChunkCache {
+  GridFrame frame;
+  int chunk_cells = 0;
+  std::unordered_map<std::size_t, PristineChunk> chunks;
 };
 
 // `threads` workers contour the changed chunks, each twice (pristine and model). `current`, when
 // given, must be the model's mesh as it is now, contoured with `contour` (a mesher's snapshot
 // with no chunk dirty since): its chunks stand in for the model's side, with the same figures.
+// `cache`, when given, holds the pristine side across calls (contoured with `contour`).
 RemovedVolume measureRemovedVolume(const TriDexel& model, const ContourSettings& contour = {},
-                                   int threads = 1, const MeshSnapshot* current = nullptr);
+                                   int threads = 1, const MeshSnapshot* current = nullptr,
+                                   PristineChunkCache* cache = nullptr);
 
 // Triangle area per tag of a chunk mesh, added into `out`, mm^2, times `sign`.
 void addChunkAreas(const ChunkMesh& mesh, double sign, std::map<std::uint32_t, double>& out);
