@@ -86,7 +86,7 @@ CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel*
 }
 
 // The removed volume as the report gives it (removed_volume.h) ...
-double removedVolume(const TriDexel& model, const Scene&, double, double) {
+double removedVolume(const TriDexel& model) {
   return measureRemovedVolume(model).removed_mm3;
 }
 
@@ -134,7 +134,7 @@ void BM_Pocket(benchmark::State& state) {
   const Scene& sc = scene("pocket");
   TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
   const CutRun last = meanOfRuns(state, sc, h, threads, model);
-  report(state, last, model, removedVolume(model, sc, h, 0.0), kPocketRemovedMm3);
+  report(state, last, model, removedVolume(model), kPocketRemovedMm3);
   state.SetLabel("h=" + std::to_string(h).substr(0, 5) + " threads=" + std::to_string(threads));
 }
 
@@ -178,7 +178,7 @@ void BM_Scallops(benchmark::State& state) {
   const Scene& sc = scene("scallops");
   TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
   const CutRun last = meanOfRuns(state, sc, h, threads, model);
-  report(state, last, model, removedVolume(model, sc, h, 0.0), scallopsRemovedMm3());
+  report(state, last, model, removedVolume(model), scallopsRemovedMm3());
   double sampled, hermite;
   cuspErrors(model, sampled, hermite);  // offset 0: rays half a cell beside the cusps
   state.counters["cusp_err_um"] = sampled * 1e3;
@@ -228,7 +228,7 @@ void BM_Ramp(benchmark::State& state) {
   const double exact = 3000 + 250 * std::numbers::pi;
   state.counters["cut_ms"] = cut_ms / runs;
   state.counters["ray_tests_per_s"] = static_cast<double>(stats.ray_tests) / (cut_ms / runs * 1e-3);
-  state.counters["vol_err"] = (removedVolume(model, sc, h, 0.0) - exact) / exact;
+  state.counters["vol_err"] = (removedVolume(model) - exact) / exact;
   state.SetLabel("h=" + std::to_string(h).substr(0, 5));
 }
 BENCHMARK(BM_Ramp)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -257,7 +257,7 @@ void BM_TiltedGeneralMethod(benchmark::State& state) {
     cut_ms += cutOnce(sc, h, placed(50), model, stats);
     ++runs;
   }
-  const double long_removed = removedVolume(model, sc, h, 0.0);
+  const double long_removed = removedVolume(model);
   CutStats short_stats;
   cutOnce(sc, h, placed(20), model, short_stats);
   const double a = R, b = R * std::sin(theta), c = 1 - depth / b;
@@ -265,7 +265,7 @@ void BM_TiltedGeneralMethod(benchmark::State& state) {
   state.counters["cut_ms"] = cut_ms / runs;
   state.counters["general_rays_per_s"] =
       static_cast<double>(stats.general_rays) / (cut_ms / runs * 1e-3);
-  state.counters["vol_err"] = (long_removed - removedVolume(model, sc, h, 0.0) - exact) / exact;
+  state.counters["vol_err"] = (long_removed - removedVolume(model) - exact) / exact;
   state.SetLabel("h=" + std::to_string(h).substr(0, 5));
 }
 BENCHMARK(BM_TiltedGeneralMethod)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -139,15 +139,17 @@ struct FrustumSpan {
   Vec3 w0, w1;  // w at each end, tool frame (for the lateral normal)
 };
 
-bool frustumSweepSpan(const Frustum& f, const Vec3& y0, const Vec3& d, const Vec3& m,
-                      FrustumSpan& span) {
+enum class SpanResult { Hit, Miss, Degenerate };
+
+SpanResult frustumSweepSpan(const Frustum& f, const Vec3& y0, const Vec3& d, const Vec3& m,
+                            FrustumSpan& span) {
   double& t0 = span.t0;
   double& t1 = span.t1;
   const double dm_xy = d.x * m.x + d.y * m.y;
   const double dd_xy = d.x * d.x + d.y * d.y, mm_xy = m.x * m.x + m.y * m.y;
   // The ray along the move (w depends on t - s only up to a scale): no isolated extremes.
   const Vec3 dxm = glm::cross(d, m);
-  if (!(glm::dot(dxm, dxm) > 1e-18 * glm::dot(m, m))) return false;
+  if (!(glm::dot(dxm, dxm) > 1e-18 * glm::dot(m, m))) return SpanResult::Degenerate;
   const double beta = (f.r1 - f.r0) / (f.z1 - f.z0);
   // r(t, s) = rho0 + rho_t t + rho_s s.
   const double rho0 = f.r0 + beta * (y0.z - f.z0), rho_t = beta * d.z, rho_s = -beta * m.z;
@@ -275,7 +277,7 @@ bool frustumSweepSpan(const Frustum& f, const Vec3& y0, const Vec3& d, const Vec
     roots(a - b * b / c, e - b * g / c, h - g * g / c,
           [&](double t) { consider(t, -(b * t + g) / c, SpanEnd::Lateral); });
   }
-  return any && t0 < t1;
+  return any && t0 < t1 ? SpanResult::Hit : SpanResult::Miss;
 }
 
 }  // namespace
@@ -433,13 +435,16 @@ double SweepRootFinder::outsideStart(Vec3 point, int k, double guess, double bou
 bool SweepRootFinder::intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit,
                                 const SweepHit* near, double margin) const {
   if (const auto* f = std::get_if<Frustum>(&part_->shape)) {
-    // In closed form; the normals are G's gradients at the ends, as the iteration gives them.
+    // In closed form; the normals are the surfaces' at the ends (G's gradient at corners).
     Vec3 p = point;
     p[k] = 0.0;
     Vec3 axis(0.0);
     axis[k] = 1.0;
     FrustumSpan span;
-    if (frustumSweepSpan(*f, inverse_ * (p - from_), inverse_ * axis, move_tool_, span)) {
+    const SpanResult result =
+        frustumSweepSpan(*f, inverse_ * (p - from_), inverse_ * axis, move_tool_, span);
+    if (result == SpanResult::Miss) return false;
+    if (result == SpanResult::Hit) {
       hit.t0 = span.t0;
       hit.t1 = span.t1;
       const Vec2 lateral = glm::normalize(Vec2(f->z1 - f->z0, -(f->r1 - f->r0)));
@@ -483,10 +488,7 @@ bool SweepRootFinder::intersect(const Vec3& point, int k, double lo, double hi, 
       hit.n1 = normalAt(span.end1, span.w1, span.t1);
       return true;
     }
-    if (glm::dot(glm::cross(inverse_ * axis, move_tool_), glm::cross(inverse_ * axis, move_tool_)) >
-        1e-18 * glm::dot(move_tool_, move_tool_)) {
-      return false;  // not degenerate: a miss
-    }
+    // Degenerate (the ray along the move): the iteration below.
   }
   const double start_lo = near ? outsideStart(point, k, near->t0, lo, 1.0, margin) : lo;
   if (!end(point, k, start_lo, hi, 1.0, hit.t0, hit.n0)) return false;

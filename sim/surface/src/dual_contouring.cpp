@@ -527,9 +527,10 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
         static_cast<std::uint32_t>(c.cell.x);
     for (std::uint32_t q = 0; q < c.clusters; ++q) {
       const std::uint32_t v = c.first_vertex + q;
-      const Vec3& sum = vertex_normals_[v];
+      Vec3& normal = vertex_normals_[v];  // the cluster's sum, made unit here for the quads below
+      normal /= glm::length(normal);
       mesh.positions[v] = glm::vec3(c.position[vertex_component_[v]] - origin_local);
-      mesh.normals[v] = packNormal(glm::vec3(sum / glm::length(sum)));
+      mesh.normals[v] = packNormal(glm::vec3(normal));
       mesh.vertex_cells[v] = cell_key * kMaxCellComponents + vertex_component_[v];
     }
   }
@@ -571,7 +572,7 @@ ChunkMesh ChunkContourer::contour(const TriDexel& model, const glm::ivec3& chunk
     const int first = split02 >= split13 ? 0 : 1;  // the triangles fan from this corner
     for (int d = 0; d < 4; ++d) {
       corner[d] = pos[(first + d) % 4];
-      corner_normal[d] = glm::normalize(vertex_normals_[q[(first + d) % 4]]);
+      corner_normal[d] = vertex_normals_[q[(first + d) % 4]];
     }
     if (split02 >= split13) {
       triangles_.insert(triangles_.end(), {x.tag, q[0], q[1], q[2], x.tag, q[0], q[2], q[3]});

@@ -133,8 +133,9 @@ TEST(RemovedVolume, SurfaceAreasOfAFlatSlotWhereverItSits) {
     std::printf("offset %.2f: cut %.5f (exact %.5f, %+.2e), top %.5f (exact %.5f, %+.2e)\n", offset,
                 cut_area, cut, (cut_area - cut) / cut, top, box.x * box.y - stadium,
                 (top - (box.x * box.y - stadium)) / (box.x * box.y - stadium));
-    EXPECT_NEAR(cut_area, cut, 2e-4 * cut) << offset;
-    EXPECT_NEAR(top, box.x * box.y - stadium, 1e-4 * (box.x * box.y - stadium)) << offset;
+    // Measured within 1.0e-5 and 8e-6; the dexel ends were off by 4e-3 ... 1.1e-2.
+    EXPECT_NEAR(cut_area, cut, 5e-5 * cut) << offset;
+    EXPECT_NEAR(top, box.x * box.y - stadium, 5e-5 * (box.x * box.y - stadium)) << offset;
     // The untouched faces are not in the change at all.
     EXPECT_EQ(r.area_change_mm2.count(kBoxZMin), 0u);
   }

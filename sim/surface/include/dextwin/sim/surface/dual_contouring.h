@@ -114,7 +114,7 @@ class ChunkContourer {
   std::vector<std::int32_t> cell_slot_;  // window cell -> index in cells_, or -1
   std::vector<CellData> cells_;          // the first cell_count_ are this chunk's
   std::size_t cell_count_ = 0;
-  std::vector<Vec3> vertex_normals_;  // cluster normal sums
+  std::vector<Vec3> vertex_normals_;  // cluster normal sums, unit once the vertices are written
   std::vector<std::uint8_t> vertex_component_;
   std::vector<std::uint32_t> triangles_;  // tag, i0, i1, i2 per triangle before sorting
   std::vector<std::uint32_t> tag_list_, tag_fill_;
