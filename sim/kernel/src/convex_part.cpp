@@ -46,6 +46,40 @@ Aabb partBounds(const ConvexPart& part, const Mat3& rotation, const Vec3& positi
   return box;
 }
 
+std::optional<ConvexPart> partWithin(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
+                                     const Vec3& to, const Aabb& box) {
+  const auto* f = std::get_if<Frustum>(&part.shape);
+  if (f == nullptr) return part;
+  // A point at height z on the axis and radius rho <= r_max has world coordinate k within
+  // position[k] + axis[k] z +- r_max e_k (e_k as diskExtent's): a bound on z per axis.
+  const Vec3 axis = rotation[2];
+  const double r_max = std::max(f->r0, f->r1);
+  double z_lo = f->z0, z_hi = f->z1;
+  for (int k = 0; k < 3; ++k) {
+    const double e = diskExtent(r_max, axis, k);
+    const double p_lo = std::min(from[k], to[k]), p_hi = std::max(from[k], to[k]);
+    // The section at z can reach the box along k only if axis[k] z lies within [below, above].
+    const double below = box.lo[k] - p_hi - e, above = box.hi[k] - p_lo + e;
+    if (axis[k] > 0.0) {
+      z_lo = std::max(z_lo, below / axis[k]);
+      z_hi = std::min(z_hi, above / axis[k]);
+    } else if (axis[k] < 0.0) {
+      z_lo = std::max(z_lo, above / axis[k]);
+      z_hi = std::min(z_hi, below / axis[k]);
+    } else if (below > 0.0 || above < 0.0) {
+      return std::nullopt;
+    }
+  }
+  if (!(z_lo < z_hi)) return std::nullopt;
+  if (z_lo == f->z0 && z_hi == f->z1) return part;
+  const auto radius = [&](double z) {
+    return f->r0 + (f->r1 - f->r0) * (z - f->z0) / (f->z1 - f->z0);
+  };
+  ConvexPart cut = part;
+  cut.shape = Frustum{z_lo, z_hi, radius(z_lo), radius(z_hi)};
+  return cut;
+}
+
 double partReach(const ConvexPart& part) {
   if (const auto* f = std::get_if<Frustum>(&part.shape)) {
     return std::max(std::hypot(f->r0, f->z0), std::hypot(f->r1, f->z1));

@@ -9,6 +9,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <vector>
 
@@ -122,16 +123,28 @@ CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
     work_items += blocks[k];
   }
   tbb::task_arena arena(options_.threads);
+  // The lattice with a margin of two cells, so that a part's cut ends lie clear of every ray.
+  Aabb lattice;
+  for (int k = 0; k < 3; ++k) {
+    lattice.lo[k] = -2.0 * frame.h_mm;
+    lattice.hi[k] = frame.rayLength(k) + 2.0 * frame.h_mm;
+  }
 
   for (std::size_t first = 0; first < moves.size(); first += options_.batch_moves) {
     const std::size_t last = std::min(moves.size(), first + options_.batch_moves);
     std::vector<Setup> setups;
+    std::deque<ConvexPart> parts;  // the setups' parts, cut back to the lattice (stable addresses)
     std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(work_items));
     for (std::size_t mi = first; mi < last; ++mi) {
       const PlacedMove& move = moves[mi];
       const Vec3 from = model.toLocal(move.from_mm);
       const Vec3 to = model.toLocal(move.to_mm);
-      for (const ConvexPart& part : move.tool->parts) {
+      for (const ConvexPart& whole : move.tool->parts) {
+        // Only what can reach the lattice: a tilted tool's shank above the stock would otherwise
+        // widen its sweep's rows by the shank's lean.
+        auto within = partWithin(whole, move.rotation, from, to, lattice);
+        if (!within) continue;
+        const ConvexPart& part = parts.emplace_back(std::move(*within));
         for (int k = 0; k < 3; ++k) {
           PartSweep sweep(part, move.rotation, from, to, k);
           const Aabb& b = sweep.bounds();
