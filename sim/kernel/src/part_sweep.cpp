@@ -98,7 +98,10 @@ decltype(auto) visitRevolved(const ConvexPart& part, F&& f) {
 
 PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& to,
                      int ray_axis)
-    : part_(&part), ray_axis_(ray_axis), from_(from), general_(part, rotation, from, to - from) {
+    : part_(&part),
+      ray_axis_(ray_axis),
+      from_(from),
+      general_(part, rotation, from, to - from, ray_axis) {
   bounds_ = partBounds(part, rotation, from);
   bounds_.extend(partBounds(part, rotation, to));
   const Vec3 axis = rotation[2];
@@ -470,7 +473,7 @@ bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
       return polytopeAt(point, hit);
     case Method::General: {
       const int g = ray_axis_;
-      return general_.intersect(point, g, bounds_.lo[g] - 1.0, bounds_.hi[g] + 1.0, hit);
+      return general_.intersect(point, bounds_.lo[g] - 1.0, bounds_.hi[g] + 1.0, hit);
     }
   }
   return false;
@@ -591,14 +594,15 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
     case Method::General: {
       // The row's plane meets the convex sweep in a convex set, so the rays that hit are
       // consecutive: stop at the first miss after a hit. Each ray's search starts from its
-      // neighbour's span (warm start).
+      // neighbour's span (warm start), a frustum's from the pieces its neighbour's ends lay on.
       Vec3 p(0.0);
       p[gv] = v;
       const double a = bounds_.lo[ga] - 1.0, b = bounds_.hi[ga] + 1.0;
+      FrustumSweep::Hint hint;
       for (int iu = lo; iu <= hi; ++iu) {
         p[gu] = frame.node(iu);
         const SweepHit* near = n > 0 && out[n - 1].iu == iu - 1 ? &out[n - 1].hit : nullptr;
-        if (general_.intersect(p, ga, a, b, out[n].hit, near, 2.0 * frame.h_mm)) {
+        if (general_.intersect(p, a, b, out[n].hit, near, 2.0 * frame.h_mm, &hint)) {
           out[n++].iu = iu;
         } else if (n > 0) {
           break;

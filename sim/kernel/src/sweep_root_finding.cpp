@@ -121,174 +121,22 @@ double frustumSweepValue(const Frustum& f, const Vec3& y0, const Vec3& m, Vec3& 
   return best;
 }
 
-// The span of a ray inside a frustum's sweep in closed form. With w(t, s) = y0 + t d - s m (the
-// ray's point at t seen from the frustum at s along the move, tool frame), the sweep's points on
-// the ray are the t of the convex set F = {(t, s): s in [0, 1], z0 <= w.z <= z1, |w.xy| <=
-// r(w.z)}, r linear. The last condition is a conic, Q(t, s) <= 0 with r >= 0. F's extreme t lie
-// at corners of its lines (s = 0, 1; w.z = z0, z1), where a line meets the conic, or where the
-// conic's tangent runs along s (dQ/ds = 0): each at most a quadratic's root. False when the ray
-// misses, and when the set is degenerate (the ray along the move): the caller then iterates.
-// Where an extreme lies: on the lateral surface (at a pose or swept), on a cap, on a cap's rim
-// swept along the move, or at a corner or tie (Edge), whose normal the caller takes from G's
-// gradient.
-enum class SpanEnd { Lateral, Bottom, Top, BottomRim, TopRim, Edge };
-
-struct FrustumSpan {
-  double t0, t1;
-  SpanEnd end0, end1;
-  Vec3 w0, w1;  // w at each end, tool frame (for the lateral normal)
-};
-
-enum class SpanResult { Hit, Miss, Degenerate };
-
-SpanResult frustumSweepSpan(const Frustum& f, const Vec3& y0, const Vec3& d, const Vec3& m,
-                            FrustumSpan& span) {
-  double& t0 = span.t0;
-  double& t1 = span.t1;
-  const double dm_xy = d.x * m.x + d.y * m.y;
-  const double dd_xy = d.x * d.x + d.y * d.y, mm_xy = m.x * m.x + m.y * m.y;
-  // The ray along the move (w depends on t - s only up to a scale): no isolated extremes.
-  const Vec3 dxm = glm::cross(d, m);
-  if (!(glm::dot(dxm, dxm) > 1e-18 * glm::dot(m, m))) return SpanResult::Degenerate;
-  const double beta = (f.r1 - f.r0) / (f.z1 - f.z0);
-  // r(t, s) = rho0 + rho_t t + rho_s s.
-  const double rho0 = f.r0 + beta * (y0.z - f.z0), rho_t = beta * d.z, rho_s = -beta * m.z;
-  // Q = a t^2 + 2 b t s + c s^2 + 2 e t + 2 g s + h.
-  const double a = dd_xy - rho_t * rho_t, b = -dm_xy - rho_t * rho_s, c = mm_xy - rho_s * rho_s;
-  const double e = y0.x * d.x + y0.y * d.y - rho0 * rho_t;
-  const double g = -(y0.x * m.x + y0.y * m.y) - rho0 * rho_s;
-  const double h = y0.x * y0.x + y0.y * y0.y - rho0 * rho0;
-  const auto Q = [&](double t, double s) {
-    return (a * t + 2 * b * s + 2 * e) * t + (c * s + 2 * g) * s + h;
-  };
-  const double scale = std::max({1.0, std::abs(y0.x), std::abs(y0.y), std::abs(y0.z),
-                                 std::abs(f.z1), std::abs(f.r1), std::abs(f.r0)});
-  const double tol = 1e-10 * scale;
-  const auto zAt = [&](double t, double s) { return y0.z + t * d.z - s * m.z; };
-  const auto feasible = [&](double t, double s) {
-    if (s < -1e-12 || s > 1 + 1e-12) return false;
-    const double z = zAt(t, s);
-    if (z < f.z0 - tol || z > f.z1 + tol) return false;
-    const double r = rho0 + rho_t * t + rho_s * s;
-    if (r < -tol) return false;
-    return Q(t, s) <= tol * std::max(1.0, r) * 2.0;
-  };
-  bool any = false;
-  t0 = std::numeric_limits<double>::infinity();
-  t1 = -t0;
-  const double inner = 1e-9 * scale;  // strictly inside a constraint, not at an edge
-  const auto consider = [&](double t, double s, SpanEnd kind) {
-    if (!std::isfinite(t) || !feasible(t, s)) return;
-    any = true;
-    const double z = zAt(t, s);
-    if (kind == SpanEnd::Lateral && (z < f.z0 + inner || z > f.z1 - inner || s < 0.0 || s > 1.0)) {
-      kind = SpanEnd::Edge;
-    }
-    if ((kind == SpanEnd::Bottom || kind == SpanEnd::Top) &&
-        !(Q(t, s) < -inner * std::max(1.0, rho0 + rho_t * t + rho_s * s))) {
-      kind = SpanEnd::Edge;
-    }
-    if ((kind == SpanEnd::BottomRim || kind == SpanEnd::TopRim) && !(s > 1e-12 && s < 1 - 1e-12)) {
-      kind = SpanEnd::Edge;  // the rim at a pose: a corner
-    }
-    const Vec3 w = y0 + t * d - s * m;
-    if (t < t0) {
-      t0 = t;
-      span.end0 = kind;
-      span.w0 = w;
-    } else if (t == t0 && kind != span.end0) {
-      span.end0 = SpanEnd::Edge;
-    }
-    if (t > t1) {
-      t1 = t;
-      span.end1 = kind;
-      span.w1 = w;
-    } else if (t == t1 && kind != span.end1) {
-      span.end1 = SpanEnd::Edge;
-    }
-  };
-  // Roots of A u^2 + 2 B u + C = 0, each passed to `at(u)`.
-  const auto roots = [](double A, double B, double C, const auto& at) {
-    if (std::abs(A) <= 1e-300) {
-      if (B != 0.0) at(-C / (2 * B));
-      return;
-    }
-    const double disc = B * B - A * C;
-    if (disc < 0.0) {
-      // A graze within rounding still touches.
-      if (disc > -1e-12 * (B * B + std::abs(A * C))) at(-B / A);
-      return;
-    }
-    const double q = -(B + std::copysign(std::sqrt(disc), B));
-    if (q != 0.0) {
-      at(q / A);
-      at(C / q);
-    } else {
-      at(0.0);
-    }
-  };
-  // The lines, each as (t, s) = p + u v: s = 0 and s = 1 (u = t), and w.z = z0, z1.
-  struct Line {
-    double pt, ps, vt, vs;
-    SpanEnd cap;  // for the move's end lines: Lateral (they meet the conic on the lateral)
-  };
-  Line lines[4];
-  int line_count = 0;
-  lines[line_count++] = {0, 0, 1, 0, SpanEnd::Lateral};
-  lines[line_count++] = {0, 1, 1, 0, SpanEnd::Lateral};
-  for (const double zc : {f.z0, f.z1}) {
-    const SpanEnd cap = zc == f.z0 ? SpanEnd::Bottom : SpanEnd::Top;
-    // y0.z + t d.z - s m.z = zc.
-    if (std::abs(d.z) >= std::abs(m.z)) {
-      if (d.z == 0.0) continue;
-      lines[line_count++] = {(zc - y0.z) / d.z, 0, m.z / d.z, 1, cap};  // s = u
-    } else {
-      lines[line_count++] = {0, (y0.z - zc) / m.z, 1, d.z / m.z, cap};  // t = u
-    }
-  }
-  for (int i = 0; i < line_count; ++i) {
-    const Line& L = lines[i];
-    // Q(p + u v) = A u^2 + 2 B u + C.
-    const double A = a * L.vt * L.vt + 2 * b * L.vt * L.vs + c * L.vs * L.vs;
-    const double B =
-        a * L.pt * L.vt + b * (L.pt * L.vs + L.ps * L.vt) + c * L.ps * L.vs + e * L.vt + g * L.vs;
-    const double C = Q(L.pt, L.ps);
-    // A move's end line meets the conic on that pose's lateral surface; a cap line on the rim.
-    const SpanEnd on_conic = L.cap == SpanEnd::Lateral  ? SpanEnd::Lateral
-                             : L.cap == SpanEnd::Bottom ? SpanEnd::BottomRim
-                                                        : SpanEnd::TopRim;
-    roots(A, B, C, [&](double u) { consider(L.pt + u * L.vt, L.ps + u * L.vs, on_conic); });
-    for (int j = i + 1; j < line_count; ++j) {
-      const Line& M = lines[j];
-      const double det = L.vt * (-M.vs) - L.vs * (-M.vt);
-      if (std::abs(det) < 1e-300) continue;
-      // p_L + u v_L = p_M + w v_M.
-      const double rt = M.pt - L.pt, rs = M.ps - L.ps;
-      const double u = (rt * (-M.vs) - rs * (-M.vt)) / det;
-      // A move's end meeting a cap line: that pose's cap, inside its disk.
-      const SpanEnd kind =
-          L.cap == SpanEnd::Lateral && M.cap != SpanEnd::Lateral ? M.cap : SpanEnd::Edge;
-      consider(L.pt + u * L.vt, L.ps + u * L.vs, kind);
-    }
-  }
-  // dQ/ds = 0: b t + c s + g = 0; on Q = 0 where the conic's tangent runs along s.
-  if (std::abs(c) > 1e-300) {
-    // s = -(b t + g) / c; Q = (a - b^2/c) t^2 + 2 (e - b g / c) t + (h - g^2 / c).
-    roots(a - b * b / c, e - b * g / c, h - g * g / c,
-          [&](double t) { consider(t, -(b * t + g) / c, SpanEnd::Lateral); });
-  }
-  return any && t0 < t1 ? SpanResult::Hit : SpanResult::Miss;
-}
-
 }  // namespace
 
 SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
-                                 const Vec3& move)
+                                 const Vec3& move, int ray_axis)
     : part_(&part),
       rotation_(rotation),
       inverse_(glm::transpose(rotation)),
       from_(from),
-      move_tool_(glm::transpose(rotation) * move) {}
+      move_tool_(glm::transpose(rotation) * move),
+      ray_axis_(ray_axis) {
+  if (const auto* f = std::get_if<Frustum>(&part.shape)) {
+    Vec3 axis(0.0);
+    axis[ray_axis] = 1.0;
+    frustum_.emplace(*f, inverse_ * axis, move_tool_);
+  }
+}
 
 double SweepRootFinder::value(const Vec3& x, Vec3& gradient, double* s_hint) const {
   const Vec3 y0 = inverse_ * (x - from_);
@@ -432,63 +280,28 @@ double SweepRootFinder::outsideStart(Vec3 point, int k, double guess, double bou
   return bound;
 }
 
-bool SweepRootFinder::intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit,
-                                const SweepHit* near, double margin) const {
-  if (const auto* f = std::get_if<Frustum>(&part_->shape)) {
-    // In closed form; the normals are the surfaces' at the ends (G's gradient at corners).
+bool SweepRootFinder::intersect(const Vec3& point, double lo, double hi, SweepHit& hit,
+                                const SweepHit* near, double margin,
+                                FrustumSweep::Hint* hint) const {
+  const int k = ray_axis_;
+  if (frustum_) {
+    // In closed form; the normals are the surfaces' at the ends, G's gradient on edges.
     Vec3 p = point;
     p[k] = 0.0;
-    Vec3 axis(0.0);
-    axis[k] = 1.0;
-    FrustumSpan span;
-    const SpanResult result =
-        frustumSweepSpan(*f, inverse_ * (p - from_), inverse_ * axis, move_tool_, span);
-    if (result == SpanResult::Miss) return false;
-    if (result == SpanResult::Hit) {
-      hit.t0 = span.t0;
-      hit.t1 = span.t1;
-      const Vec2 lateral = glm::normalize(Vec2(f->z1 - f->z0, -(f->r1 - f->r0)));
-      const auto normalAt = [&](SpanEnd kind, const Vec3& w, double t) {
-        switch (kind) {
-          case SpanEnd::Lateral: {
-            const double rho = std::sqrt(w.x * w.x + w.y * w.y);
-            if (rho > 0.0) {
-              return rotation_ * Vec3(lateral.x * w.x / rho, lateral.x * w.y / rho, lateral.y);
-            }
-            break;
-          }
-          case SpanEnd::Bottom:
-            return rotation_ * Vec3(0, 0, -1);
-          case SpanEnd::Top:
-            return rotation_ * Vec3(0, 0, 1);
-          case SpanEnd::BottomRim:
-          case SpanEnd::TopRim: {
-            // The rim swept along the move: normal to the rim's tangent and to the move, on the
-            // side of the part's normals there (the lateral's and the cap's).
-            const double rho = std::sqrt(w.x * w.x + w.y * w.y);
-            const Vec3 tangent(-w.y, w.x, 0.0);
-            const Vec3 n = glm::cross(tangent, move_tool_);
-            const double len = glm::length(n);
-            if (rho > 0.0 && len > 1e-12 * rho * glm::length(move_tool_)) {
-              const Vec3 side = Vec3(lateral.x * w.x / rho, lateral.x * w.y / rho, lateral.y) +
-                                Vec3(0, 0, kind == SpanEnd::BottomRim ? -1.0 : 1.0);
-              return rotation_ * (glm::dot(n, side) >= 0.0 ? n / len : -n / len);
-            }
-            break;
-          }
-          case SpanEnd::Edge:
-            break;
-        }
-        Vec3 q = p, grad;
-        q[k] = t;
-        value(q, grad);
-        return glm::normalize(grad);
-      };
-      hit.n0 = normalAt(span.end0, span.w0, span.t0);
-      hit.n1 = normalAt(span.end1, span.w1, span.t1);
-      return true;
-    }
-    // Degenerate (the ray along the move): the iteration below.
+    FrustumSpanEnd a, b;
+    if (!frustum_->span(inverse_ * (p - from_), a, b, hint)) return false;
+    const auto normalAt = [&](const FrustumSpanEnd& end) {
+      if (!end.edge) return rotation_ * end.n;
+      Vec3 q = p, grad;
+      q[k] = end.t;
+      value(q, grad);
+      return glm::normalize(grad);
+    };
+    hit.t0 = a.t;
+    hit.t1 = b.t;
+    hit.n0 = normalAt(a);
+    hit.n1 = normalAt(b);
+    return true;
   }
   const double start_lo = near ? outsideStart(point, k, near->t0, lo, 1.0, margin) : lo;
   if (!end(point, k, start_lo, hi, 1.0, hit.t0, hit.n0)) return false;

@@ -5,31 +5,40 @@
 // convex function of t, so Newton's method started outside the sweep approaches each end
 // monotonically without overshooting; the inner minimum over s is found by bisection on the sign
 // of its derivative. The envelope theorem gives G's gradient: phi's gradient at the minimising s,
-// which is also the sweep's outward normal at the end found.
+// which is also the sweep's outward normal at the end found. Frusta's spans are in closed form
+// (frustum_sweep.h); G (in closed form for them too) still gives their normals on edges.
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
+#include "frustum_sweep.h"
 #include "sweep_hit.h"
+
+#include <optional>
 
 namespace dextwin::sim {
 
 class SweepRootFinder {
  public:
-  // `rotation` turns the tool frame into the frame of `from`, `move` and the rays.
-  SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& move);
+  // `rotation` turns the tool frame into the frame of `from`, `move` and the rays, which run along
+  // axis `ray_axis`.
+  SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& move,
+                  int ray_axis);
 
   // G at x and its gradient (in the rays' frame).
   // s_hint, when given, carries the minimising s between calls at nearby points: a bracket of
   // +-1e-3 about it is tried first (falling back to [0, 1]), and the new minimiser is left in it.
   double value(const Vec3& x, Vec3& gradient, double* s_hint = nullptr) const;
 
-  // The span of the ray through `point` along axis k inside the sweep, searched within [lo, hi],
+  // The span of the ray through `point` inside the sweep, searched within [lo, hi],
   // both outside the sweep. With `near` (a neighbouring ray's span) each end's search starts
   // `margin` beyond that span's end instead, moved further out until it is outside on the right
   // side (G > 0 and falling toward the sweep), so Newton's method takes a few steps instead of
   // many; the ends found are the same to the method's tolerance (1e-13 mm in G).
-  bool intersect(const Vec3& point, int k, double lo, double hi, SweepHit& hit,
-                 const SweepHit* near = nullptr, double margin = 0.0) const;
+  // Frusta's spans are closed-form (frustum_sweep.h) and take `hint` instead, from and for the
+  // row's previous ray.
+  bool intersect(const Vec3& point, double lo, double hi, SweepHit& hit,
+                 const SweepHit* near = nullptr, double margin = 0.0,
+                 FrustumSweep::Hint* hint = nullptr) const;
 
  private:
   bool end(Vec3 point, int k, double start, double stop, double dir, double& t, Vec3& n) const;
@@ -43,6 +52,8 @@ class SweepRootFinder {
   Mat3 inverse_;
   Vec3 from_;
   Vec3 move_tool_;  // the move in the tool frame
+  int ray_axis_;
+  std::optional<FrustumSweep> frustum_;  // a frustum's closed form for these rays
 };
 
 }  // namespace dextwin::sim

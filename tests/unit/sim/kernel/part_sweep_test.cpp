@@ -44,7 +44,25 @@ struct Tally {
   int compared = 0;
   int hits = 0;
   double max_err = 0;
+  int normals = 0;  // ends where the reference is smooth enough to give a normal
+  double max_normal_err = 0;
 };
+
+// The reference's gradient at x by central differences; false where the one-sided differences
+// disagree (an edge or corner of the sweep, where no single normal is right).
+bool smoothGradient(const ReferenceSweep& ref, const Vec3& x, Vec3& gradient) {
+  constexpr double kStep = 1e-6;
+  const double here = ref.phi(x);
+  for (int i = 0; i < 3; ++i) {
+    Vec3 a = x, b = x;
+    a[i] += kStep;
+    b[i] -= kStep;
+    const double fa = ref.phi(a), fb = ref.phi(b);
+    if (std::abs((fa - here) - (here - fb)) > 1e-3 * kStep) return false;
+    gradient[i] = (fa - fb) / (2 * kStep);
+  }
+  return glm::length(gradient) > 0.5;
+}
 
 void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rng, Tally& tally) {
   const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
@@ -90,6 +108,17 @@ void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rn
       EXPECT_NEAR(glm::length(hit.n1), 1.0, 1e-9) << what;
       EXPECT_LE(hit.n0[ray_axis], 1e-9) << what;
       EXPECT_GE(hit.n1[ray_axis], -1e-9) << what;
+      // Where the sweep is smooth at an end, its normal is the reference's gradient there.
+      for (const auto& [t, n] : {std::pair{hit.t0, hit.n0}, std::pair{hit.t1, hit.n1}}) {
+        Vec3 at_end = p;
+        at_end[ray_axis] = t;
+        Vec3 gradient;
+        if (!smoothGradient(ref, at_end, gradient)) continue;
+        ++tally.normals;
+        const double off = glm::length(n - glm::normalize(gradient));
+        tally.max_normal_err = std::max(tally.max_normal_err, off);
+        EXPECT_LT(off, 1e-4) << what << " at t = " << t;
+      }
     }
   }
 }
@@ -115,8 +144,10 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
       for (int k = 0; k < 3; ++k) compareRays(tool, c, k, rng, tally);
     }
     EXPECT_GT(tally.hits, tally.compared / 5) << toolKindName(tool.kind) << ": too few rays hit";
-    std::printf("%-20s %5d rays, %5d hits, max end error %.3g mm\n", toolKindName(tool.kind),
-                tally.compared, tally.hits, tally.max_err);
+    EXPECT_GT(tally.normals, tally.hits / 2) << toolKindName(tool.kind) << ": too few normals";
+    std::printf("%-20s %5d rays, %5d hits, max end error %.3g mm, %d normals within %.3g\n",
+                toolKindName(tool.kind), tally.compared, tally.hits, tally.max_err, tally.normals,
+                tally.max_normal_err);
   }
 }
 
@@ -180,6 +211,60 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
     }
   }
   EXPECT_GT(hits, rays / 50);
+}
+
+// A part cut back to a box (partWithin) sweeps the same spans inside the box as the whole part: a
+// long flat end mill tilted 20 and 70 degrees, moving across and into a box that holds its lower
+// few millimetres, seen along every axis.
+TEST(PartSweep, PartCutBackToABoxSweepsTheSameInsideIt) {
+  const Tool tool = makeFlatEndMill(1, 4, 40);
+  const Aabb box{Vec3(-10, -10, -5), Vec3(30, 10, 3)};
+  std::mt19937 rng(20261224);
+  int compared = 0, cut_back = 0;
+  for (const double degrees : {20.0, 70.0}) {
+    const double theta = degrees * std::numbers::pi / 180;
+    const Mat3 rot = rotationFromZ(Vec3(0, -std::sin(theta), std::cos(theta)));
+    const Vec3 from(0, 0, -2), to(15, 2, -3);
+    for (const ConvexPart& whole : tool.parts) {
+      const auto within = partWithin(whole, rot, from, to, box);
+      if (!within) continue;
+      const auto& f0 = std::get<Frustum>(whole.shape);
+      const auto& f1 = std::get<Frustum>(within->shape);
+      if (f1.z1 < f0.z1) ++cut_back;
+      EXPECT_GE(f1.z0, f0.z0);
+      for (int k = 0; k < 3; ++k) {
+        const PartSweep a(whole, rot, from, to, k), b(*within, rot, from, to, k);
+        const int u = axisU(k), v = axisV(k);
+        std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
+        for (int r = 0; r < 200; ++r) {
+          Vec3 p(0.0);
+          p[u] = du(rng);
+          p[v] = dv(rng);
+          SweepHit ha, hb;
+          const bool ga = a.intersect(p, ha), gb = b.intersect(p, hb);
+          // Clipped to the box along the ray, the spans agree.
+          const double lo = box.lo[k], hi = box.hi[k];
+          const bool ina = ga && ha.t1 > lo && ha.t0 < hi, inb = gb && hb.t1 > lo && hb.t0 < hi;
+          ASSERT_EQ(ina, inb) << degrees << " deg, ray "
+                              << "xyz"[k];
+          if (!ina) continue;
+          ++compared;
+          EXPECT_NEAR(std::max(ha.t0, lo), std::max(hb.t0, lo), 1e-9);
+          EXPECT_NEAR(std::min(ha.t1, hi), std::min(hb.t1, hi), 1e-9);
+          if (ha.t0 > lo) {
+            EXPECT_LT(glm::length(ha.n0 - hb.n0), 1e-9);
+          }
+          if (ha.t1 < hi) {
+            EXPECT_LT(glm::length(ha.n1 - hb.n1), 1e-9);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(cut_back, 0);
+  EXPECT_GT(compared, 300);
+  // A part that cannot reach the box at all is dropped.
+  EXPECT_FALSE(partWithin(tool.parts[0], Mat3(1.0), Vec3(0, 0, 50), Vec3(5, 0, 50), box));
 }
 
 TEST(PartSweep, RayTangentToBallTouchesAtOnePoint) {
