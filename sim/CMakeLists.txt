@@ -36,7 +36,7 @@ dextwin_sim_room(core
 dextwin_sim_room(kernel
   SOURCES chunk_flags.cpp convex_part.cpp cutter.cpp dexel_grid.cpp grid_frame.cpp
           interval_arena.cpp normal_codec.cpp page_buffer.cpp part_distance.cpp part_sweep.cpp
-          frustum_sweep.cpp point_query.cpp polygon.cpp revolved_cut.cpp revolved_profile.cpp stock.cpp
+          frustum_sweep.cpp point_query.cpp polygon.cpp revolved_cut.cpp torus_sweep.cpp revolved_profile.cpp stock.cpp
           surface_area.cpp sweep_root_finding.cpp tool.cpp tri_dexel.cpp volume.cpp
   PUBLIC dextwin_sim_core
   PRIVATE TBB::tbb)

@@ -69,6 +69,7 @@ FrustumSweep::FrustumSweep(const Frustum& f, const Vec3& d, const Vec3& m) : f_(
   cap_a_ = a_ * cap_vt_ * cap_vt_ + 2 * b_ * cap_vt_ * cap_vs_ + c_ * cap_vs_ * cap_vs_;
   tangent_ = std::abs(c_) > 1e-300;
   tangent_a_ = tangent_ ? a_ - b_ * b_ / c_ : 0.0;
+  scale_ = std::max({1.0, std::abs(f.z1), std::abs(f.r1), std::abs(f.r0)});
 }
 
 Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
@@ -102,7 +103,8 @@ Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
   return Vec3(0.0);
 }
 
-bool FrustumSweep::span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, Hint* hint) const {
+bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint,
+                        const Need& need) const {
   const Frustum& f = f_;
   const double rho0 = f.r0 + beta_ * (y0.z - f.z0);
   // Q = a t^2 + 2 b t s + c s^2 + 2 e t + 2 g s + h.
@@ -112,20 +114,21 @@ bool FrustumSweep::span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, 
   const auto Q = [&](double t, double s) {
     return (a_ * t + 2 * b_ * s + 2 * e) * t + (c_ * s + 2 * g) * s + h;
   };
-  const double scale = std::max({1.0, std::abs(y0.x), std::abs(y0.y), std::abs(y0.z),
-                                 std::abs(f.z1), std::abs(f.r1), std::abs(f.r0)});
+  const double scale = std::max({scale_, std::abs(y0.x), std::abs(y0.y), std::abs(y0.z)});
   const double tol = 1e-10 * scale;
   const double inner = 1e-9 * scale;  // strictly inside a constraint, not at an edge
   const double tie = 1e-12 * scale;
   const auto zAt = [&](double t, double s) { return y0.z + t * d_.z - s * m_.z; };
   const auto rAt = [&](double t, double s) { return rho0 + rho_t_ * t + rho_s_ * s; };
-  const auto feasible = [&](double t, double s) {
+  // Whether (t, s) lies in F, to rounding; z, r and Q there when it does.
+  const auto feasible = [&](double t, double s, double& z, double& r, double& q) {
     if (!std::isfinite(t) || s < -1e-12 || s > 1 + 1e-12) return false;
-    const double z = zAt(t, s);
+    z = zAt(t, s);
     if (z < f.z0 - tol || z > f.z1 + tol) return false;
-    const double r = rAt(t, s);
+    r = rAt(t, s);
     if (r < -tol) return false;
-    return Q(t, s) <= tol * std::max(1.0, r) * 2.0;
+    q = Q(t, s);
+    return q <= tol * std::max(1.0, r) * 2.0;
   };
 
   // The constraints' outward gradients in (t, s), for the optimality test: s >= 0, s <= 1,
@@ -138,9 +141,10 @@ bool FrustumSweep::span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, 
   const auto extreme = [&](int end, const Vec2& g1, const Vec2* g2) {
     const double x = end == 1 ? 1.0 : -1.0;
     if (g2 == nullptr) return x * g1.x > 0.0;  // a tangent point: g1 runs along t
+    // The multipliers x g2.y / det and -x g1.y / det must not be negative.
     const double det = g1.x * g2->y - g1.y * g2->x;
     if (det == 0.0) return false;
-    return x * g2->y / det >= 0.0 && -x * g1.y / det >= 0.0;
+    return x * g2->y * det >= 0.0 && -x * g1.y * det >= 0.0;
   };
 
   Best ends[2];       // the lower end and the upper one
@@ -175,13 +179,12 @@ bool FrustumSweep::span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, 
   int found[2] = {-1, -1};
   // A candidate at (t, s) on the constraints c1 and c2 (kCone twice: a tangent point).
   const auto consider = [&](double t, double s, Kind kind, Constraint c1, Constraint c2) {
-    if (!feasible(t, s)) return;
-    const double z = zAt(t, s);
+    double z, r, q;
+    if (!feasible(t, s, z, r, q)) return;
     if (kind == Kind::Lateral && (z < f.z0 + inner || z > f.z1 - inner || s < 0.0 || s > 1.0)) {
       kind = Kind::Edge;
     }
-    if ((kind == Kind::Bottom || kind == Kind::Top) &&
-        !(Q(t, s) < -inner * std::max(1.0, rAt(t, s)))) {
+    if ((kind == Kind::Bottom || kind == Kind::Top) && !(q < -inner * std::max(1.0, r))) {
       kind = Kind::Edge;
     }
     if ((kind == Kind::BottomRim || kind == Kind::TopRim) && !(s > 1e-12 && s < 1 - 1e-12)) {
@@ -266,24 +269,25 @@ bool FrustumSweep::span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, 
   // The groups where the previous ray's ends were found first, then the rest, until both ends
   // are shown to be extremes (or every candidate was seen).
   if (hint != nullptr) {
-    tryOnce(hint->group[0]);
-    if (!done[1]) tryOnce(hint->group[1]);
+    tryOnce(hint->piece[0]);
+    if (!done[1]) tryOnce(hint->piece[1]);
   }
   for (int which = 0; which < kGroups && !(done[0] && done[1]); ++which) tryOnce(which);
   if (hint != nullptr) {
     for (int end = 0; end < 2; ++end) {
-      if (found[end] >= 0) hint->group[end] = static_cast<std::int8_t>(found[end]);
+      if (found[end] >= 0) hint->piece[end] = static_cast<std::int8_t>(found[end]);
     }
   }
   if (!set[0] || !set[1] || !(ends[0].t < ends[1].t)) return false;
-  FrustumSpanEnd* out[2] = {&lo, &hi};
+  SweepEnd* out[2] = {&lo, &hi};
+  for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;
+  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
   for (int end = 0; end < 2; ++end) {
-    bool ok = false;
-    out[end]->t = ends[end].t;
-    out[end]->n = normal(ends[end].kind, wAt(ends[end]), ok);
+    bool ok = true;
+    const bool needed = out[end]->t > need.lo && out[end]->t < need.hi;
+    out[end]->n = needed ? normal(ends[end].kind, wAt(ends[end]), ok) : Vec3(0.0);
     out[end]->edge = !ok;
   }
-  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
   return true;
 }
 

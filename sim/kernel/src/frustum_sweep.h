@@ -15,30 +15,21 @@
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
+#include "sweep_hit.h"
 
 #include <cstdint>
 
 namespace dextwin::sim {
-
-struct FrustumSpanEnd {
-  double t = 0;
-  Vec3 n{0.0};        // the sweep's outward unit normal, tool frame; not set on an edge
-  bool edge = false;  // on an edge or corner of the sweep, where the caller picks the normal
-};
 
 class FrustumSweep {
  public:
   // d: the rays' unit direction, m: the move, both in the tool frame.
   FrustumSweep(const Frustum& f, const Vec3& d, const Vec3& m);
 
-  // Where the previous ray's ends were found, tried first on the next ray of a row. The span does
-  // not depend on it.
-  struct Hint {
-    std::int8_t group[2] = {0, 0};
-  };
-
   // The span of the ray y0 + t d (tool frame) inside the sweep; false when the ray misses.
-  bool span(const Vec3& y0, FrustumSpanEnd& lo, FrustumSpanEnd& hi, Hint* hint = nullptr) const;
+  // Normals are computed only at ends inside `need` (zero elsewhere, and not an edge).
+  bool span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint = nullptr,
+            const Need& need = {}) const;
 
  private:
   enum class Kind { Lateral, Bottom, Top, BottomRim, TopRim, Edge };
@@ -58,6 +49,7 @@ class FrustumSweep {
   double cap_vt_, cap_vs_, cap_a_;  // their direction and Q's quadratic part along it
   bool tangent_;                    // c != 0: the conic has points where dQ/ds = 0
   double tangent_a_;                // a - b^2 / c
+  double scale_;                    // the part's share of the rounding tolerances' scale
 };
 
 }  // namespace dextwin::sim

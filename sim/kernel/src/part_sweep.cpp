@@ -598,11 +598,13 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       Vec3 p(0.0);
       p[gv] = v;
       const double a = bounds_.lo[ga] - 1.0, b = bounds_.hi[ga] + 1.0;
-      FrustumSweep::Hint hint;
+      SweepRootFinder::Row row;
+      row.margin = 2.0 * frame.h_mm;
+      row.need = {0.0, frame.rayLength(ga)};
       for (int iu = lo; iu <= hi; ++iu) {
         p[gu] = frame.node(iu);
-        const SweepHit* near = n > 0 && out[n - 1].iu == iu - 1 ? &out[n - 1].hit : nullptr;
-        if (general_.intersect(p, a, b, out[n].hit, near, 2.0 * frame.h_mm, &hint)) {
+        row.near = n > 0 && out[n - 1].iu == iu - 1 ? &out[n - 1].hit : nullptr;
+        if (general_.intersect(p, a, b, out[n].hit, &row)) {
           out[n++].iu = iu;
         } else if (n > 0) {
           break;

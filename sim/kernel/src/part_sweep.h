@@ -52,7 +52,9 @@ class PartSweep {
 
   // The rays iu in [u0, u1] of row iv of the lattice's grid along ray_axis (points in lattice-local
   // coordinates) that meet the sweep, written to `out` (room for u1 - u0 + 1); returns their
-  // count. Gives the same spans as intersect() on each ray; row invariants are computed once.
+  // count. Gives the same spans as intersect() on each ray; row invariants are computed once. The
+  // general method leaves normals zero at ends outside the ray, [0, its length], where no
+  // material lies.
   int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowHit* out) const;
 
  private:

@@ -1,14 +1,39 @@
 // SweepHit: where a dexel ray runs inside a swept volume — the span and the volume's outward unit
-// normals at its ends (what every ray/sweep method returns).
+// normals at its ends (what every ray/sweep method returns) — and what the closed forms pass
+// along a row.
 #pragma once
 
 #include "dextwin/sim/core/math.h"
+
+#include <cstdint>
+#include <limits>
 
 namespace dextwin::sim {
 
 struct SweepHit {
   double t0 = 0, t1 = 0;
   Vec3 n0{0}, n1{0};
+};
+
+// One end of a span as a closed form gives it, in the part's tool frame.
+struct SweepEnd {
+  double t = 0;
+  Vec3 n{0.0};        // the sweep's outward unit normal; not set on an edge
+  bool edge = false;  // on an edge or corner of the sweep, where the caller picks the normal
+};
+
+// Where a closed form found the previous ray's ends (which piece of the sweep's surface, and t),
+// tried first on the next ray of a row. Spans do not depend on it.
+struct SpanHint {
+  std::int8_t piece[2] = {0, 0};
+  double t[2] = {0.0, 0.0};
+  bool has_t = false;
+};
+
+// The part of a ray where a span's ends need normals: where material may lie.
+struct Need {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
 };
 
 }  // namespace dextwin::sim

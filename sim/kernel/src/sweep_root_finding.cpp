@@ -131,10 +131,13 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
       from_(from),
       move_tool_(glm::transpose(rotation) * move),
       ray_axis_(ray_axis) {
+  Vec3 axis(0.0);
+  axis[ray_axis] = 1.0;
   if (const auto* f = std::get_if<Frustum>(&part.shape)) {
-    Vec3 axis(0.0);
-    axis[ray_axis] = 1.0;
     frustum_.emplace(*f, inverse_ * axis, move_tool_);
+  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape);
+             t != nullptr && TorusSweep::applies(move_tool_)) {
+    torus_.emplace(*t, inverse_ * axis, move_tool_);
   }
 }
 
@@ -281,32 +284,50 @@ double SweepRootFinder::outsideStart(Vec3 point, int k, double guess, double bou
 }
 
 bool SweepRootFinder::intersect(const Vec3& point, double lo, double hi, SweepHit& hit,
-                                const SweepHit* near, double margin,
-                                FrustumSweep::Hint* hint) const {
+                                Row* row) const {
+  const SweepHit* near = row != nullptr ? row->near : nullptr;
+  SpanHint* hint = row != nullptr ? &row->hint : nullptr;
   const int k = ray_axis_;
-  if (frustum_) {
+  if (frustum_ || torus_) {
     // In closed form; the normals are the surfaces' at the ends, G's gradient on edges.
     Vec3 p = point;
     p[k] = 0.0;
-    FrustumSpanEnd a, b;
-    if (!frustum_->span(inverse_ * (p - from_), a, b, hint)) return false;
-    const auto normalAt = [&](const FrustumSpanEnd& end) {
+    const Vec3 y0 = inverse_ * (p - from_);
+    SweepEnd a, b;
+    const auto normalAt = [&](const SweepEnd& end) {
+      if (row != nullptr && !(end.t > row->need.lo && end.t < row->need.hi)) return Vec3(0.0);
       if (!end.edge) return rotation_ * end.n;
       Vec3 q = p, grad;
       q[k] = end.t;
       value(q, grad);
       return glm::normalize(grad);
     };
-    hit.t0 = a.t;
-    hit.t1 = b.t;
-    hit.n0 = normalAt(a);
-    hit.n1 = normalAt(b);
-    return true;
+    const auto hitFrom = [&] {
+      hit.t0 = a.t;
+      hit.t1 = b.t;
+      hit.n0 = normalAt(a);
+      hit.n1 = normalAt(b);
+      return true;
+    };
+    if (frustum_) return frustum_->span(y0, a, b, hint, row ? row->need : Need{}) && hitFrom();
+    switch (torus_->span(y0, a, b, hint)) {
+      case TorusSweep::Result::Hit:
+        return hitFrom();
+      case TorusSweep::Result::Miss:
+        return false;
+      case TorusSweep::Result::Unsure:
+        break;  // a graze: the iteration below decides
+    }
   }
+  const double margin = row != nullptr ? row->margin : 0.0;
   const double start_lo = near ? outsideStart(point, k, near->t0, lo, 1.0, margin) : lo;
   if (!end(point, k, start_lo, hi, 1.0, hit.t0, hit.n0)) return false;
   const double start_hi = near ? outsideStart(point, k, near->t1, hi, -1.0, margin) : hi;
   if (!end(point, k, start_hi, hit.t0, -1.0, hit.t1, hit.n1)) return false;
+  if (row != nullptr) {
+    if (!(hit.t0 > row->need.lo && hit.t0 < row->need.hi)) hit.n0 = Vec3(0.0);
+    if (!(hit.t1 > row->need.lo && hit.t1 < row->need.hi)) hit.n1 = Vec3(0.0);
+  }
   return hit.t0 < hit.t1;
 }
 

@@ -6,12 +6,14 @@
 // monotonically without overshooting; the inner minimum over s is found by bisection on the sign
 // of its derivative. The envelope theorem gives G's gradient: phi's gradient at the minimising s,
 // which is also the sweep's outward normal at the end found. Frusta's spans are in closed form
-// (frustum_sweep.h); G (in closed form for them too) still gives their normals on edges.
+// (frustum_sweep.h), and so are tori's on moves in their plane (torus_sweep.h) but for grazes; G
+// (in closed form for frusta too) still gives normals on edges.
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
 #include "frustum_sweep.h"
 #include "sweep_hit.h"
+#include "torus_sweep.h"
 
 #include <optional>
 
@@ -29,16 +31,21 @@ class SweepRootFinder {
   // +-1e-3 about it is tried first (falling back to [0, 1]), and the new minimiser is left in it.
   double value(const Vec3& x, Vec3& gradient, double* s_hint = nullptr) const;
 
+  // What a row carries from ray to ray, and what its rays need.
+  struct Row {
+    const SweepHit* near = nullptr;  // the previous ray's span, when it hit
+    double margin = 0.0;
+    SpanHint hint;
+    Need need;  // normals are left zero at ends outside it
+  };
+
   // The span of the ray through `point` inside the sweep, searched within [lo, hi],
-  // both outside the sweep. With `near` (a neighbouring ray's span) each end's search starts
-  // `margin` beyond that span's end instead, moved further out until it is outside on the right
-  // side (G > 0 and falling toward the sweep), so Newton's method takes a few steps instead of
-  // many; the ends found are the same to the method's tolerance (1e-13 mm in G).
-  // Frusta's spans are closed-form (frustum_sweep.h) and take `hint` instead, from and for the
-  // row's previous ray.
-  bool intersect(const Vec3& point, double lo, double hi, SweepHit& hit,
-                 const SweepHit* near = nullptr, double margin = 0.0,
-                 FrustumSweep::Hint* hint = nullptr) const;
+  // both outside the sweep. With `row.near` (a neighbouring ray's span) each end's search starts
+  // `row.margin` beyond that span's end instead, moved further out until it is outside on the
+  // right side (G > 0 and falling toward the sweep), so Newton's method takes a few steps instead
+  // of many; the ends found are the same to the method's tolerance (1e-13 mm in G). The closed
+  // forms take `row.hint` instead.
+  bool intersect(const Vec3& point, double lo, double hi, SweepHit& hit, Row* row = nullptr) const;
 
  private:
   bool end(Vec3 point, int k, double start, double stop, double dir, double& t, Vec3& n) const;
@@ -54,6 +61,7 @@ class SweepRootFinder {
   Vec3 move_tool_;  // the move in the tool frame
   int ray_axis_;
   std::optional<FrustumSweep> frustum_;  // a frustum's closed form for these rays
+  std::optional<TorusSweep> torus_;      // a torus disk's, for moves in its plane
 };
 
 }  // namespace dextwin::sim

@@ -136,6 +136,10 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
       {"axis -y, move along x", {0, -1, 0}, {10, 0, 0}},
       {"axis tilted, oblique", {0.3, -0.2, 0.93}, {6, 4, -3}},
       {"axis tilted, along x", {0.5, 0.0, 0.86}, {9, 0, 0}},
+      // Moves across a tilted axis (in a torus' plane) and a tilted part at rest.
+      {"axis tilted, across along y", {0.5, 0.0, 0.86}, {0, 9, 0}},
+      {"axis tilted, across oblique", {0.3, -0.2, 0.93}, {6, 9, 0}},
+      {"axis tilted, zero length", {0.3, -0.2, 0.93}, {0, 0, 0}},
   };
   std::mt19937 rng(20261212);
   for (const Tool& tool : allToolKinds()) {
@@ -152,13 +156,16 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
 }
 
 // The cutter works row by row (intersectRow, with per-row invariants and reused spans); every ray
-// must get what intersect() gives it (exactly, or to 1e-10 mm for the warm-started general method),
-// and no ray that intersect() hits may be skipped.
+// must get what intersect() gives it (exactly, or to 1e-10 mm for the warm-started general method,
+// which leaves normals zero at ends outside the ray), and no ray that intersect() hits may be
+// skipped.
 TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
   const std::vector<Case> cases = {
       {"planar", {0, 0, 1}, {12, 5, 0}},         {"plunge", {0, 0, 1}, {0, 0, -6}},
       {"axis x", {1, 0, 0}, {0, 10, 3}},         {"axis -y plunge", {0, -1, 0}, {0, 4, 0}},
       {"tilted", {0.3, -0.2, 0.93}, {6, 4, -3}},
+      {"tilted, across", {0.3, -0.2, 0.93}, {6, 9, 0}},
+      {"tilted, along y", {0.5, 0.0, 0.86}, {0, 9, 0}},
   };
   auto frame = GridFrame::fit({Vec3(-20), Vec3(40)}, 0.37, Vec3(0.21, 0.5, 0.77), 1u << 30);
   ASSERT_TRUE(frame.ok());
@@ -189,10 +196,13 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
                   // A row's rays start their searches from their neighbour's span: the same
                   // ends to the method's tolerance, not to the last bit (positions are stored
                   // in steps of 3e-8 mm and more).
+                  // Normals only where the ray holds material, (0, length): zero elsewhere.
                   EXPECT_NEAR(h.t0, one.t0, 1e-10);
                   EXPECT_NEAR(h.t1, one.t1, 1e-10);
-                  EXPECT_LT(glm::length(h.n0 - one.n0), 1e-7);
-                  EXPECT_LT(glm::length(h.n1 - one.n1), 1e-7);
+                  const double length = frame->rayLength(k);
+                  const auto inside = [&](double t) { return t > 0.0 && t < length; };
+                  EXPECT_LT(glm::length(h.n0 - (inside(h.t0) ? one.n0 : Vec3(0.0))), 1e-7);
+                  EXPECT_LT(glm::length(h.n1 - (inside(h.t1) ? one.n1 : Vec3(0.0))), 1e-7);
                 } else {
                   EXPECT_EQ(h.t0, one.t0);
                   EXPECT_EQ(h.t1, one.t1);
