@@ -135,8 +135,7 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
   axis[ray_axis] = 1.0;
   if (const auto* f = std::get_if<Frustum>(&part.shape)) {
     frustum_.emplace(*f, inverse_ * axis, move_tool_);
-  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape);
-             t != nullptr && TorusSweep::applies(move_tool_)) {
+  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape); t != nullptr && t->a > 0.0) {
     torus_.emplace(*t, inverse_ * axis, move_tool_);
   }
 }

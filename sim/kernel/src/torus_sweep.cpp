@@ -2,28 +2,96 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace dextwin::sim {
 namespace {
 
 constexpr int kNewtonSteps = 60;
 constexpr double kConvergedMm = 1e-13;
-constexpr int kFeatures = 6;  // faces +r, -r; edges +a, -a; round ends at pose 0, 1
+constexpr int kFeatures = 6;
 // A warm start lies this fraction of the part's reach outside the previous ray's end.
 constexpr double kWarmMargin = 0.05;
 
-}  // namespace
-
-bool TorusSweep::applies(const Vec3& m) {
-  return std::abs(m.z) <= 1e-12 * glm::length(m);
+double cross(const Vec2& u, const Vec2& v) {
+  return u.x * v.y - u.y * v.x;
 }
 
+// Where the ray w0 + t d (w0 relative to a torus disk's centre) crosses the disk's distance r:
+// Newton's method on the convex distance, from the ray's entry into (end 0) or exit from (end 1)
+// the bounding sphere, or from `warm` moved out a little when that is outside and the distance
+// falls from it. Found: t, and the point w, its radius rho and its distance q beyond the rim.
+enum class RoundEnd { Found, Missed, Unsettled };
+struct RoundEndPoint {
+  double t = 0, rho = 0, q = 0;
+  Vec3 w{0.0};
+};
+
+RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int end,
+                       const double* warm, RoundEndPoint& at) {
+  const double reach = a + r;
+  const double B = glm::dot(w0, d), C = glm::dot(w0, w0) - reach * reach;
+  const double disc = B * B - C;
+  if (disc < 0.0) return RoundEnd::Missed;
+  const double dir = end == 0 ? 1.0 : -1.0;
+  double t = -B - dir * std::sqrt(disc);
+  double dist = 0;
+  const auto distanceAt = [&](double s) {
+    at.w = w0 + s * d;
+    at.rho = std::sqrt(at.w.x * at.w.x + at.w.y * at.w.y);
+    at.q = std::max(0.0, at.rho - a);
+    dist = std::sqrt(at.q * at.q + at.w.z * at.w.z);
+    return dist - r;
+  };
+  const auto slope = [&] {
+    const double dq = at.rho > a ? (at.w.x * d.x + at.w.y * d.y) / at.rho : 0.0;
+    return (at.q * dq + at.w.z * d.z) / dist;
+  };
+  if (warm != nullptr) {
+    const double start = *warm - dir * kWarmMargin * reach;
+    if ((start - t) * dir > 0.0 && distanceAt(start) > kConvergedMm && dir * slope() < 0.0) {
+      t = start;
+    }
+  }
+  for (int i = 0; i < kNewtonSteps; ++i) {
+    const double g = distanceAt(t);
+    if (g <= kConvergedMm) {
+      at.t = t;
+      return dist > 0.0 ? RoundEnd::Found : RoundEnd::Missed;
+    }
+    const double s = slope();
+    if (!(dir * s < 0.0)) return RoundEnd::Missed;  // the distance no longer falls: it passes
+    t -= g / s;
+  }
+  return RoundEnd::Unsettled;  // a graze, converging slowly
+}
+
+}  // namespace
+
 TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
-    : torus_(torus), d_(d), m_(m.x, m.y), len_(glm::length(Vec2(m.x, m.y))) {
+    : torus_(torus), d_(d), m3_(m), m_(m.x, m.y), len_(glm::length(Vec2(m.x, m.y))) {
+  oblique_ = std::abs(m.z) > 1e-12 * glm::length(m);
   e_ = len_ > 0.0 ? m_ / len_ : Vec2(1, 0);
   n_ = Vec2(-e_.y, e_.x);
   sd_ = d.x * e_.x + d.y * e_.y;
   td_ = d.x * n_.x + d.y * n_.y;
+  if (!oblique_) return;
+  // The poses' centres, lower one first; and the plane across the move, for the lateral surface.
+  const Vec3 c0(0, 0, torus.zc), c1 = c0 + m;
+  low_ = m.z > 0.0 ? c0 : c1;
+  high_ = m.z > 0.0 ? c1 : c0;
+  const Vec3 axis = m / glm::length(m);
+  const Vec3 e1 =
+      glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
+  const Vec3 e2 = glm::cross(axis, e1);
+  const auto project = [&](const Vec3& v) { return Vec2(glm::dot(v, e1), glm::dot(v, e2)); };
+  px_ = project(Vec3(1, 0, 0));
+  py_ = project(Vec3(0, 1, 0));
+  pc_ = project(c0);
+  pd_ = project(d);
+  e1_ = e1;
+  e2_ = e2;
+  orient_ = cross(px_, py_) > 0.0 ? 1.0 : -1.0;
 }
 
 TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
@@ -32,13 +100,15 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   // The ray in the stadium's coordinates: along the move, across it, and above the disk's plane.
   const double s0 = y0.x * e_.x + y0.y * e_.y, q0 = y0.x * n_.x + y0.y * n_.y;
   const double h0 = y0.z - torus_.zc, hd = d_.z;
-  const double scale = std::max({1.0, std::abs(s0), std::abs(q0), std::abs(h0), a + r, len_});
+  const double scale =
+      std::max({1.0, std::abs(s0), std::abs(q0), std::abs(h0), a + r, glm::length(m3_)});
   const double tol = 1e-11 * scale;  // a crossing this close to a feature's border belongs to it
 
   SweepEnd* out[2] = {&lo, &hi};
   bool set[2] = {false, false};
   int found[2] = {-1, -1};
   bool unsure = false;
+  double angles[2] = {0.0, 0.0};  // the lateral crossings' angles, for the hint
   const auto accept = [&](int end, double t, const Vec3& n, int feature) {
     if (set[end]) return;
     out[end]->t = t;
@@ -47,6 +117,9 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     set[end] = true;
     found[end] = feature;
   };
+  const auto warm = [&](int end, int feature) {
+    return hint != nullptr && hint->has_t && hint->piece[end] == feature ? &hint->t[end] : nullptr;
+  };
   // The in-plane distance from the ray's point at t to the move's segment.
   const auto planeDistance = [&](double t) {
     const double s = s0 + sd_ * t, q = q0 + td_ * t;
@@ -54,7 +127,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     return std::sqrt(ds * ds + q * q);
   };
 
-  const auto tryFeature = [&](int feature) {
+  // Features of a move in the plane: faces +r, -r; edges +a, -a; round ends at pose 0, 1.
+  const auto tryPlanar = [&](int feature) {
     switch (feature) {
       case 0:
       case 1: {
@@ -92,70 +166,159 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         return;
       }
       default: {
-        // A round end: the part at pose 0 or 1. Its distance is convex, so Newton's method from
-        // the ray's entry into (exit from) its bounding sphere runs monotonically to the crossing.
+        // A round end: the part at pose 0 or 1.
         if (feature == 5 && len_ == 0.0) return;
         const Vec2 c = feature == 4 ? Vec2(0.0) : m_;
         const Vec3 w0(y0.x - c.x, y0.y - c.y, h0);
-        const double reach = a + r;
-        const double B = glm::dot(w0, d_), C = glm::dot(w0, w0) - reach * reach;
-        const double disc = B * B - C;
-        if (disc < 0.0) return;
-        const double root = std::sqrt(disc);
         for (int end = 0; end < 2; ++end) {
           if (set[end]) continue;
-          const double dir = end == 0 ? 1.0 : -1.0;
-          double t = -B - dir * root;
-          bool converged = false, missed = false;
-          Vec3 w;
-          double rho = 0, q = 0, dist = 0;
-          const auto distanceAt = [&](double at) {
-            w = w0 + at * d_;
-            rho = std::sqrt(w.x * w.x + w.y * w.y);
-            q = std::max(0.0, rho - a);
-            dist = std::sqrt(q * q + w.z * w.z);
-            return dist - r;
-          };
-          const auto slopeAt = [&] {
-            const double dq = rho > a ? (w.x * d_.x + w.y * d_.y) / rho : 0.0;
-            return (q * dq + w.z * d_.z) / dist;
-          };
-          // The previous ray's end on this feature, moved out a little, is a closer start if it
-          // is outside and the distance falls from it toward the part.
-          if (hint != nullptr && hint->has_t && hint->piece[end] == feature) {
-            const double start = hint->t[end] - dir * kWarmMargin * reach;
-            if ((start - t) * dir > 0.0 && distanceAt(start) > kConvergedMm &&
-                dir * slopeAt() < 0.0) {
-              t = start;
-            }
-          }
-          for (int i = 0; i < kNewtonSteps; ++i) {
-            const double g = distanceAt(t);
-            if (g <= kConvergedMm) {
-              converged = true;
-              break;
-            }
-            const double slope = slopeAt();
-            if (!(dir * slope < 0.0)) {
-              missed = true;  // the distance no longer falls: the ray passes the part
-              break;
-            }
-            t -= g / slope;
-          }
-          if (missed) continue;
-          if (!converged) {
-            unsure = true;  // a graze, converging slowly
+          RoundEndPoint at;
+          const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
+          if (got != RoundEnd::Found) {
+            unsure = unsure || got == RoundEnd::Unsettled;
             continue;
           }
           // Its own round end is the nearest feature: beyond the move's end, off the face.
-          const double s = s0 + sd_ * t;
+          const double s = s0 + sd_ * at.t;
           if (len_ > 0.0 && (feature == 4 ? s > tol : s < len_ - tol)) continue;
-          if (rho < a - tol || !(dist > 0.0)) continue;
-          const Vec3 n(q * w.x / rho, q * w.y / rho, w.z);
-          accept(end, t, n / glm::length(n), feature);
+          if (at.rho < a - tol) continue;
+          const Vec3 n(at.q * at.w.x / at.rho, at.q * at.w.y / at.rho, at.w.z);
+          accept(end, at.t, n / glm::length(n), feature);
         }
         return;
       }
+    }
+  };
+
+  // Features of a move with an axial part, where S is an oblique cylinder over the disk: the
+  // lower and upper poses' faces and rims, and the lateral surface.
+  const auto tryOblique = [&](int feature) {
+    switch (feature) {
+      case 0:
+      case 1: {
+        // A face, r below the lower pose's disk or above the upper's, inside that disk.
+        if (hd == 0.0) return;
+        const double side = feature == 0 ? -1.0 : 1.0;
+        const Vec3& c = feature == 0 ? low_ : high_;
+        const double t = (c.z + side * r - y0.z) / hd;
+        const Vec3 p = y0 + t * d_;
+        if (!(std::hypot(p.x - c.x, p.y - c.y) <= a + tol)) return;
+        accept(side * hd < 0.0 ? 0 : 1, t, Vec3(0, 0, side), feature);
+        return;
+      }
+      case 2:
+      case 3: {
+        // A rim of the lower or upper pose: the torus there, where the point's offset from the
+        // rim lies between the face's normal and the lateral surface's (the rim's normal cone).
+        const double side = feature == 2 ? -1.0 : 1.0;
+        const Vec3& c = feature == 2 ? low_ : high_;
+        const Vec3 w0 = y0 - c;
+        for (int end = 0; end < 2; ++end) {
+          if (set[end]) continue;
+          RoundEndPoint at;
+          const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
+          if (got != RoundEnd::Found) {
+            unsure = unsure || got == RoundEnd::Unsettled;
+            continue;
+          }
+          if (at.rho < a - tol || !(at.rho > 0.0)) continue;
+          const Vec2 u(at.w.x / at.rho, at.w.y / at.rho);
+          // In the (radial, axial) plane: the offset, the face's normal, the lateral's (tau x m
+          // with tau the rim's tangent, turned outward).
+          const Vec2 v(at.q, at.w.z), face(0.0, side);
+          const Vec2 lateral(std::abs(m3_.z), -std::copysign(1.0, m3_.z) * glm::dot(u, m_));
+          const double turn = cross(face, lateral);
+          if (cross(face, v) * turn < -tol * r || cross(v, lateral) * turn < -tol * r) continue;
+          const Vec3 n(at.q * u.x, at.q * u.y, at.w.z);
+          accept(end, at.t, n / glm::length(n), feature);
+        }
+        return;
+      }
+      case 4: {
+        // The lateral surface: seen along the move it is the ellipse E(phi), the rim's image,
+        // and the sweep's edge there the ellipse offset by r, O(phi) = E + r N. The ray's image
+        // is a line, which meets the convex O twice or not at all: f(phi) = cross(P'd, O - P0)
+        // is extreme where the line runs along O (and along E, whose tangent O's follows), at
+        // phi_a = atan2(cross(P'd, Y), cross(P'd, X)) and phi_a + pi, and monotone between.
+        const double pd2 = glm::dot(pd_, pd_);
+        if (!(pd2 > 1e-24)) return;  // the ray along the move: it keeps one distance
+        const Vec2 p0(glm::dot(y0, e1_), glm::dot(y0, e2_));
+        struct Curve {
+          Vec2 o, o1;  // O and dO/dphi
+        };
+        const auto curveAt = [&](double cs, double sn) {
+          const Vec2 e = pc_ + a * cs * px_ + a * sn * py_;
+          const Vec2 e1 = -a * sn * px_ + a * cs * py_, e2 = pc_ - e;
+          const double len = glm::length(e1);
+          const Vec2 j(e1.y, -e1.x), j2(e2.y, -e2.x);
+          const Vec2 n = orient_ * j / len;
+          const Vec2 n1 = orient_ * (j2 / len - j * (glm::dot(e1, e2) / (len * len * len)));
+          return Curve{e + r * n, e1 + r * n1};
+        };
+        const auto curve = [&](double phi) { return curveAt(std::cos(phi), std::sin(phi)); };
+        const auto f = [&](double phi, double& slope) {
+          const Curve c = curve(phi);
+          slope = cross(pd_, c.o1);
+          return cross(pd_, c.o - p0);
+        };
+        const double ca = cross(pd_, px_), sa = cross(pd_, py_), hyp = std::hypot(ca, sa);
+        if (!(hyp > 0.0)) return;
+        const double fa = cross(pd_, curveAt(ca / hyp, sa / hyp).o - p0);
+        const double fb = cross(pd_, curveAt(-ca / hyp, -sa / hyp).o - p0);
+        if (!(fa * fb < 0.0)) return;
+        const double phi_a = std::atan2(sa, ca);
+        double slope;
+        // The arc whose normals face against the line's direction holds the entering crossing:
+        // the sign at the first arc's middle, phi_a + pi/2.
+        const Vec2 mid_tangent = -a * (ca / hyp) * px_ - a * (sa / hyp) * py_;
+        const int entering = orient_ * cross(pd_, mid_tangent) < 0.0 ? 0 : 1;
+        for (int arc = 0; arc < 2; ++arc) {
+          const int end = arc == entering ? 0 : 1;
+          if (set[end]) continue;
+          double x0 = phi_a + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
+          double f0 = arc == 0 ? fa : fb;
+          double x = 0.5 * (x0 + x1);
+          // The row's previous ray's crossing for this end, if it lay on the lateral surface.
+          if (hint != nullptr && hint->has_t && hint->piece[end] == feature) {
+            const double turns = std::floor((hint->angle[end] - x0) / (2 * std::numbers::pi));
+            const double start = hint->angle[end] - turns * 2 * std::numbers::pi;
+            if (start > x0 && start < x1) x = start;
+          }
+          for (int i = 0; i < kNewtonSteps && x1 - x0 > 1e-15; ++i) {
+            const double fx = f(x, slope);
+            if (fx == 0.0) break;
+            if ((fx > 0.0) == (f0 > 0.0)) {
+              x0 = x;
+              f0 = fx;
+            } else {
+              x1 = x;
+            }
+            double next = slope != 0.0 ? x - fx / slope : 0.5 * (x0 + x1);
+            // A step at rounding's level: converged (f's sign there is noise, so the bracket
+            // must not judge it).
+            if (std::abs(next - x) <= 1e-15 * std::max(1.0, std::abs(x))) {
+              x = next;
+              break;
+            }
+            if (!(next > x0 && next < x1)) next = 0.5 * (x0 + x1);  // Newton left the arc
+            x = next;
+          }
+          // On the lateral surface proper: the nearest rim point's ruling, between the poses.
+          const double cs = std::cos(x), sn = std::sin(x);
+          const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2;
+          const Vec3 w = y0 + t * d_ - Vec3(a * cs, a * sn, torus_.zc);
+          const double s = glm::dot(w, m3_) / glm::dot(m3_, m3_);
+          if (s < -tol / glm::length(m3_) || s > 1.0 + tol / glm::length(m3_)) continue;
+          const Vec3 n = w - s * m3_;
+          const double len = glm::length(n);
+          if (!(std::abs(len - r) <= 1e-6 * r)) continue;
+          accept(end, t, n / len, feature);
+          angles[end] = x;
+        }
+        return;
+      }
+      default:
+        return;
     }
   };
 
@@ -163,7 +326,11 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   const auto tryOnce = [&](int feature) {
     if (feature < 0 || feature >= kFeatures || (tried >> feature & 1u) != 0) return;
     tried |= 1u << feature;
-    tryFeature(feature);
+    if (oblique_) {
+      tryOblique(feature);
+    } else {
+      tryPlanar(feature);
+    }
   };
   if (hint != nullptr) {
     tryOnce(hint->piece[0]);
@@ -178,6 +345,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     if (hint->has_t) {
       hint->t[0] = lo.t;
       hint->t[1] = hi.t;
+      hint->angle[0] = angles[0];
+      hint->angle[1] = angles[1];
     }
   }
   if (set[0] && set[1]) return lo.t < hi.t ? Result::Hit : Result::Miss;

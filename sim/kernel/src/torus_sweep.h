@@ -1,17 +1,22 @@
-// The span of a dexel ray inside the volume a torus disk (a bull-nose corner) sweeps along a move
-// within its own plane, with the sweep's outward normals at the span's ends.
+// The span of a dexel ray inside the volume a torus disk (a bull-nose corner, a wheel's rim)
+// sweeps along a linear move, with the sweep's outward normals at the span's ends.
 //
-// A torus disk is a disk D of radius a, Minkowski-summed with a ball of radius r. Moved by m in
-// D's plane, it sweeps S + B(r), S the stadium D + [0, 1] m, so the sweep is where the distance to
-// S is at most r. The point of S nearest to a point outside lies on one of six features, and each
-// gives the ray's crossing of distance r in closed form or nearly:
-//  - the stadium's two faces (the planes z = zc +- r): a division;
-//  - its two straight edges (cylinders of radius r about them): a quadratic;
-//  - its two round ends (the torus at either pose): Newton's method on the static part's convex
-//    distance, from the ray's entry into the part's bounding sphere.
-// A crossing whose nearest feature is the one assumed is on the sweep's surface; by convexity the
-// ray enters the sweep there if the distance falls along the ray, else it leaves. The features
-// where the row's previous ray ended are tried first.
+// A torus disk is a disk D of radius a, Minkowski-summed with a ball of radius r. Moved by m, it
+// sweeps S + B(r), S = D + [0, 1] m, so the sweep is where the distance to S is at most r. The
+// point of S nearest to a point outside lies on one feature of S, and each feature gives the
+// ray's crossing of distance r in closed form or nearly:
+//  - m in D's plane (S a stadium): its two faces (planes z = zc +- r: a division), its two
+//    straight edges (cylinders about them: a quadratic), its round ends (the torus at either pose);
+//  - m with an axial part (S an oblique cylinder): the lower pose's face below and the upper's
+//    above (divisions), their rims (the torus at that pose), and the lateral surface: seen along
+//    m the rim is an ellipse, the sweep's edge that ellipse offset by r, and the ray a line, whose
+//    two crossings lie one on each arc between the angles where the line runs along the ellipse
+//    (closed form), each found by Newton's method kept inside its arc.
+// A torus at a pose is crossed by Newton's method on the static part's convex distance, from the
+// ray's entry into the part's bounding sphere or the row's previous end. A crossing whose nearest
+// point of S lies on the feature assumed (its offset in that feature's normal cone) is on the
+// sweep's surface; by convexity the ray enters the sweep there if the distance falls along the
+// ray, else it leaves. The features where the row's previous ray ended are tried first.
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
@@ -23,10 +28,7 @@ namespace dextwin::sim {
 
 class TorusSweep {
  public:
-  // Whether the move lies in the torus' plane (its axial part at most 1e-12 of its length).
-  static bool applies(const Vec3& m);
-
-  // d: the rays' unit direction, m: the move, both in the tool frame; applies(m) must hold.
+  // d: the rays' unit direction, m: the move, both in the tool frame; the torus' a > 0.
   TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m);
 
   enum class Result { Hit, Miss, Unsure };
@@ -37,11 +39,19 @@ class TorusSweep {
 
  private:
   TorusDisk torus_;
-  Vec3 d_;
+  Vec3 d_, m3_;
+  bool oblique_;  // the move has an axial part (more than 1e-12 of its length)
+  // Moves in the plane:
   Vec2 m_;          // the move in the plane
   double len_;      // its length; 0 for a part at rest
   Vec2 e_, n_;      // the move's unit direction in the plane and its normal
   double sd_, td_;  // the ray direction along e_ and n_
+  // Moves with an axial part: the lower and upper poses' centres; the plane across the move
+  // (e1_, e2_) and the images in it of the x and y axes, of the rim's centre at pose 0 and of
+  // the rays' direction; orient_ turns the ellipse's normals outward.
+  Vec3 low_{0.0}, high_{0.0}, e1_{0.0}, e2_{0.0};
+  Vec2 px_{0.0}, py_{0.0}, pc_{0.0}, pd_{0.0};
+  double orient_ = 1.0;
 };
 
 }  // namespace dextwin::sim
