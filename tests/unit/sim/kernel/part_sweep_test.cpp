@@ -161,8 +161,10 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
 // skipped.
 TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
   const std::vector<Case> cases = {
-      {"planar", {0, 0, 1}, {12, 5, 0}},         {"plunge", {0, 0, 1}, {0, 0, -6}},
-      {"axis x", {1, 0, 0}, {0, 10, 3}},         {"axis -y plunge", {0, -1, 0}, {0, 4, 0}},
+      {"planar", {0, 0, 1}, {12, 5, 0}},
+      {"plunge", {0, 0, 1}, {0, 0, -6}},
+      {"axis x", {1, 0, 0}, {0, 10, 3}},
+      {"axis -y plunge", {0, -1, 0}, {0, 4, 0}},
       {"tilted", {0.3, -0.2, 0.93}, {6, 4, -3}},
       {"tilted, across", {0.3, -0.2, 0.93}, {6, 9, 0}},
       {"tilted, along y", {0.5, 0.0, 0.86}, {0, 9, 0}},
