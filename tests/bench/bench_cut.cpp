@@ -271,13 +271,15 @@ void BM_TiltedGeneralMethod(benchmark::State& state) {
 BENCHMARK(BM_TiltedGeneralMethod)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Wherever the part sits: each end-mill kind slotting 19.4 mm along x across the top of a box
-// whose faces lie at no multiple of h, 3.173 mm deep, straight or tilted 20 degrees in the y-z
-// plane, at lattice offsets 0, 0.25, 0.5 and 0.75 (h = 0.1). The exact answer is
-// swept_tool_volume.h's; vol_err is the report's estimator, dexel_mean_vol_err the old one.
+// whose faces lie at no multiple of h, 3.173 mm deep, straight or tilted 20 degrees across the
+// move (y-z plane) or along it (x-z, a lead angle: the tool's sweep has an axial part), at
+// lattice offsets 0, 0.25, 0.5 and 0.75 (h = 0.1). The exact answer is swept_tool_volume.h's;
+// vol_err is the report's estimator, dexel_mean_vol_err the old one.
 void BM_OffsetTilt(benchmark::State& state) {
   const double h = 0.1, depth = 3.173, from_x = 12.3, to_x = 31.7, y = 14.77, length = 20;
   const double offset = 0.25 * static_cast<double>(state.range(2));
-  const double theta = state.range(1) != 0 ? 20 * std::numbers::pi / 180 : 0.0;
+  const int lean = static_cast<int>(state.range(1));  // 0 straight, 1 across the move, 2 along
+  const double theta = lean != 0 ? 20 * std::numbers::pi / 180 : 0.0;
   const double taper = 10 * std::numbers::pi / 180;
   const Tool tools[] = {makeFlatEndMill(1, 4, length), makeBallEndMill(1, 4, length),
                         makeBullNoseEndMill(1, 4, 1.5, length),
@@ -287,7 +289,8 @@ void BM_OffsetTilt(benchmark::State& state) {
                                       taperedProfile(1.5, taper, length)};
   const auto kind = static_cast<std::size_t>(state.range(0));
   const Stock stock(BoxShape{Vec3(1.37, 2.113, 0.71), Vec3(41.93, 27.457, 17.289)});
-  const Vec3 axis(0, -std::sin(theta), std::cos(theta));
+  const Vec3 axis = lean == 2 ? Vec3(std::sin(theta), 0, std::cos(theta))
+                              : Vec3(0, -std::sin(theta), std::cos(theta));
   const double tip_z = 17.289 - depth;
   const std::vector<PlacedMove> placed = {{&tools[kind], rotationFromZ(axis),
                                            Vec3(from_x, y, tip_z), Vec3(to_x, y, tip_z),
@@ -305,7 +308,8 @@ void BM_OffsetTilt(benchmark::State& state) {
     cut_ms += ms(std::chrono::steady_clock::now() - t0);
     ++runs;
   }
-  const double exact = sweptRemovedMm3(profiles[kind], theta, depth, to_x - from_x);
+  const double exact = lean == 2 ? sweptRemovedLeadMm3(profiles[kind], theta, depth, to_x - from_x)
+                                 : sweptRemovedMm3(profiles[kind], theta, depth, to_x - from_x);
   const RemovedVolume removed = measureRemovedVolume(model);
   state.counters["cut_ms"] = cut_ms / runs;
   state.counters["general_rays"] = static_cast<double>(stats.general_rays);
@@ -316,11 +320,12 @@ void BM_OffsetTilt(benchmark::State& state) {
   state.counters["measure_ms"] = removed.ms;
   state.counters["dexel_mean_vol_err"] = (dexelMeanRemoved(model) - exact) / exact;
   static const char* const kNames[] = {"flat", "ball", "bull-nose", "tapered"};
-  state.SetLabel(std::string(kNames[kind]) + " tilt=" + (theta > 0 ? "20" : "0") +
+  static const char* const kLeans[] = {"straight", "across20", "along20"};
+  state.SetLabel(std::string(kNames[kind]) + " " + kLeans[lean] +
                  " offset=" + std::to_string(offset).substr(0, 4));
 }
 BENCHMARK(BM_OffsetTilt)
-    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}, {0, 1, 2, 3}})
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

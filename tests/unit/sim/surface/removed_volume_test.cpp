@@ -1,6 +1,7 @@
 // The removed volume (removed_volume.h) against exact answers wherever the part sits in the
-// lattice: every end-mill kind, straight and tilted, at lattice offsets 0, 0.25, 0.5 and 0.75,
-// with the box's faces and the tool's depth at heights that are no multiple of h.
+// lattice: every end-mill kind, straight and tilted 20 degrees across the move or along it, at
+// lattice offsets 0, 0.25, 0.5 and 0.75, with the box's faces and the tool's depth at heights
+// that are no multiple of h.
 #include "dextwin/sim/surface/removed_volume.h"
 
 #include "dextwin/sim/kernel/surface_area.h"
@@ -44,19 +45,27 @@ struct Measured {
   double exact_mm3 = 0, mesh_mm3 = 0, bound_mm3 = 0, dexel_mean_mm3 = 0;
 };
 
-Measured cutOnce(const ToolCase& c, double theta_rad, double h, double offset) {
+// How the tool leans, 20 degrees: across the move (y-z plane) or along it (x-z, a lead angle).
+enum class Lean { None, Across, Along };
+constexpr double kLeanRad = 20 * std::numbers::pi / 180;
+
+Measured cutOnce(const ToolCase& c, Lean lean, double h, double offset) {
+  const double theta_rad = lean == Lean::None ? 0.0 : kLeanRad;
   Scene scene;
   scene.name = "removed-volume";
   scene.stock = Stock(BoxShape{kBoxLo, kBoxHi});
   scene.tools.push_back(c.tool);
   scene.processes.push_back({"cut", {1, {}}, std::nullopt, std::nullopt, std::nullopt});
-  const Vec3 axis(0, -std::sin(theta_rad), std::cos(theta_rad));
+  const Vec3 axis = lean == Lean::Along ? Vec3(std::sin(theta_rad), 0, std::cos(theta_rad))
+                                        : Vec3(0, -std::sin(theta_rad), std::cos(theta_rad));
   const double tip_z = kBoxHi.z - kDepthMm;
   scene.processes[0].toolpath.poses = {{{kFromX, kMoveY, tip_z}, axis},
                                        {{kToX, kMoveY, tip_z}, axis}};
   const Simulation s = run(scene, h, 1, Vec3(offset));
   Measured m;
-  m.exact_mm3 = sweptRemovedMm3(c.profile, theta_rad, kDepthMm, kToX - kFromX);
+  m.exact_mm3 = lean == Lean::Along
+                    ? sweptRemovedLeadMm3(c.profile, theta_rad, kDepthMm, kToX - kFromX)
+                    : sweptRemovedMm3(c.profile, theta_rad, kDepthMm, kToX - kFromX);
   const RemovedVolume r = measureRemovedVolume(s.model);
   m.mesh_mm3 = r.removed_mm3;
   m.bound_mm3 = r.error_bound_mm3;
@@ -66,20 +75,23 @@ Measured cutOnce(const ToolCase& c, double theta_rad, double h, double offset) {
 
 void expectWithin(double h, double tolerance) {
   for (const ToolCase& c : toolCases()) {
-    for (const double theta_deg : {0.0, 20.0}) {
+    for (const Lean lean : {Lean::None, Lean::Across, Lean::Along}) {
+      const char* leaning = lean == Lean::None     ? "straight"
+                            : lean == Lean::Across ? "across"
+                                                   : "along";
       for (const double offset : {0.0, 0.25, 0.5, 0.75}) {
-        const Measured m = cutOnce(c, theta_deg * std::numbers::pi / 180, h, offset);
+        const Measured m = cutOnce(c, lean, h, offset);
         const double err = (m.mesh_mm3 - m.exact_mm3) / m.exact_mm3;
         std::printf(
-            "h %.2f %-20s tilt %4.1f offset %.2f: exact %.4f mm^3, mesh %+.2e, "
+            "h %.2f %-20s %-8s offset %.2f: exact %.4f mm^3, mesh %+.2e, "
             "bound %.2e, dexel mean %+.2e (relative)\n",
-            h, c.name, theta_deg, offset, m.exact_mm3, err, m.bound_mm3 / m.exact_mm3,
+            h, c.name, leaning, offset, m.exact_mm3, err, m.bound_mm3 / m.exact_mm3,
             (m.dexel_mean_mm3 - m.exact_mm3) / m.exact_mm3);
         EXPECT_LT(std::abs(err), tolerance)
-            << c.name << ", tilt " << theta_deg << " deg, offset " << offset << ", h " << h;
+            << c.name << ", " << leaning << ", offset " << offset << ", h " << h;
         // The bound the report gives holds (it is the uncorrected mesh's error, to leading order).
         EXPECT_LE(std::abs(m.mesh_mm3 - m.exact_mm3), m.bound_mm3)
-            << c.name << ", tilt " << theta_deg << " deg, offset " << offset << ", h " << h;
+            << c.name << ", " << leaning << ", offset " << offset << ", h " << h;
       }
     }
   }
@@ -97,7 +109,7 @@ TEST(RemovedVolume, TheDexelMeanIsBiasedWhenFacesFallBetweenRayRows) {
   // What the report gave before: the mean of the three grids' midpoint rules. A flat floor and
   // walls between ray rows leave it off by about h/2 times their area (here 5e-4 ... 2e-3).
   const ToolCase flat = toolCases()[0];
-  const Measured m = cutOnce(flat, 0.0, 0.1, 0.5);
+  const Measured m = cutOnce(flat, Lean::None, 0.1, 0.5);
   EXPECT_GT(std::abs(m.dexel_mean_mm3 - m.exact_mm3) / m.exact_mm3, 3e-4);
   EXPECT_LT(std::abs(m.mesh_mm3 - m.exact_mm3) / m.exact_mm3, 1e-4);
 }
