@@ -259,25 +259,11 @@ bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hi
       }
     }
   };
-  constexpr int kGroups = 7;
-  unsigned tried = 0;
-  const auto tryOnce = [&](int which) {
-    if (which < 0 || which >= kGroups || (tried >> which & 1u) != 0) return;
-    tried |= 1u << which;
-    tryGroup(which);
-  };
   // The groups where the previous ray's ends were found first, then the rest, until both ends
   // are shown to be extremes (or every candidate was seen).
-  if (hint != nullptr) {
-    tryOnce(hint->piece[0]);
-    if (!done[1]) tryOnce(hint->piece[1]);
-  }
-  for (int which = 0; which < kGroups && !(done[0] && done[1]); ++which) tryOnce(which);
-  if (hint != nullptr) {
-    for (int end = 0; end < 2; ++end) {
-      if (found[end] >= 0) hint->piece[end] = static_cast<std::int8_t>(found[end]);
-    }
-  }
+  constexpr int kGroups = 7;
+  tryPieces(
+      kGroups, hint, tryGroup, [&] { return done[0] && done[1]; }, found);
   if (!set[0] || !set[1] || !(ends[0].t < ends[1].t)) return false;
   SweepEnd* out[2] = {&lo, &hi};
   for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;

@@ -37,4 +37,27 @@ struct Need {
   double hi = std::numeric_limits<double>::infinity();
 };
 
+// Runs `tryPiece(i)` for the pieces i in [0, count) of a closed form, those in `hint` first,
+// until `done()`; then records in `hint` the pieces `found` gives for each end (-1: none).
+template <typename TryPiece, typename Done>
+void tryPieces(int count, SpanHint* hint, const TryPiece& tryPiece, const Done& done,
+               const int (&found)[2]) {
+  unsigned tried = 0;
+  const auto once = [&](int piece) {
+    if (piece < 0 || piece >= count || (tried >> piece & 1u) != 0) return;
+    tried |= 1u << piece;
+    tryPiece(piece);
+  };
+  if (hint != nullptr) {
+    once(hint->piece[0]);
+    if (!done()) once(hint->piece[1]);
+  }
+  for (int piece = 0; piece < count && !done(); ++piece) once(piece);
+  if (hint != nullptr) {
+    for (int end = 0; end < 2; ++end) {
+      if (found[end] >= 0) hint->piece[end] = static_cast<std::int8_t>(found[end]);
+    }
+  }
+}
+
 }  // namespace dextwin::sim

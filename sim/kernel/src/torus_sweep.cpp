@@ -120,6 +120,22 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   const auto warm = [&](int end, int feature) {
     return hint != nullptr && hint->has_t && hint->piece[end] == feature ? &hint->t[end] : nullptr;
   };
+  // The torus of a pose (w0: the ray's origin from its centre) crossed for each end not yet
+  // found, each crossing kept where `nearest` says the pose's rim is the nearest feature.
+  const auto roundEnds = [&](const Vec3& w0, int feature, const auto& nearest) {
+    for (int end = 0; end < 2; ++end) {
+      if (set[end]) continue;
+      RoundEndPoint at;
+      const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
+      if (got != RoundEnd::Found) {
+        unsure = unsure || got == RoundEnd::Unsettled;
+        continue;
+      }
+      if (!nearest(at)) continue;
+      const Vec3 n(at.q * at.w.x / at.rho, at.q * at.w.y / at.rho, at.w.z);
+      accept(end, at.t, n / glm::length(n), feature);
+    }
+  };
   // The in-plane distance from the ray's point at t to the move's segment.
   const auto planeDistance = [&](double t) {
     const double s = s0 + sd_ * t, q = q0 + td_ * t;
@@ -169,22 +185,12 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         // A round end: the part at pose 0 or 1.
         if (feature == 5 && len_ == 0.0) return;
         const Vec2 c = feature == 4 ? Vec2(0.0) : m_;
-        const Vec3 w0(y0.x - c.x, y0.y - c.y, h0);
-        for (int end = 0; end < 2; ++end) {
-          if (set[end]) continue;
-          RoundEndPoint at;
-          const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
-          if (got != RoundEnd::Found) {
-            unsure = unsure || got == RoundEnd::Unsettled;
-            continue;
-          }
+        roundEnds(Vec3(y0.x - c.x, y0.y - c.y, h0), feature, [&](const RoundEndPoint& at) {
           // Its own round end is the nearest feature: beyond the move's end, off the face.
           const double s = s0 + sd_ * at.t;
-          if (len_ > 0.0 && (feature == 4 ? s > tol : s < len_ - tol)) continue;
-          if (at.rho < a - tol) continue;
-          const Vec3 n(at.q * at.w.x / at.rho, at.q * at.w.y / at.rho, at.w.z);
-          accept(end, at.t, n / glm::length(n), feature);
-        }
+          if (len_ > 0.0 && (feature == 4 ? s > tol : s < len_ - tol)) return false;
+          return at.rho >= a - tol;
+        });
         return;
       }
     }
@@ -212,26 +218,16 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         // rim lies between the face's normal and the lateral surface's (the rim's normal cone).
         const double side = feature == 2 ? -1.0 : 1.0;
         const Vec3& c = feature == 2 ? low_ : high_;
-        const Vec3 w0 = y0 - c;
-        for (int end = 0; end < 2; ++end) {
-          if (set[end]) continue;
-          RoundEndPoint at;
-          const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
-          if (got != RoundEnd::Found) {
-            unsure = unsure || got == RoundEnd::Unsettled;
-            continue;
-          }
-          if (at.rho < a - tol || !(at.rho > 0.0)) continue;
+        roundEnds(y0 - c, feature, [&](const RoundEndPoint& at) {
+          if (at.rho < a - tol || !(at.rho > 0.0)) return false;
           const Vec2 u(at.w.x / at.rho, at.w.y / at.rho);
           // In the (radial, axial) plane: the offset, the face's normal, the lateral's (tau x m
           // with tau the rim's tangent, turned outward).
           const Vec2 v(at.q, at.w.z), face(0.0, side);
           const Vec2 lateral(std::abs(m3_.z), -std::copysign(1.0, m3_.z) * glm::dot(u, m_));
           const double turn = cross(face, lateral);
-          if (cross(face, v) * turn < -tol * r || cross(v, lateral) * turn < -tol * r) continue;
-          const Vec3 n(at.q * u.x, at.q * u.y, at.w.z);
-          accept(end, at.t, n / glm::length(n), feature);
-        }
+          return cross(face, v) * turn >= -tol * r && cross(v, lateral) * turn >= -tol * r;
+        });
         return;
       }
       case 4: {
@@ -322,25 +318,17 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     }
   };
 
-  unsigned tried = 0;
-  const auto tryOnce = [&](int feature) {
-    if (feature < 0 || feature >= kFeatures || (tried >> feature & 1u) != 0) return;
-    tried |= 1u << feature;
-    if (oblique_) {
-      tryOblique(feature);
-    } else {
-      tryPlanar(feature);
-    }
-  };
+  tryPieces(
+      kFeatures, hint,
+      [&](int feature) {
+        if (oblique_) {
+          tryOblique(feature);
+        } else {
+          tryPlanar(feature);
+        }
+      },
+      [&] { return set[0] && set[1]; }, found);
   if (hint != nullptr) {
-    tryOnce(hint->piece[0]);
-    if (!set[1]) tryOnce(hint->piece[1]);
-  }
-  for (int feature = 0; feature < kFeatures && !(set[0] && set[1]); ++feature) tryOnce(feature);
-  if (hint != nullptr) {
-    for (int end = 0; end < 2; ++end) {
-      if (found[end] >= 0) hint->piece[end] = static_cast<std::int8_t>(found[end]);
-    }
     hint->has_t = set[0] && set[1];
     if (hint->has_t) {
       hint->t[0] = lo.t;
