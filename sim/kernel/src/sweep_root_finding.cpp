@@ -135,7 +135,8 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
   axis[ray_axis] = 1.0;
   if (const auto* f = std::get_if<Frustum>(&part.shape)) {
     frustum_.emplace(*f, inverse_ * axis, move_tool_);
-  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape); t != nullptr && t->a > 0.0) {
+  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape);
+             t != nullptr && t->a > 0.0 && TorusSweep::conditioned(move_tool_)) {
     torus_.emplace(*t, inverse_ * axis, move_tool_);
   }
 }

@@ -6,8 +6,8 @@
 // monotonically without overshooting; the inner minimum over s is found by bisection on the sign
 // of its derivative. The envelope theorem gives G's gradient: phi's gradient at the minimising s,
 // which is also the sweep's outward normal at the end found. Frusta's spans are in closed form
-// (frustum_sweep.h), and so are tori's (torus_sweep.h) but for grazes; G (in closed form for
-// frusta too) still gives normals on edges.
+// (frustum_sweep.h), and so are tori's (torus_sweep.h) but for grazes and moves nearly in their
+// plane; G (in closed form for frusta too) still gives normals on edges.
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
@@ -61,7 +61,7 @@ class SweepRootFinder {
   Vec3 move_tool_;  // the move in the tool frame
   int ray_axis_;
   std::optional<FrustumSweep> frustum_;  // a frustum's closed form for these rays
-  std::optional<TorusSweep> torus_;      // a torus disk's
+  std::optional<TorusSweep> torus_;      // a torus disk's, where it is well conditioned
 };
 
 }  // namespace dextwin::sim

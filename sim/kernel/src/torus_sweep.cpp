@@ -10,6 +10,9 @@ namespace {
 constexpr int kNewtonSteps = 60;
 constexpr double kConvergedMm = 1e-13;
 constexpr int kFeatures = 6;
+// Moves whose axial part is at most this fraction of their length are taken as in the plane;
+// the oblique cylinder's closed forms are well conditioned from the second fraction up.
+constexpr double kPlanarFraction = 1e-12, kObliqueFraction = 1e-5;
 // A warm start lies this fraction of the part's reach outside the previous ray's end.
 constexpr double kWarmMargin = 0.05;
 
@@ -68,9 +71,14 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
 
 }  // namespace
 
+bool TorusSweep::conditioned(const Vec3& m) {
+  const double axial = std::abs(m.z), length = glm::length(m);
+  return axial <= kPlanarFraction * length || axial >= kObliqueFraction * length;
+}
+
 TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
     : torus_(torus), d_(d), m3_(m), m_(m.x, m.y), len_(glm::length(Vec2(m.x, m.y))) {
-  oblique_ = std::abs(m.z) > 1e-12 * glm::length(m);
+  oblique_ = std::abs(m.z) > kPlanarFraction * glm::length(m);
   e_ = len_ > 0.0 ? m_ / len_ : Vec2(1, 0);
   n_ = Vec2(-e_.y, e_.x);
   sd_ = d.x * e_.x + d.y * e_.y;

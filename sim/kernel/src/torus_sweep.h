@@ -28,7 +28,14 @@ namespace dextwin::sim {
 
 class TorusSweep {
  public:
-  // d: the rays' unit direction, m: the move, both in the tool frame; the torus' a > 0.
+  // Whether the closed forms are well conditioned for the move m (tool frame): its axial part
+  // is at most 1e-12 of its length (taken as in the plane: positions then err by under 1e-11 of
+  // it) or at least 1e-5 (seen along such a move the rim is an ellipse flat enough that the
+  // lateral crossings' angles lose about 4e-16 over that fraction, here under 4e-11 mm).
+  static bool conditioned(const Vec3& m);
+
+  // d: the rays' unit direction, m: the move, both in the tool frame; the torus' a > 0 and
+  // conditioned(m).
   TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m);
 
   enum class Result { Hit, Miss, Unsure };

@@ -155,6 +155,43 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
   }
 }
 
+// The closed forms where they switch or degenerate: random tilted axes, moves whose part along
+// the axis is 0, 1e-13 (taken as in the torus' plane), 1e-11 ... 1e-6 (ill-conditioned for the
+// oblique cylinder: iterated), 1e-4 and 0.3 of their length, and moves along the axis;
+// bull-nose, tapered and wheel parts. With the oblique closed form down to 1e-11 this found
+// spans off by 3.6 mm.
+TEST(PartSweep, ClosedFormsHoldWhereTheMoveNearlyLiesInThePartsPlane) {
+  const std::vector<Tool> tools = {makeBullNoseEndMill(3, 5, 1.5, 20),
+                                   makeTaperedEndMill(4, 1, 0.2, 20),
+                                   makeGrindingWheel(6, 30, 12, 2)};
+  std::mt19937 rng(20261224);
+  std::normal_distribution<double> gauss;
+  Tally tally;
+  for (const double axial : {0.0, 1e-13, 1e-11, 1e-8, 1e-6, 1e-4, 0.3, 1.0}) {
+    Tally here;
+    for (int trial = 0; trial < 3; ++trial) {
+      const Vec3 axis = glm::normalize(Vec3(gauss(rng), gauss(rng), 3.0 + gauss(rng)));
+      // A direction across the axis, then the axial part mixed in.
+      const Vec3 across =
+          glm::normalize(glm::cross(axis, Vec3(gauss(rng), gauss(rng), gauss(rng))));
+      const Vec3 move = 9.0 * (std::sqrt(1 - axial * axial) * across + axial * axis);
+      char name[64];
+      std::snprintf(name, sizeof name, "axial %.0e, trial %d", axial, trial);
+      const Case c{name, axis, move};
+      for (const Tool& tool : tools) {
+        for (int k = 0; k < 3; ++k) compareRays(tool, c, k, rng, here);
+      }
+    }
+    std::printf("axial %.0e: %d rays, %d hits, max end error %.3g mm, normals within %.3g\n", axial,
+                here.compared, here.hits, here.max_err, here.max_normal_err);
+    // Far tighter than the other tests' 1e-6 mm: the switches must not cost accuracy.
+    EXPECT_LT(here.max_err, 1e-10) << "axial part " << axial;
+    tally.compared += here.compared;
+    tally.hits += here.hits;
+  }
+  EXPECT_GT(tally.hits, tally.compared / 5);
+}
+
 // The cutter works row by row (intersectRow, with per-row invariants and reused spans); every ray
 // must get what intersect() gives it (exactly, or to 1e-10 mm for the warm-started general method,
 // which leaves normals zero at ends outside the ray), and no ray that intersect() hits may be
