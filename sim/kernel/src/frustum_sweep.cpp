@@ -40,11 +40,11 @@ struct FrustumSweep::Best {
 };
 
 FrustumSweep::FrustumSweep(const Frustum& f, const Vec3& d, const Vec3& m) : f_(f), d_(d), m_(m) {
-  // Along the move w depends on t - s alone, up to the move's part across the ray (at most 1e-9
+  // Along the move w depends on t - s alone, up to the move's part across the ray (at most 1e-12
   // of its length here, ignored): the set has no isolated extremes.
   const Vec3 dxm = glm::cross(d, m);
   const double mm = glm::dot(m, m);
-  if (mm > 0.0 && !(glm::dot(dxm, dxm) > 1e-18 * mm)) {
+  if (mm > 0.0 && !(glm::dot(dxm, dxm) > 1e-24 * mm)) {
     along_ = glm::dot(d, m);
     m_ = Vec3(0.0);
   }

@@ -189,6 +189,21 @@ TEST(PartSweep, ClosedFormsHoldWhereTheMoveNearlyLiesInThePartsPlane) {
     tally.compared += here.compared;
     tally.hits += here.hits;
   }
+  // Moves nearly along a ray (x): the frustum's span along the move switches at 1e-12 across.
+  for (const double across : {0.0, 3e-13, 1e-11, 1e-10, 1e-8, 1e-6, 1e-3}) {
+    Tally here;
+    for (int trial = 0; trial < 3; ++trial) {
+      const Vec3 axis = glm::normalize(Vec3(gauss(rng), gauss(rng), 3.0 + gauss(rng)));
+      const Vec3 move = 9.0 * glm::normalize(Vec3(1.0, across, 0.0));
+      const Case c{"nearly along x", axis, move};
+      for (const Tool& tool : tools) compareRays(tool, c, 0, rng, here);
+    }
+    std::printf("across %.0e: %d rays, %d hits, max end error %.3g mm, normals within %.3g\n",
+                across, here.compared, here.hits, here.max_err, here.max_normal_err);
+    EXPECT_LT(here.max_err, 1e-10) << "across " << across;
+    tally.compared += here.compared;
+    tally.hits += here.hits;
+  }
   EXPECT_GT(tally.hits, tally.compared / 5);
 }
 
