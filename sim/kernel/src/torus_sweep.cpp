@@ -22,8 +22,10 @@ double cross(const Vec2& u, const Vec2& v) {
 
 // Where the ray w0 + t d (w0 relative to a torus disk's centre) crosses the disk's distance r:
 // Newton's method on the convex distance, from the ray's entry into (end 0) or exit from (end 1)
-// the bounding sphere, or from `warm` moved out a little when that is outside and the distance
-// falls from it. Found: t, and the point w, its radius rho and its distance q beyond the rim.
+// the bounding sphere, or from a warm start when that is outside and the distance falls from it:
+// the previous ray's end `warm` moved on by its last `step` and out by half of it, else moved out
+// by a twentieth of the part's reach. Found: t, and the point w, its radius rho and its distance
+// q beyond the rim.
 enum class RoundEnd { Found, Missed, Unsettled };
 struct RoundEndPoint {
   double t = 0, rho = 0, q = 0;
@@ -31,7 +33,7 @@ struct RoundEndPoint {
 };
 
 RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int end,
-                       const double* warm, RoundEndPoint& at) {
+                       const double* warm, double step, RoundEndPoint& at) {
   const double reach = a + r;
   const double B = glm::dot(w0, d), C = glm::dot(w0, w0) - reach * reach;
   const double disc = B * B - C;
@@ -51,9 +53,13 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     return (at.q * dq + at.w.z * d.z) / dist;
   };
   if (warm != nullptr) {
-    const double start = *warm - dir * kWarmMargin * reach;
-    if ((start - t) * dir > 0.0 && distanceAt(start) > kConvergedMm && dir * slope() < 0.0) {
-      t = start;
+    const double starts[2] = {*warm + step - dir * (0.5 * std::abs(step) + 1e-9 * reach),
+                              *warm - dir * kWarmMargin * reach};
+    for (const double start : starts) {
+      if ((start - t) * dir > 0.0 && distanceAt(start) > kConvergedMm && dir * slope() < 0.0) {
+        t = start;
+        break;
+      }
     }
   }
   for (int i = 0; i < kNewtonSteps; ++i) {
@@ -64,7 +70,14 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     }
     const double s = slope();
     if (!(dir * s < 0.0)) return RoundEnd::Missed;  // the distance no longer falls: it passes
-    t -= g / s;
+    const double newton = g / s;
+    t -= newton;
+    // Newton's steps shrink quadratically and never pass the crossing: a step this small leaves
+    // t within it of the crossing, and the point found (a step back) serves for the normal.
+    if (std::abs(newton) <= kConvergedMm) {
+      at.t = t;
+      return dist > 0.0 ? RoundEnd::Found : RoundEnd::Missed;
+    }
   }
   return RoundEnd::Unsettled;  // a graze, converging slowly
 }
@@ -134,7 +147,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     for (int end = 0; end < 2; ++end) {
       if (set[end]) continue;
       RoundEndPoint at;
-      const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature), at);
+      const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature),
+                                         hint != nullptr ? hint->step[end] : 0.0, at);
       if (got != RoundEnd::Found) {
         unsure = unsure || got == RoundEnd::Unsettled;
         continue;
@@ -326,6 +340,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     }
   };
 
+  const SpanHint before = hint != nullptr ? *hint : SpanHint{};
   tryPieces(
       kFeatures, hint,
       [&](int feature) {
@@ -339,6 +354,10 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   if (hint != nullptr) {
     hint->has_t = set[0] && set[1];
     if (hint->has_t) {
+      for (int end = 0; end < 2; ++end) {
+        const bool same = before.has_t && before.piece[end] == hint->piece[end];
+        hint->step[end] = same ? out[end]->t - before.t[end] : 0.0;
+      }
       hint->t[0] = lo.t;
       hint->t[1] = hi.t;
       hint->angle[0] = angles[0];
