@@ -17,8 +17,6 @@
 #include "dextwin/sim/kernel/convex_part.h"
 #include "sweep_hit.h"
 
-#include <cstdint>
-
 namespace dextwin::sim {
 
 class FrustumSweep {
