@@ -46,15 +46,13 @@ Aabb partBounds(const ConvexPart& part, const Mat3& rotation, const Vec3& positi
   return box;
 }
 
-std::optional<ConvexPart> partWithin(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
+std::optional<Frustum> frustumWithin(const Frustum& f, const Mat3& rotation, const Vec3& from,
                                      const Vec3& to, const Aabb& box) {
-  const auto* f = std::get_if<Frustum>(&part.shape);
-  if (f == nullptr) return part;
   // A point at height z on the axis and radius rho <= r_max has world coordinate k within
   // position[k] + axis[k] z +- r_max e_k (e_k as diskExtent's): a bound on z per axis.
   const Vec3 axis = rotation[2];
-  const double r_max = std::max(f->r0, f->r1);
-  double z_lo = f->z0, z_hi = f->z1;
+  const double r_max = std::max(f.r0, f.r1);
+  double z_lo = f.z0, z_hi = f.z1;
   for (int k = 0; k < 3; ++k) {
     const double e = diskExtent(r_max, axis, k);
     const double p_lo = std::min(from[k], to[k]), p_hi = std::max(from[k], to[k]);
@@ -71,13 +69,9 @@ std::optional<ConvexPart> partWithin(const ConvexPart& part, const Mat3& rotatio
     }
   }
   if (!(z_lo < z_hi)) return std::nullopt;
-  if (z_lo == f->z0 && z_hi == f->z1) return part;
-  const auto radius = [&](double z) {
-    return f->r0 + (f->r1 - f->r0) * (z - f->z0) / (f->z1 - f->z0);
-  };
-  ConvexPart cut = part;
-  cut.shape = Frustum{z_lo, z_hi, radius(z_lo), radius(z_hi)};
-  return cut;
+  if (z_lo == f.z0 && z_hi == f.z1) return f;
+  const auto radius = [&](double z) { return f.r0 + (f.r1 - f.r0) * (z - f.z0) / (f.z1 - f.z0); };
+  return Frustum{z_lo, z_hi, radius(z_lo), radius(z_hi)};
 }
 
 double partReach(const ConvexPart& part) {

@@ -141,10 +141,17 @@ CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
       const Vec3 to = model.toLocal(move.to_mm);
       for (const ConvexPart& whole : move.tool->parts) {
         // Only what can reach the lattice: a tilted tool's shank above the stock would otherwise
-        // widen its sweep's rows by the shank's lean.
-        auto within = partWithin(whole, move.rotation, from, to, lattice);
-        if (!within) continue;
-        const ConvexPart& part = parts.emplace_back(std::move(*within));
+        // widen its sweep's rows by the shank's lean. Other parts, and frusta left whole, are
+        // used as they are (no copy per move).
+        const ConvexPart* cut = &whole;
+        if (const auto* f = std::get_if<Frustum>(&whole.shape)) {
+          const std::optional<Frustum> within = frustumWithin(*f, move.rotation, from, to, lattice);
+          if (!within) continue;
+          if (within->z0 != f->z0 || within->z1 != f->z1) {
+            cut = &parts.emplace_back(ConvexPart{*within, whole.tooth_slot});
+          }
+        }
+        const ConvexPart& part = *cut;
         for (int k = 0; k < 3; ++k) {
           PartSweep sweep(part, move.rotation, from, to, k);
           const Aabb& b = sweep.bounds();

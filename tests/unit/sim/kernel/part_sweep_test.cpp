@@ -277,10 +277,10 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
   EXPECT_GT(hits, rays / 50);
 }
 
-// A part cut back to a box (partWithin) sweeps the same spans inside the box as the whole part: a
-// long flat end mill tilted 20 and 70 degrees, moving across and into a box that holds its lower
-// few millimetres, seen along every axis.
-TEST(PartSweep, PartCutBackToABoxSweepsTheSameInsideIt) {
+// A frustum cut back to a box (frustumWithin) sweeps the same spans inside the box as the whole
+// part: a long flat end mill tilted 20 and 70 degrees, moving across and into a box that holds its
+// lower few millimetres, seen along every axis.
+TEST(PartSweep, FrustumCutBackToABoxSweepsTheSameInsideIt) {
   const Tool tool = makeFlatEndMill(1, 4, 40);
   const Aabb box{Vec3(-10, -10, -5), Vec3(30, 10, 3)};
   std::mt19937 rng(20261224);
@@ -290,14 +290,15 @@ TEST(PartSweep, PartCutBackToABoxSweepsTheSameInsideIt) {
     const Mat3 rot = rotationFromZ(Vec3(0, -std::sin(theta), std::cos(theta)));
     const Vec3 from(0, 0, -2), to(15, 2, -3);
     for (const ConvexPart& whole : tool.parts) {
-      const auto within = partWithin(whole, rot, from, to, box);
-      if (!within) continue;
       const auto& f0 = std::get<Frustum>(whole.shape);
-      const auto& f1 = std::get<Frustum>(within->shape);
+      const auto within = frustumWithin(f0, rot, from, to, box);
+      if (!within) continue;
+      const ConvexPart cut{*within, whole.tooth_slot};
+      const auto& f1 = *within;
       if (f1.z1 < f0.z1) ++cut_back;
       EXPECT_GE(f1.z0, f0.z0);
       for (int k = 0; k < 3; ++k) {
-        const PartSweep a(whole, rot, from, to, k), b(*within, rot, from, to, k);
+        const PartSweep a(whole, rot, from, to, k), b(cut, rot, from, to, k);
         const int u = axisU(k), v = axisV(k);
         std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
         for (int r = 0; r < 200; ++r) {
@@ -328,7 +329,8 @@ TEST(PartSweep, PartCutBackToABoxSweepsTheSameInsideIt) {
   EXPECT_GT(cut_back, 0);
   EXPECT_GT(compared, 300);
   // A part that cannot reach the box at all is dropped.
-  EXPECT_FALSE(partWithin(tool.parts[0], Mat3(1.0), Vec3(0, 0, 50), Vec3(5, 0, 50), box));
+  EXPECT_FALSE(frustumWithin(std::get<Frustum>(tool.parts[0].shape), Mat3(1.0), Vec3(0, 0, 50),
+                             Vec3(5, 0, 50), box));
 }
 
 TEST(PartSweep, RayTangentToBallTouchesAtOnePoint) {

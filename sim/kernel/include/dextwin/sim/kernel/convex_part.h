@@ -51,11 +51,11 @@ struct ConvexPart {
 // its origin sits at `position`.
 Aabb partBounds(const ConvexPart& part, const Mat3& rotation, const Vec3& position);
 
-// The part as far as it can reach `box` while the tool frame, turned by `rotation`, moves from
-// `from` to `to`: a frustum is cut back along the tool axis to the sections that may reach the box
-// from some pose (its cut ends then lie outside the box), so within the box its sweep is the
-// whole part's. Other parts come back whole; nullopt when no section can reach the box.
-std::optional<ConvexPart> partWithin(const ConvexPart& part, const Mat3& rotation, const Vec3& from,
+// A frustum as far as it can reach `box` while the tool frame, turned by `rotation`, moves from
+// `from` to `to`: cut back along the tool axis to the sections that may reach the box from some
+// pose (its cut ends then lie outside the box), so within the box its sweep is the whole
+// frustum's. Nullopt when no section can reach the box.
+std::optional<Frustum> frustumWithin(const Frustum& f, const Mat3& rotation, const Vec3& from,
                                      const Vec3& to, const Aabb& box);
 
 // The largest distance of a point of the part from the tool reference point.
