@@ -91,7 +91,8 @@ bool TorusSweep::conditioned(const Vec3& m) {
 
 TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
     : torus_(torus), d_(d), m3_(m), m_(m.x, m.y), len_(glm::length(Vec2(m.x, m.y))) {
-  oblique_ = std::abs(m.z) > kPlanarFraction * glm::length(m);
+  move_length_ = glm::length(m);
+  oblique_ = std::abs(m.z) > kPlanarFraction * move_length_;
   e_ = len_ > 0.0 ? m_ / len_ : Vec2(1, 0);
   n_ = Vec2(-e_.y, e_.x);
   sd_ = d.x * e_.x + d.y * e_.y;
@@ -101,7 +102,7 @@ TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
   const Vec3 c0(0, 0, torus.zc), c1 = c0 + m;
   low_ = m.z > 0.0 ? c0 : c1;
   high_ = m.z > 0.0 ? c1 : c0;
-  const Vec3 axis = m / glm::length(m);
+  const Vec3 axis = m / move_length_;
   const Vec3 e1 =
       glm::normalize(glm::cross(axis, std::abs(axis.x) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0)));
   const Vec3 e2 = glm::cross(axis, e1);
@@ -122,7 +123,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   const double s0 = y0.x * e_.x + y0.y * e_.y, q0 = y0.x * n_.x + y0.y * n_.y;
   const double h0 = y0.z - torus_.zc, hd = d_.z;
   const double scale =
-      std::max({1.0, std::abs(s0), std::abs(q0), std::abs(h0), a + r, glm::length(m3_)});
+      std::max({1.0, std::abs(s0), std::abs(q0), std::abs(h0), a + r, move_length_});
   const double tol = 1e-11 * scale;  // a crossing this close to a feature's border belongs to it
 
   SweepEnd* out[2] = {&lo, &hi};
@@ -325,8 +326,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           const double cs = std::cos(x), sn = std::sin(x);
           const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2;
           const Vec3 w = y0 + t * d_ - Vec3(a * cs, a * sn, torus_.zc);
-          const double s = glm::dot(w, m3_) / glm::dot(m3_, m3_);
-          if (s < -tol / glm::length(m3_) || s > 1.0 + tol / glm::length(m3_)) continue;
+          const double s = glm::dot(w, m3_) / (move_length_ * move_length_);
+          if (s < -tol / move_length_ || s > 1.0 + tol / move_length_) continue;
           const Vec3 n = w - s * m3_;
           const double len = glm::length(n);
           if (!(std::abs(len - r) <= 1e-6 * r)) continue;

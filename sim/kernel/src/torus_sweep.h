@@ -47,6 +47,7 @@ class TorusSweep {
  private:
   TorusDisk torus_;
   Vec3 d_, m3_;
+  double move_length_ = 0;
   bool oblique_;  // the move has an axial part (more than 1e-12 of its length)
   // Moves in the plane:
   Vec2 m_;          // the move in the plane
