@@ -24,6 +24,9 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 using PlainStream = beast::tcp_stream;
 using TlsStream = beast::ssl_stream<beast::tcp_stream>;
+// Without permessage-deflate, which frames (compressed images already) gain nothing from.
+template <typename Stream>
+using WebSocket = websocket::stream<Stream, /*deflateSupported=*/false>;
 
 // Runs one asynchronous operation on `io` for at most `timeout` (Asio's synchronous calls cannot
 // be bounded: they wait in poll() whatever the socket's timeouts). On timeout the socket's
@@ -235,7 +238,7 @@ struct WebSocketConnection {
 
   net::io_context io;
   std::optional<net::ssl::context> context;  // TLS only (before ws, which uses it)
-  websocket::stream<Stream> ws;
+  WebSocket<Stream> ws;
   beast::flat_buffer buffer;
   std::chrono::milliseconds timeout{30000};
   tcp::socket& socket() { return beast::get_lowest_layer(ws).socket(); }

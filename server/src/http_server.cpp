@@ -42,6 +42,10 @@ using PlainStream = beast::tcp_stream;
 using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 template <typename Stream>
 constexpr bool kIsTls = std::is_same_v<Stream, TlsStream>;
+// Without permessage-deflate: frames are compressed images already and acks are small, so it would
+// only cost CPU (and its code a quarter of this file's compile time).
+template <typename Stream>
+using WebSocket = websocket::stream<Stream, /*deflateSupported=*/false>;
 
 constexpr std::chrono::seconds kIdleTimeout{120};
 constexpr int kViewerSendBufferBytes = 64 * 1024;
@@ -494,7 +498,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
     updateBusy();
   }
 
-  websocket::stream<Stream> ws_;
+  WebSocket<Stream> ws_;
   beast::flat_buffer in_;
   HttpServer::Impl& server_;
   std::shared_ptr<Viewer> viewer_;
@@ -600,7 +604,7 @@ class IngestConnection : public std::enable_shared_from_this<IngestConnection<St
                     });
   }
 
-  websocket::stream<Stream> ws_;
+  WebSocket<Stream> ws_;
   beast::flat_buffer in_;
   HttpServer::Impl& server_;
   std::shared_ptr<SessionHost> host_;
