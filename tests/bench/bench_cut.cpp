@@ -58,7 +58,8 @@ struct CutRun {
 };
 
 // Set-up and cut only (no measuring), as a live model would see them.
-CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel* out) {
+CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel* out,
+                bool merge_spans = true) {
   using Clock = std::chrono::steady_clock;
   CutRun r;
   MotionPlanOptions plan;
@@ -79,6 +80,7 @@ CutRun cutScene(const Scene& sc, double h, int threads, double offset, TriDexel*
   t0 = Clock::now();
   CutterOptions co;
   co.threads = threads;
+  co.merge_spans = merge_spans;
   r.stats = Cutter(co).cut(*model, placed);
   r.cut_ms = ms(Clock::now() - t0);
   if (out != nullptr) *out = std::move(model).value();
@@ -198,6 +200,32 @@ void resolutionsAndThreads(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_Pocket)->Apply(resolutionsAndThreads);
+
+// The pocket and the scallops at h = 0.125, one thread, with each ray's spans merged before they
+// are subtracted (merge = 1, the default) and subtracted one sweep at a time (merge = 0).
+void BM_SpanMerge(benchmark::State& state) {
+  const double h = kResolutions[2];
+  const bool pocket = state.range(0) == 0;
+  const bool merge = state.range(1) != 0;
+  const Scene& sc = scene(pocket ? "pocket" : "scallops");
+  TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
+  CutRun last, sum;
+  int runs = 0;
+  for (auto _ : state) {
+    last = cutScene(sc, h, 1, 0.0, &model, merge);
+    sum.cut_ms += last.cut_ms;
+    ++runs;
+  }
+  last.cut_ms = sum.cut_ms / runs;
+  report(state, last, model, removedVolume(model),
+         pocket ? kPocketRemovedMm3 : scallopsRemovedMm3());
+  state.counters["ray_hits"] = static_cast<double>(last.stats.ray_hits);
+  state.SetLabel(std::string(pocket ? "pocket" : "scallops") + (merge ? " merged" : " unmerged"));
+}
+BENCHMARK(BM_SpanMerge)
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(BM_Scallops)->Apply(resolutionsAndThreads);
 
 // A ramp: a flat end mill R5 from the stock's top (20, 50, 50) down to (80, 50, 40) in the

@@ -3,8 +3,10 @@
 #include "dexel_editor.h"
 #include "dextwin/sim/kernel/normal_codec.h"
 #include "part_sweep.h"
+#include "span_union.h"
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -40,52 +42,112 @@ class NormalEncoder {
   std::uint32_t code_ = encodeNormal(Vec3(0.0));
 };
 
-// Scratch of one worker: the hits of one row.
+// Scratch of one worker: the hits of one row, and the union of its spans.
 struct RowScratch {
+  explicit RowScratch(int count_u) : hits(static_cast<std::size_t>(count_u)), spans(count_u) {}
   std::vector<RowHit> hits;
+  SpanUnion spans;
+  std::vector<const Setup*> row_setups;  // the sweeps crossing the row
 };
 
-void runSetup(const Setup& s, int v_begin, int v_end, TriDexel& model, RowScratch& scratch,
-              CutStats& stats) {
-  const DexelEditor edit(model);
-  DexelGrid& grid = edit.grid(s.grid);
-  const GridFrame& frame = model.frame();
+// Where one row's rays lost material, marked for re-meshing: the chunks around each run of
+// changed rays, not the whole span the tools sweep over the row (a 1 ms move changes a
+// crescent, and re-meshing costs what is marked). Changes more than a chunk apart along the row
+// are marked apart.
+class RowChanges {
+ public:
+  RowChanges(const DexelEditor& edit, int k, int iv)
+      : edit_(edit), k_(k), iv_(iv), gap_(edit.chunks().chunkCells()) {}
+
+  void add(int iu, const DexelGrid::ChangedSpan& span) {
+    if (u_hi_ >= 0 && (iu > u_hi_ + gap_ || iu < u_lo_ - gap_)) finish();
+    u_lo_ = std::min(u_lo_, iu);
+    u_hi_ = std::max(u_hi_, iu);
+    span_lo_ = std::min(span_lo_, span.lo);
+    span_hi_ = std::max(span_hi_, span.hi);
+  }
+  // Marks the run of changes held.
+  void finish() {
+    if (u_hi_ < 0) return;
+    const GridFrame& frame = edit_.grid(k_).frame();
+    edit_.chunks().markSpan(k_, u_lo_, u_hi_, iv_, frame.position(k_, span_lo_),
+                            frame.position(k_, span_hi_), frame.h_mm);
+    u_lo_ = std::numeric_limits<int>::max();
+    u_hi_ = -1;
+    span_lo_ = std::numeric_limits<std::uint32_t>::max();
+    span_hi_ = 0;
+  }
+
+ private:
+  const DexelEditor& edit_;
+  int k_, iv_, gap_;
+  int u_lo_ = std::numeric_limits<int>::max(), u_hi_ = -1;
+  std::uint32_t span_lo_ = std::numeric_limits<std::uint32_t>::max(), span_hi_ = 0;
+};
+
+// The spans sweep `s` gives row iv's rays, quantized, each handed to `take(iu, span)`.
+template <typename Take>
+void rowSpans(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch,
+              NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
   const int k = s.grid;
   const double length = frame.rayLength(k);
-  const bool general = s.sweep.method() == PartSweep::Method::General;
-  scratch.hits.resize(static_cast<std::size_t>(s.u1 - s.u0 + 1));
+  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.hits.data());
+  const auto rays = static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
+  stats.ray_tests += rays;
+  if (s.sweep.method() == PartSweep::Method::General) stats.general_rays += rays;
+  for (int h = 0; h < n; ++h) {
+    const SweepHit& hit = scratch.hits[static_cast<std::size_t>(h)].hit;
+    if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
+    const std::uint32_t q0 = frame.quantize(k, hit.t0);
+    const std::uint32_t q1 = frame.quantize(k, hit.t1);
+    if (q0 >= q1) continue;
+    ++stats.ray_hits;
+    // The material left behind faces into the swept volume: its normals are the sweep's
+    // outward normals turned round.
+    take(scratch.hits[static_cast<std::size_t>(h)].iu,
+         SpanUnion::Span{{q0, enc0(-hit.n0), s.tag}, {q1, enc1(-hit.n1), s.tag}});
+  }
+}
+
+// Cuts rows [v_begin, v_end) of one grid with the sweeps `setups[bucket[...]]`, in that order.
+// A row that several sweeps cross subtracts the union of their spans per ray (span_union.h),
+// which is the same as subtracting them one after another.
+void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucket, int k,
+             int v_begin, int v_end, bool merge, TriDexel& model, RowScratch& scratch,
+             CutStats& stats) {
+  const DexelEditor edit(model);
+  DexelGrid& grid = edit.grid(k);
+  const GridFrame& frame = model.frame();
   NormalEncoder enc0, enc1;
-  for (int iv = std::max(v_begin, s.v0); iv <= std::min(v_end - 1, s.v1); ++iv) {
-    const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.hits.data());
-    stats.ray_tests += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
-    if (general) stats.general_rays += static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
-    // The row marks the chunks around the material its rays lost, not the whole span the tool
-    // sweeps over them: a 1 ms move changes a crescent, and re-meshing costs what is marked.
-    int changed_lo = std::numeric_limits<int>::max(), changed_hi = -1;
-    std::uint32_t span_lo = std::numeric_limits<std::uint32_t>::max(), span_hi = 0;
-    for (int h = 0; h < n; ++h) {
-      const SweepHit& hit = scratch.hits[static_cast<std::size_t>(h)].hit;
-      if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
-      const std::uint32_t q0 = frame.quantize(k, hit.t0);
-      const std::uint32_t q1 = frame.quantize(k, hit.t1);
-      if (q0 >= q1) continue;
-      ++stats.ray_hits;
-      const int iu = scratch.hits[static_cast<std::size_t>(h)].iu;
-      // The material left behind faces into the swept volume: its normals are the sweep's
-      // outward normals turned round.
-      DexelGrid::ChangedSpan span;
-      if (grid.subtract(iu, iv, q0, q1, enc0(-hit.n0), enc1(-hit.n1), s.tag, &span)) {
+  std::vector<const Setup*>& row_setups = scratch.row_setups;
+  for (int iv = v_begin; iv < v_end; ++iv) {
+    row_setups.clear();
+    for (std::uint32_t idx : bucket) {
+      const Setup& s = setups[idx];
+      if (iv >= s.v0 && iv <= s.v1) row_setups.push_back(&s);
+    }
+    if (row_setups.empty()) continue;
+    RowChanges changes(edit, k, iv);
+    const auto subtract = [&](int iu, const SpanUnion::Span& span) {
+      DexelGrid::ChangedSpan changed;
+      if (grid.subtract(iu, iv, span.lo, span.hi, &changed)) {
         ++stats.interval_updates;
-        changed_lo = std::min(changed_lo, iu);
-        changed_hi = std::max(changed_hi, iu);
-        span_lo = std::min(span_lo, span.lo);
-        span_hi = std::max(span_hi, span.hi);
+        changes.add(iu, changed);
       }
+    };
+    if (row_setups.size() == 1 || !merge) {
+      for (const Setup* s : row_setups) {
+        rowSpans(*s, frame, iv, scratch, enc0, enc1, stats, subtract);
+      }
+    } else {
+      for (const Setup* s : row_setups) {
+        rowSpans(
+            *s, frame, iv, scratch, enc0, enc1, stats,
+            [&](int iu, const SpanUnion::Span& span) { scratch.spans.add(iu, span, subtract); });
+      }
+      scratch.spans.flush(subtract);
     }
-    if (changed_hi >= 0) {
-      edit.chunks().markSpan(k, changed_lo, changed_hi, iv, frame.position(k, span_lo),
-                             frame.position(k, span_hi), frame.h_mm);
-    }
+    changes.finish();
   }
 }
 
@@ -123,6 +185,11 @@ CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
     work_items += blocks[k];
   }
   tbb::task_arena arena(options_.threads);
+  // One scratch per worker, for the widest grid's rows.
+  int max_u = 0;
+  for (int k = 0; k < 3; ++k) max_u = std::max(max_u, model.grid(k).countU());
+  RowScratch serial_scratch(options_.threads == 1 ? max_u : 0);
+  tbb::enumerable_thread_specific<RowScratch> scratches([max_u] { return RowScratch(max_u); });
   // The lattice with a margin of two cells, so that a part's cut ends lie clear of every ray.
   Aabb lattice;
   for (int k = 0; k < 3; ++k) {
@@ -172,23 +239,25 @@ CutStats Cutter::cut(TriDexel& model, std::span<const PlacedMove> moves) const {
     total.sweeps += setups.size();
 
     std::vector<CutStats> item_stats(static_cast<std::size_t>(work_items));
-    const auto runItem = [&](int item) {
+    const auto runItem = [&](int item, RowScratch& scratch) {
       int k = 0;
       while (k < 2 && item >= block_base[k + 1]) ++k;
       const int blk = item - block_base[k];
-      CutStats& st = item_stats[static_cast<std::size_t>(item)];
-      RowScratch scratch;
-      for (std::uint32_t idx : buckets[static_cast<std::size_t>(item)]) {
-        runSetup(setups[idx], blk * rpb, (blk + 1) * rpb, model, scratch, st);
-      }
+      const std::vector<std::uint32_t>& bucket = buckets[static_cast<std::size_t>(item)];
+      if (bucket.empty()) return;
+      runRows(setups, bucket, k, blk * rpb, std::min((blk + 1) * rpb, model.grid(k).countV()),
+              options_.merge_spans, model, scratch, item_stats[static_cast<std::size_t>(item)]);
     };
     if (options_.threads == 1) {
-      for (int item = 0; item < work_items; ++item) runItem(item);
+      for (int item = 0; item < work_items; ++item) runItem(item, serial_scratch);
     } else {
       arena.execute([&] {
         tbb::parallel_for(tbb::blocked_range<int>(0, work_items, 1),
                           [&](const tbb::blocked_range<int>& r) {
-                            for (int item = r.begin(); item != r.end(); ++item) runItem(item);
+                            RowScratch& scratch = scratches.local();
+                            for (int item = r.begin(); item != r.end(); ++item) {
+                              runItem(item, scratch);
+                            }
                           });
       });
     }

@@ -197,13 +197,12 @@ std::span<const DexelInterval> DexelGrid::ray(int iu, int iv, Scratch& scratch) 
   return {intervals_ + s.offset, s.count};
 }
 
-bool DexelGrid::subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
-                         std::uint32_t normal1, std::uint32_t tag, ChangedSpan* changed) {
+bool DexelGrid::subtract(int iu, int iv, const DexelEnd& e0, const DexelEnd& e1,
+                         ChangedSpan* changed) {
+  const std::uint32_t q0 = e0.pos, q1 = e1.pos;
   assert(q0 < q1);
   Slot& s = slot(iu, iv);
   Pool& pool = pools_[static_cast<std::size_t>(iv / kRowsPerPool)];
-  const DexelEnd e0{q0, normal0, tag};
-  const DexelEnd e1{q1, normal1, tag};
 
   if (s.state == kPristine && box_) {
     // A box ray holds one stock interval or none: the result in closed form.

@@ -52,7 +52,12 @@ class DexelGrid {
   // below ends at q0 with normal0, material left above starts at q1 with normal1; both get `tag`.
   // Returns whether anything changed, and then, when `changed` is given, where.
   bool subtract(int iu, int iv, std::uint32_t q0, std::uint32_t q1, std::uint32_t normal0,
-                std::uint32_t normal1, std::uint32_t tag, ChangedSpan* changed = nullptr);
+                std::uint32_t normal1, std::uint32_t tag, ChangedSpan* changed = nullptr) {
+    return subtract(iu, iv, DexelEnd{q0, normal0, tag}, DexelEnd{q1, normal1, tag}, changed);
+  }
+  // The same with the ends given whole (lo.pos < hi.pos), each with its own tag.
+  bool subtract(int iu, int iv, const DexelEnd& lo, const DexelEnd& hi,
+                ChangedSpan* changed = nullptr);
 
   // Memory in use: slots, pool intervals handed out (free-listed blocks included), bytes. Pools
   // reserve room for one interval per ray of their rows up front, as address space that the
