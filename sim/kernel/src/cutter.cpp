@@ -42,10 +42,10 @@ class NormalEncoder {
   std::uint32_t code_ = encodeNormal(Vec3(0.0));
 };
 
-// Scratch of one worker: the hits of one row, and the union of its spans.
+// Scratch of one worker: the runs of one row's hits, and the union of its spans.
 struct RowScratch {
-  explicit RowScratch(int count_u) : hits(static_cast<std::size_t>(count_u)), spans(count_u) {}
-  std::vector<RowHit> hits;
+  explicit RowScratch(int count_u) : runs(static_cast<std::size_t>(count_u)), spans(count_u) {}
+  std::vector<RowRun> runs;
   SpanUnion spans;
   std::vector<const Setup*> row_setups;  // the sweeps crossing the row
 };
@@ -85,27 +85,29 @@ class RowChanges {
   std::uint32_t span_lo_ = std::numeric_limits<std::uint32_t>::max(), span_hi_ = 0;
 };
 
-// The spans sweep `s` gives row iv's rays, quantized, each handed to `take(iu, span)`.
+// The spans sweep `s` gives row iv's rays, quantized, in runs of neighbouring rays with the same
+// span, each handed to `take(run)`.
 template <typename Take>
-void rowSpans(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch,
-              NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
+void rowRuns(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch,
+             NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
   const int k = s.grid;
   const double length = frame.rayLength(k);
-  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.hits.data());
+  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data());
   const auto rays = static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
   stats.ray_tests += rays;
   if (s.sweep.method() == PartSweep::Method::General) stats.general_rays += rays;
-  for (int h = 0; h < n; ++h) {
-    const SweepHit& hit = scratch.hits[static_cast<std::size_t>(h)].hit;
+  for (int r = 0; r < n; ++r) {
+    const RowRun& run = scratch.runs[static_cast<std::size_t>(r)];
+    const SweepHit& hit = run.hit;
     if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
     const std::uint32_t q0 = frame.quantize(k, hit.t0);
     const std::uint32_t q1 = frame.quantize(k, hit.t1);
     if (q0 >= q1) continue;
-    ++stats.ray_hits;
+    stats.ray_hits += static_cast<std::uint64_t>(run.iu1 - run.iu0 + 1);
     // The material left behind faces into the swept volume: its normals are the sweep's
     // outward normals turned round.
-    take(scratch.hits[static_cast<std::size_t>(h)].iu,
-         SpanUnion::Span{{q0, enc0(-hit.n0), s.tag}, {q1, enc1(-hit.n1), s.tag}});
+    take(
+        SpanUnion::Run{run.iu0, run.iu1, {{q0, enc0(-hit.n0), s.tag}, {q1, enc1(-hit.n1), s.tag}}});
   }
 }
 
@@ -128,22 +130,27 @@ void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucke
     }
     if (row_setups.empty()) continue;
     RowChanges changes(edit, k, iv);
-    const auto subtract = [&](int iu, const SpanUnion::Span& span) {
-      DexelGrid::ChangedSpan changed;
-      if (grid.subtract(iu, iv, span.lo, span.hi, &changed)) {
-        ++stats.interval_updates;
-        changes.add(iu, changed);
+    const auto subtract = [&](int iu0, int iu1, std::span<const SpanUnion::Span> spans) {
+      for (int iu = iu0; iu <= iu1; ++iu) {
+        for (const SpanUnion::Span& span : spans) {
+          DexelGrid::ChangedSpan changed;
+          if (grid.subtract(iu, iv, span.lo, span.hi, &changed)) {
+            ++stats.interval_updates;
+            changes.add(iu, changed);
+          }
+        }
       }
     };
     if (row_setups.size() == 1 || !merge) {
       for (const Setup* s : row_setups) {
-        rowSpans(*s, frame, iv, scratch, enc0, enc1, stats, subtract);
+        rowRuns(*s, frame, iv, scratch, enc0, enc1, stats, [&](const SpanUnion::Run& run) {
+          subtract(run.iu0, run.iu1, std::span(&run.span, 1));
+        });
       }
     } else {
       for (const Setup* s : row_setups) {
-        rowSpans(
-            *s, frame, iv, scratch, enc0, enc1, stats,
-            [&](int iu, const SpanUnion::Span& span) { scratch.spans.add(iu, span, subtract); });
+        rowRuns(*s, frame, iv, scratch, enc0, enc1, stats,
+                [&](const SpanUnion::Run& run) { scratch.spans.add(run); });
       }
       scratch.spans.flush(subtract);
     }

@@ -147,6 +147,7 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
       zeta_lo_ = f->z0;
       zeta_hi_ = f->z1;
       flat_r2_ = std::min(f->r0, f->r1);
+      cylinder_ = f->r0 == f->r1;
     } else {
       const auto& t = std::get<TorusDisk>(part.shape);
       rho_max_ = t.a + t.r;
@@ -227,10 +228,19 @@ bool PartSweep::axialSpanHit(double delta, const Vec2& u, SweepHit& hit) const {
   return hit.t0 < hit.t1;
 }
 
-bool PartSweep::axialAt(const Vec2& f, SweepHit& hit) const {
+Vec2 PartSweep::axialOffset(const Vec2& f) const {
   Vec2 c = a2_;
   if (len2_ > 0.0) c += std::clamp(glm::dot(f - a2_, d2_) / len2_, 0.0, 1.0) * d2_;
-  const Vec2 d = f - c;
+  return f - c;
+}
+
+double PartSweep::axialDelta2(const Vec2& f) const {
+  const Vec2 d = axialOffset(f);
+  return glm::dot(d, d);
+}
+
+bool PartSweep::axialAt(const Vec2& f, SweepHit& hit) const {
+  const Vec2 d = axialOffset(f);
   const double delta2 = glm::dot(d, d);
   if (delta2 <= flat_r2_) {
     hit = flat_hit_;
@@ -479,10 +489,19 @@ bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
   return false;
 }
 
-int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowHit* out) const {
+int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out) const {
   const int ga = ray_axis_, gu = axisU(ga), gv = axisV(ga);
   const double v = frame.node(iv);
   int n = 0;
+  // Ray iu's hit: it extends the last run when that ends at the ray before with the same span.
+  const auto emit = [&](int iu, const SweepHit& hit) {
+    if (n > 0 && out[n - 1].iu1 == iu - 1 && out[n - 1].hit == hit) {
+      out[n - 1].iu1 = iu;
+    } else {
+      out[n++] = {iu, iu, hit};
+    }
+  };
+  SweepHit hit;
   int lo = u0, hi = u1;
   const auto clampRange = [&](int axis, double a, double b) {
     int l, h;
@@ -503,8 +522,27 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
         return 0;
       }
       clampRange(gu, xa, xb);
-      for (int iu = lo; iu <= hi; ++iu) {
-        if (axialAt(Vec2(frame.node(iu), v), out[n].hit)) out[n++].iu = iu;
+      // The flat floor's rays, [fa, fb]: one run, whose ends are found by the rays' own test.
+      int fa = hi + 1, fb = hi;
+      if (flat_r2_ > 0.0 && lineStadium(v, a2_, b2_, s, Vec2(-s.y, s.x), std::sqrt(len2_),
+                                        std::sqrt(flat_r2_), xa, xb, pa, pb)) {
+        frame.nodeRange(gu, xa, xb, fa, fb);
+        fa = std::max(fa, lo);
+        fb = std::min(fb, hi);
+        const auto flat = [&](int iu) { return axialDelta2(Vec2(frame.node(iu), v)) <= flat_r2_; };
+        while (fa <= fb && !flat(fa)) ++fa;
+        while (fb >= fa && !flat(fb)) --fb;
+        if (fa > fb) fa = hi + 1, fb = hi;
+      }
+      for (int iu = lo; iu < std::min(fa, hi + 1); ++iu) {
+        if (axialAt(Vec2(frame.node(iu), v), hit)) emit(iu, hit);
+      }
+      if (fa <= fb) {
+        emit(fa, flat_hit_);
+        out[n - 1].iu1 = fb;
+      }
+      for (int iu = std::max(lo, fb + 1); iu <= hi; ++iu) {
+        if (axialAt(Vec2(frame.node(iu), v), hit)) emit(iu, hit);
       }
       return n;
     }
@@ -517,7 +555,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
         if (!radialProfile(sigma_ * (v - from_[k_]), rho, pn)) return 0;
         clampRange(gu, std::min(ra_.y, rb_.y) - rho, std::max(ra_.y, rb_.y) + rho);
         for (int iu = lo; iu <= hi; ++iu) {
-          if (radialAt(frame.node(iu), rho, pn, out[n].hit)) out[n++].iu = iu;
+          if (radialAt(frame.node(iu), rho, pn, hit)) emit(iu, hit);
         }
         return n;
       }
@@ -528,7 +566,16 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       } else {
         clampRange(gu, base - zeta_hi, base - zeta_lo);
       }
-      // Where the cross-section repeats (a cylinder's), so does the span: reuse it.
+      if (method_ == Method::RadialPlanar && cylinder_) {
+        // A cylinder's cross-section is the same at every height: one span for the rays within
+        // its length, whose ends the rays' own test finds.
+        int a = lo, b = hi;
+        while (a <= b && !radialProfile(sigma_ * (frame.node(a) - base), rho, pn)) ++a;
+        while (b >= a && !radialProfile(sigma_ * (frame.node(b) - base), rho, pn)) --b;
+        if (a <= b && radialAt(v, rho, pn, hit)) out[n++] = {a, b, hit};
+        return n;
+      }
+      // Where the cross-section repeats, so does the span: reuse it.
       double last_rho = -1.0;
       Vec2 last_pn(0.0);
       bool last_hit = false;
@@ -540,10 +587,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
           last_pn = pn;
           last_hit = radialAt(v, rho, pn, last);
         }
-        if (last_hit) {
-          out[n].hit = last;
-          out[n++].iu = iu;
-        }
+        if (last_hit) emit(iu, last);
       }
       return n;
     }
@@ -555,7 +599,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       if (!lineStadium(v, a2_, b2_, s, Vec2(-s.y, s.x), len, rho_max_, xa, xb, pa, pb)) return 0;
       clampRange(gu, xa, xb);
       for (int iu = lo; iu <= hi; ++iu) {
-        if (axialRampAt(Vec2(frame.node(iu), v), out[n].hit)) out[n++].iu = iu;
+        if (axialRampAt(Vec2(frame.node(iu), v), hit)) emit(iu, hit);
       }
       return n;
     }
@@ -567,7 +611,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
         if (zeta < zeta_lo || zeta > zeta_hi) return 0;
         clampRange(gu, std::min(ra_.y, rb_.y) - rho_max_, std::max(ra_.y, rb_.y) + rho_max_);
         for (int iu = lo; iu <= hi; ++iu) {
-          if (radialRampAt(frame.node(iu), zeta, out[n].hit)) out[n++].iu = iu;
+          if (radialRampAt(frame.node(iu), zeta, hit)) emit(iu, hit);
         }
         return n;
       }
@@ -577,7 +621,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
         clampRange(gu, base - zeta_hi, base - zeta_lo);
       }
       for (int iu = lo; iu <= hi; ++iu) {
-        if (radialRampAt(v, sigma_ * (frame.node(iu) - base), out[n].hit)) out[n++].iu = iu;
+        if (radialRampAt(v, sigma_ * (frame.node(iu) - base), hit)) emit(iu, hit);
       }
       return n;
     }
@@ -587,7 +631,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       p[gv] = v;
       for (int iu = lo; iu <= hi; ++iu) {
         p[gu] = frame.node(iu);
-        if (intersect(p, out[n].hit)) out[n++].iu = iu;
+        if (intersect(p, hit)) emit(iu, hit);
       }
       return n;
     }
@@ -603,9 +647,9 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowH
       row.need = {0.0, frame.rayLength(ga)};
       for (int iu = lo; iu <= hi; ++iu) {
         p[gu] = frame.node(iu);
-        row.near = n > 0 && out[n - 1].iu == iu - 1 ? &out[n - 1].hit : nullptr;
-        if (general_.intersect(p, a, b, out[n].hit, &row)) {
-          out[n++].iu = iu;
+        row.near = n > 0 && out[n - 1].iu1 == iu - 1 ? &out[n - 1].hit : nullptr;
+        if (general_.intersect(p, a, b, hit, &row)) {
+          emit(iu, hit);
         } else if (n > 0) {
           break;
         }

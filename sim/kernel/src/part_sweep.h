@@ -19,9 +19,9 @@
 
 namespace dextwin::sim {
 
-// A ray of a row (index iu) that meets the sweep.
-struct RowHit {
-  int iu = 0;
+// Neighbouring rays iu0 .. iu1 of a row that meet the sweep in the same span.
+struct RowRun {
+  int iu0 = 0, iu1 = 0;
   SweepHit hit;
 };
 
@@ -51,11 +51,12 @@ class PartSweep {
   bool intersect(const Vec3& point, SweepHit& hit) const;
 
   // The rays iu in [u0, u1] of row iv of the lattice's grid along ray_axis (points in lattice-local
-  // coordinates) that meet the sweep, written to `out` (room for u1 - u0 + 1); returns their
-  // count. Gives the same spans as intersect() on each ray; row invariants are computed once. The
-  // general method leaves normals zero at ends outside the ray, [0, its length], where no
-  // material lies.
-  int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowHit* out) const;
+  // coordinates) that meet the sweep, written to `out` (room for u1 - u0 + 1) in runs of
+  // neighbours with the same span, in order; returns the runs' count. Gives the same spans as
+  // intersect() on each ray; row invariants are computed once, and a flat floor's rays are one
+  // run found at its ends. The general method leaves normals zero at ends outside the ray,
+  // [0, its length], where no material lies.
+  int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out) const;
 
  private:
   struct HalfSpace {
@@ -66,6 +67,10 @@ class PartSweep {
   // Kernels of the closed forms. axialAt: f is the ray's foot in the (i, j) plane. radialAt: the
   // ray runs along x' at y' = w in ray-aligned 2-D coordinates, the cross-section radius is rho and
   // the rim's profile normal pn.
+  // The offset in the (i, j) plane of point f from the nearest point of the moving axis, and its
+  // square length.
+  Vec2 axialOffset(const Vec2& f) const;
+  double axialDelta2(const Vec2& f) const;
   bool axialAt(const Vec2& f, SweepHit& hit) const;
   bool axialSpanHit(double delta, const Vec2& u, SweepHit& hit) const;
   bool radialProfile(double zeta, double& rho, Vec2& pn) const;
@@ -94,6 +99,7 @@ class PartSweep {
   double zeta_lo_ = 0, zeta_hi_ = 0;  // the part's extent along the tool axis
   // Axial rays within this squared distance of the moving axis meet only flat caps: one span.
   double flat_r2_ = -1;
+  bool cylinder_ = false;  // a frustum of one radius
   SweepHit flat_hit_;
   // Radial rays: the move in ray-aligned 2-D coordinates (x' along the ray), its unit direction,
   // normal and length.

@@ -13,6 +13,8 @@ namespace dextwin::sim {
 struct SweepHit {
   double t0 = 0, t1 = 0;
   Vec3 n0{0}, n1{0};
+
+  friend bool operator==(const SweepHit&, const SweepHit&) = default;
 };
 
 // One end of a span as a closed form gives it, in the part's tool frame.

@@ -14,6 +14,11 @@
 namespace dextwin::sim {
 namespace {
 
+struct RowHit {
+  int iu = 0;
+  SweepHit hit;
+};
+
 using testing::ReferenceSweep;
 
 constexpr double kTolMm = 1e-6;
@@ -232,9 +237,22 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
         for (int k = 0; k < 3; ++k) {
           const PartSweep sweep(part, rot, from, from + c.move, k);
           const int u = axisU(k), v = axisV(k);
-          std::vector<RowHit> row(static_cast<std::size_t>(frame->cells[u]));
+          std::vector<RowRun> runs(static_cast<std::size_t>(frame->cells[u]));
           for (int iv = 0; iv < frame->cells[v]; iv += 3) {
-            const int n = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, row.data());
+            const int n_runs = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, runs.data());
+            // The runs, ray by ray: in order, apart or with different spans.
+            std::vector<RowHit> row;
+            for (int r = 0; r < n_runs; ++r) {
+              const RowRun& run = runs[static_cast<std::size_t>(r)];
+              ASSERT_LE(run.iu0, run.iu1);
+              if (r > 0) {
+                const RowRun& before = runs[static_cast<std::size_t>(r - 1)];
+                ASSERT_LT(before.iu1, run.iu0);
+                EXPECT_TRUE(before.iu1 + 1 < run.iu0 || !(before.hit == run.hit));
+              }
+              for (int iu = run.iu0; iu <= run.iu1; ++iu) row.push_back({iu, run.hit});
+            }
+            const int n = static_cast<int>(row.size());
             int next = 0;
             for (int iu = 0; iu < frame->cells[u]; ++iu) {
               Vec3 p(0.0);

@@ -1,7 +1,7 @@
 // SpanUnion (span_union.h): subtracting each ray's merged spans gives the same rays, end by end
-// (position, normal, tag), as subtracting the spans one after another — on random spans with
-// ties, touching ends and more disjoint spans than a ray holds inline, and through the Cutter on
-// pockets, ball passes and tilted tools of several tools and teeth.
+// (position, normal, tag), as subtracting the spans one after another — on random runs of spans
+// with ties and touching ends, and through the Cutter on pockets, ball passes and tilted tools of
+// several tools.
 #include "span_union.h"
 
 #include "dextwin/sim/kernel/cutter.h"
@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <random>
+#include <span>
 #include <vector>
 
 namespace dextwin::sim {
@@ -41,52 +42,70 @@ void expectSameRays(const TriDexel& a, const TriDexel& b) {
   }
 }
 
-TEST(SpanUnion, MergedSpansSubtractLikeTheSpansInTurn) {
-  // A box [2, 14]^3 in a lattice over [0, 16]^3 at h = 1, rays along z. Each ray gets up to 24
-  // spans whose ends lie on a 0.5 mm grid (so that ends tie and touch often), each span with
-  // its own normals and tag.
-  auto frame = GridFrame::fit({Vec3(0.0), Vec3(16.0)}, 1.0, Vec3(0.0), 1u << 20);
-  ASSERT_TRUE(frame.ok());
-  const Stock stock{BoxShape{Vec3(2.0), Vec3(14.0)}};
+// Random runs on a box [2, 62] x [2, 62] x [2, 14] in a lattice over [0, 64]^2 x [0, 16] at
+// h = 1, rays along z: each row gets `runs` runs of width_lo to width_hi rays, with spans whose
+// ends lie on a 0.5 mm grid (so that ends tie and touch often), each with its own normals and
+// tag. Returns how many rays had their union in more than one call (more than kInline disjoint
+// spans at once).
+int expectMergedRunsSubtractInTurn(int runs, int width_lo, int width_hi) {
+  auto frame = GridFrame::fit({Vec3(0.0), Vec3(64.0, 64.0, 16.0)}, 1.0, Vec3(0.0), 1u << 20);
+  EXPECT_TRUE(frame.ok());
+  const Stock stock{BoxShape{Vec3(2.0), Vec3(62.0, 62.0, 14.0)}};
   DexelGrid in_turn(2, *frame, stock), merged(2, *frame, stock);
-  std::mt19937 rng(20261224);
-  std::uniform_int_distribution<int> count(1, 24), end(0, 32), length(1, 6);
-  SpanUnion spans(in_turn.countU());
-  int with_overflow = 0;
+  std::mt19937 rng(20261224 + width_hi);
+  const int nu = in_turn.countU();
+  std::uniform_int_distribution<int> first(0, nu - 1), width(width_lo, width_hi), end(0, 32),
+      length(1, 6);
+  SpanUnion spans(nu);
+  std::uint32_t serial = 0;
+  int repeated = 0;
   for (int iv = 0; iv < in_turn.countV(); ++iv) {
-    std::uint32_t serial = 0;
-    for (int iu = 0; iu < in_turn.countU(); ++iu) {
-      const int n = count(rng);
-      std::vector<SpanUnion::Span> row;
-      for (int s = 0; s < n; ++s) {
-        const int a = end(rng);
-        const std::uint32_t q0 = frame->quantize(2, 0.5 * a);
-        const std::uint32_t q1 = frame->quantize(2, 0.5 * (a + length(rng)));
-        ++serial;
-        row.push_back({{q0, 2 * serial, 100 + serial}, {q1, 2 * serial + 1, 100 + serial}});
-      }
-      int drained = 0;
-      for (const SpanUnion::Span& s : row) {
-        in_turn.subtract(iu, iv, s.lo, s.hi);
-        spans.add(iu, s, [&](int ray, const SpanUnion::Span& m) {
-          ++drained;
-          merged.subtract(ray, iv, m.lo, m.hi);
-        });
-      }
-      if (drained > 0) ++with_overflow;
+    for (int r = 0; r < runs; ++r) {
+      const int iu0 = first(rng), iu1 = std::min(nu - 1, iu0 + width(rng) - 1);
+      const int a = end(rng);
+      const std::uint32_t q0 = frame->quantize(2, 0.5 * a);
+      const std::uint32_t q1 = frame->quantize(2, 0.5 * (a + length(rng)));
+      ++serial;
+      const SpanUnion::Span s{{q0, 2 * serial, 100 + serial}, {q1, 2 * serial + 1, 100 + serial}};
+      for (int iu = iu0; iu <= iu1; ++iu) in_turn.subtract(iu, iv, s.lo, s.hi);
+      spans.add({iu0, iu1, s});
     }
-    spans.flush([&](int iu, const SpanUnion::Span& m) { merged.subtract(iu, iv, m.lo, m.hi); });
+    std::vector<int> calls(static_cast<std::size_t>(nu));
+    spans.flush([&](int iu0, int iu1, std::span<const SpanUnion::Span> union_spans) {
+      EXPECT_LE(iu0, iu1);
+      EXPECT_FALSE(union_spans.empty());
+      for (std::size_t t = 1; t < union_spans.size(); ++t) {
+        EXPECT_LT(union_spans[t - 1].hi.pos, union_spans[t].lo.pos);  // disjoint, in order
+      }
+      for (int iu = iu0; iu <= iu1; ++iu) {
+        if (++calls[static_cast<std::size_t>(iu)] == 2) ++repeated;
+        for (const SpanUnion::Span& m : union_spans) merged.subtract(iu, iv, m.lo, m.hi);
+      }
+    });
+    EXPECT_TRUE(spans.empty());
   }
-  EXPECT_GT(with_overflow, 10);  // rays that held more than kInline disjoint spans at once
   for (int iv = 0; iv < in_turn.countV(); ++iv) {
-    for (int iu = 0; iu < in_turn.countU(); ++iu) {
-      ASSERT_EQ(rayOf(in_turn, iu, iv), rayOf(merged, iu, iv)) << iu << ", " << iv;
+    for (int iu = 0; iu < nu; ++iu) {
+      if (rayOf(in_turn, iu, iv) != rayOf(merged, iu, iv)) {
+        ADD_FAILURE() << "ray " << iu << ", " << iv << " differs";
+        return repeated;
+      }
     }
   }
+  return repeated;
 }
 
-// Moves of three tools (one of them two-toothed in tags: two tools sharing moves), straight and
-// tilted, overlapping each other, cut with and without merging.
+TEST(SpanUnion, ShortRunsMergedRayByRaySubtractLikeTheSpansInTurn) {
+  EXPECT_GT(expectMergedRunsSubtractInTurn(100, 1, 4), 100);
+}
+
+TEST(SpanUnion, LongRunsMergedByStretchSubtractLikeTheSpansInTurn) {
+  static_assert(SpanUnion::kStretchRays <= 10);
+  EXPECT_GT(expectMergedRunsSubtractInTurn(30, 10, 40), 100);
+}
+
+// Moves of three tools, straight and tilted, overlapping each other, cut with and without
+// merging.
 TEST(SpanUnion, TheCutterGivesTheSameModelMergedOrNot) {
   const Stock stock{BoxShape{Vec3(0.0), Vec3(60.0, 50.0, 30.0)}};
   const Tool flat = makeFlatEndMill(1, 4.0, 40.0);
