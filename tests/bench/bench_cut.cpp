@@ -5,7 +5,8 @@
 // volume's relative error (mean of the three grids). Scallops also report the cusp height error
 // as the Z dexels give it, with rays through the cusps (lattice offset 0.5 here) and half a cell
 // from them (offset 0, the worst case), both by sampling the ray tops and by intersecting the
-// tangents that the stored normals give at the two rays beside each cusp.
+// tangents that the stored normals give at the two rays beside each cusp. BM_SpanMerge cuts both
+// at h = 0.125 with a batch's spans merged per ray and subtracted sweep by sweep.
 //
 //   build/release/tests/bench/bench_cut [--benchmark_filter=Pocket]
 #include "dextwin/sim/kernel/cutter.h"
