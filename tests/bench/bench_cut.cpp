@@ -116,12 +116,12 @@ void report(benchmark::State& state, const CutRun& r, const TriDexel& model, dou
 
 // Cuts the scene once per benchmark iteration; the model of the last run is left in `model`,
 // set-up and cut times are the means.
-CutRun meanOfRuns(benchmark::State& state, const Scene& sc, double h, int threads,
-                  TriDexel& model) {
+CutRun meanOfRuns(benchmark::State& state, const Scene& sc, double h, int threads, TriDexel& model,
+                  bool merge_spans = true) {
   CutRun last, sum;
   int runs = 0;
   for (auto _ : state) {
-    last = cutScene(sc, h, threads, 0.0, &model);
+    last = cutScene(sc, h, threads, 0.0, &model, merge_spans);
     sum.setup_ms += last.setup_ms;
     sum.cut_ms += last.cut_ms;
     ++runs;
@@ -210,14 +210,7 @@ void BM_SpanMerge(benchmark::State& state) {
   const bool merge = state.range(1) != 0;
   const Scene& sc = scene(pocket ? "pocket" : "scallops");
   TriDexel model = TriDexel::create(sc.stock, {.resolution_mm = h}).value();
-  CutRun last, sum;
-  int runs = 0;
-  for (auto _ : state) {
-    last = cutScene(sc, h, 1, 0.0, &model, merge);
-    sum.cut_ms += last.cut_ms;
-    ++runs;
-  }
-  last.cut_ms = sum.cut_ms / runs;
+  const CutRun last = meanOfRuns(state, sc, h, 1, model, merge);
   report(state, last, model, removedVolume(model),
          pocket ? kPocketRemovedMm3 : scallopsRemovedMm3());
   state.counters["ray_hits"] = static_cast<double>(last.stats.ray_hits);
