@@ -532,7 +532,10 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         const auto flat = [&](int iu) { return axialDelta2(Vec2(frame.node(iu), v)) <= flat_r2_; };
         while (fa <= fb && !flat(fa)) ++fa;
         while (fb >= fa && !flat(fb)) --fb;
-        if (fa > fb) fa = hi + 1, fb = hi;
+        if (fa > fb) {  // none: the first loop below covers [lo, hi], the second nothing
+          fa = hi + 1;
+          fb = hi;
+        }
       }
       for (int iu = lo; iu < std::min(fa, hi + 1); ++iu) {
         if (axialAt(Vec2(frame.node(iu), v), hit)) emit(iu, hit);

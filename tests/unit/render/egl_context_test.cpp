@@ -172,8 +172,9 @@ TEST(EglContext, AnUnmatchedIndexOrPathFallsBackAndSaysSo) {
 
 TEST(EglContext, RequireDeviceMakesAnUnmatchedOptionAnError) {
   // The name is tried against each device's GL strings, in contexts that are then destroyed: the
-  // driver must stay loaded after the last of them (driver_pin.h), as a context made here keeps it
-  // (without one LeakSanitizer reported Mesa's unfreed caches, in a bare Debian 12).
+  // driver must stay loaded after the last of them, and a context made first pins it for the
+  // process (driver_pin.h). Without one LeakSanitizer reported Mesa's unfreed caches, in a bare
+  // Debian 12.
   {
     const CapturedLog log;
     ASSERT_TRUE(make(log).ok()) << log.text();
