@@ -335,6 +335,7 @@ void BM_OffsetTilt(benchmark::State& state) {
   const RemovedVolume removed = measureRemovedVolume(model);
   state.counters["cut_ms"] = cut_ms / runs;
   state.counters["general_rays"] = static_cast<double>(stats.general_rays);
+  state.counters["searched"] = static_cast<double>(stats.general_searched);
   state.counters["ray_tests"] = static_cast<double>(stats.ray_tests);
   state.counters["ray_hits"] = static_cast<double>(stats.ray_hits);
   state.counters["vol_err"] = (removed.removed_mm3 - exact) / exact;

@@ -92,10 +92,14 @@ void rowRuns(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch
              NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
   const int k = s.grid;
   const double length = frame.rayLength(k);
-  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data());
+  int searched = 0;
+  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data(), &searched);
   const auto rays = static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
   stats.ray_tests += rays;
-  if (s.sweep.method() == PartSweep::Method::General) stats.general_rays += rays;
+  if (s.sweep.method() == PartSweep::Method::General) {
+    stats.general_rays += rays;
+    stats.general_searched += static_cast<std::uint64_t>(searched);
+  }
   for (int r = 0; r < n; ++r) {
     const RowRun& run = scratch.runs[static_cast<std::size_t>(r)];
     const SweepHit& hit = run.hit;
@@ -167,6 +171,7 @@ CutStats& CutStats::operator+=(const CutStats& o) {
   ray_hits += o.ray_hits;
   interval_updates += o.interval_updates;
   general_rays += o.general_rays;
+  general_searched += o.general_searched;
   return *this;
 }
 

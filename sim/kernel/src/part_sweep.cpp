@@ -489,7 +489,8 @@ bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
   return false;
 }
 
-int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out) const {
+int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out,
+                            int* searched) const {
   const int ga = ray_axis_, gu = axisU(ga), gv = axisV(ga);
   const double v = frame.node(iv);
   int n = 0;
@@ -642,20 +643,84 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       // The row's plane meets the convex sweep in a convex set, so the rays that hit are
       // consecutive: stop at the first miss after a hit. Each ray's search starts from its
       // neighbour's span (warm start), a frustum's from the pieces its neighbour's ends lay on.
+      // Where two rays' ends lie on the same planes (equal outward normals, and the ends on one
+      // plane with them), each plane supports the convex sweep at both ends, so the segment
+      // between those ends lies in the sweep's surface: every ray between ends on the same
+      // planes, where the ends are interpolated instead of searched (flat faces, a cylinder's or
+      // cone's flank, and surfaces swept along the row). Probes gallop ahead 1, 2, 4, ... rays
+      // while they land on the same planes, and bisect back to where they leave them.
       Vec3 p(0.0);
       p[gv] = v;
       const double a = bounds_.lo[ga] - 1.0, b = bounds_.hi[ga] + 1.0;
+      const double length = frame.rayLength(ga);
       SweepRootFinder::Row row;
-      row.margin = 2.0 * frame.h_mm;
-      row.need = {0.0, frame.rayLength(ga)};
-      for (int iu = lo; iu <= hi; ++iu) {
+      row.margin = 2.0 * frame.h_mm;  // row.need stays whole: the planes' test needs normals
+      int last = lo - 2;              // the ray probed last, and its span when it hit
+      SweepHit last_hit;
+      const auto probe = [&](int iu, SweepHit& got) {
+        if (searched != nullptr) ++*searched;
         p[gu] = frame.node(iu);
-        row.near = n > 0 && out[n - 1].iu1 == iu - 1 ? &out[n - 1].hit : nullptr;
-        if (general_.intersect(p, a, b, hit, &row)) {
-          emit(iu, hit);
-        } else if (n > 0) {
-          break;
+        row.near = last == iu - 1 ? &last_hit : nullptr;
+        const bool ok = general_.intersect(p, a, b, got, &row);
+        last = ok ? iu : lo - 2;
+        if (ok) last_hit = got;
+        return ok;
+      };
+      // Normals are left zero outside the ray, where no material lies.
+      const auto emitNeeded = [&](int iu, SweepHit got) {
+        if (!(got.t0 > 0.0 && got.t0 < length)) got.n0 = Vec3(0.0);
+        if (!(got.t1 > 0.0 && got.t1 < length)) got.n1 = Vec3(0.0);
+        emit(iu, got);
+      };
+      const auto samePlane = [&](double ua, double ta, const Vec3& na, double ub, double tb,
+                                 const Vec3& nb) {
+        constexpr double kSame = 1e-12;
+        const Vec3 dn = glm::abs(na - nb);
+        if (!(glm::dot(na, na) > 0.5) || std::max({dn.x, dn.y, dn.z}) > kSame) return false;
+        const double du = ub - ua, dt = tb - ta;
+        return std::abs(na[gu] * du + na[ga] * dt) <= kSame * (std::abs(du) + std::abs(dt));
+      };
+      int iu = lo;
+      SweepHit at;
+      while (iu <= hi && !probe(iu, at)) ++iu;
+      if (iu > hi) return n;
+      emitNeeded(iu, at);
+      int step = 1;
+      int off = hi + 1;  // the nearest ray ahead known to leave iu's planes (or miss)
+      while (iu < hi) {
+        const int next = std::min({hi, iu + step, off});
+        SweepHit got;
+        const bool ok = probe(next, got);
+        const double ua = frame.node(iu), ub = frame.node(next);
+        if (ok && samePlane(ua, at.t0, at.n0, ub, got.t0, got.n0) &&
+            samePlane(ua, at.t1, at.n1, ub, got.t1, got.n1)) {
+          const double w = 1.0 / (next - iu);
+          for (int j = iu + 1; j < next; ++j) {
+            const double f = (j - iu) * w;
+            SweepHit mid = at;
+            mid.t0 = at.t0 + (got.t0 - at.t0) * f;
+            mid.t1 = at.t1 + (got.t1 - at.t1) * f;
+            emitNeeded(j, mid);
+          }
+          emitNeeded(next, got);
+          iu = next;
+          at = got;
+          // Galloping until a probe left the planes, then halving toward where it did.
+          if (off <= iu) off = hi + 1;  // that probe's planes were near enough these
+          step = off <= hi ? std::max(1, (off - iu) / 2) : 2 * step;
+          continue;
         }
+        if (next == iu + 1) {
+          if (!ok) break;  // the first miss after a hit: the row's hits ended
+          emitNeeded(next, got);
+          iu = next;
+          at = got;
+          step = 1;
+          off = hi + 1;
+          continue;
+        }
+        off = next;
+        step = std::max(1, (off - iu) / 2);
       }
       return n;
     }

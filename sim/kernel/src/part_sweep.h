@@ -55,8 +55,10 @@ class PartSweep {
   // neighbours with the same span, in order; returns the runs' count. Gives the same spans as
   // intersect() on each ray; row invariants are computed once, and a flat floor's rays are one
   // run found at its ends. The general method leaves normals zero at ends outside the ray,
-  // [0, its length], where no material lies.
-  int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out) const;
+  // [0, its length], where no material lies, and adds to `searched` the rays it searched (it
+  // interpolates the others, whose ends lie on planes with their neighbours').
+  int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out,
+                   int* searched = nullptr) const;
 
  private:
   struct HalfSpace {

@@ -188,7 +188,8 @@ boost::json::object figures(const Scene& scene, const Simulation& run, const Mes
                                  {"ray_tests", run.cut.ray_tests},
                                  {"ray_hits", run.cut.ray_hits},
                                  {"interval_updates", run.cut.interval_updates},
-                                 {"general_method_rays", run.cut.general_rays}};
+                                 {"general_method_rays", run.cut.general_rays},
+                                 {"general_method_searched", run.cut.general_searched}};
   r["surface_area_mm2"] = std::move(areas);
   boost::json::object t{{"load", timings.load_ms},     {"setup", run.timings.setup_ms},
                         {"plan", run.timings.plan_ms}, {"cut", run.timings.cut_ms},

@@ -318,6 +318,10 @@ TEST(KernelStress, TiltedFlatEndMillThroughTheGeneralMethod) {
     scene.processes[0].toolpath.poses = {{{10, 20, tip_z}, axis}, {{10 + length, 20, tip_z}, axis}};
     const Simulation s = run(scene, 0.1);
     EXPECT_GT(s.cut.general_rays, 0u);
+    // Most rays end on the bottom disk's plane or on surfaces swept along their rows: those are
+    // interpolated between searched neighbours (the volume above checks them).
+    EXPECT_LT(s.cut.general_searched * 2, s.cut.general_rays)
+        << s.cut.general_searched << " of " << s.cut.general_rays << " searched";
     return removed(s);
   };
   const double a = R, b = R * std::sin(theta), c = 1 - depth / b;

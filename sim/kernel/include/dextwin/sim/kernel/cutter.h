@@ -27,6 +27,7 @@ struct CutStats {
   std::uint64_t ray_hits = 0;          // rays that met a sweep inside the lattice
   std::uint64_t interval_updates = 0;  // rays whose intervals a sweep changed
   std::uint64_t general_rays = 0;      // ray tests that needed the general (GJK) method
+  std::uint64_t general_searched = 0;  // of those, rays searched (the rest lie on planes)
 
   CutStats& operator+=(const CutStats& o);
 };
