@@ -34,9 +34,9 @@ dextwin_sim_room(core
 # The tri-dexel kernel: lattice, dexel storage, stock, tools, ray/sweep intersection, cutting
 # (linear moves and the revolved cut), and the queries on the model.
 dextwin_sim_room(kernel
-  SOURCES chunk_flags.cpp convex_part.cpp cutter.cpp dexel_grid.cpp frustum_sweep.cpp
-          grid_frame.cpp interval_arena.cpp normal_codec.cpp page_buffer.cpp part_distance.cpp
-          part_sweep.cpp point_query.cpp polygon.cpp revolved_cut.cpp revolved_profile.cpp
+  SOURCES block_rows.cpp chunk_flags.cpp convex_part.cpp cutter.cpp dexel_grid.cpp
+          frustum_sweep.cpp grid_frame.cpp interval_arena.cpp normal_codec.cpp page_buffer.cpp
+          part_distance.cpp part_sweep.cpp point_query.cpp polygon.cpp revolved_cut.cpp revolved_profile.cpp
           stock.cpp surface_area.cpp sweep_root_finding.cpp tool.cpp torus_sweep.cpp
           tri_dexel.cpp volume.cpp
   PUBLIC dextwin_sim_core

@@ -1,5 +1,6 @@
 #include "dextwin/sim/kernel/cutter.h"
 
+#include "block_rows.h"
 #include "dexel_editor.h"
 #include "dextwin/sim/kernel/normal_codec.h"
 #include "part_sweep.h"
@@ -42,12 +43,15 @@ class NormalEncoder {
   std::uint32_t code_ = encodeNormal(Vec3(0.0));
 };
 
-// Scratch of one worker: the runs of one row's hits, and the union of its spans.
+// Scratch of one worker: the runs of one row's hits, a general sweep's block of rows, the union
+// of a row's spans, and per row of a block the runs waiting for it.
 struct RowScratch {
   explicit RowScratch(int count_u) : runs(static_cast<std::size_t>(count_u)), spans(count_u) {}
   std::vector<RowRun> runs;
+  BlockRows block;
   SpanUnion spans;
-  std::vector<const Setup*> row_setups;  // the sweeps crossing the row
+  std::vector<std::vector<SpanUnion::Run>> row_runs;
+  std::vector<int> crossing;  // per row of the block: the sweeps crossing it
 };
 
 // Where one row's rays lost material, marked for re-meshing: the chunks around each run of
@@ -85,23 +89,13 @@ class RowChanges {
   std::uint32_t span_lo_ = std::numeric_limits<std::uint32_t>::max(), span_hi_ = 0;
 };
 
-// The spans sweep `s` gives row iv's rays, quantized, in runs of neighbouring rays with the same
-// span, each handed to `take(run)`.
+// The runs of sweep `s` on one row, quantized, each handed to `take(run)`.
 template <typename Take>
-void rowRuns(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch,
-             NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
+void takeRuns(const Setup& s, const GridFrame& frame, std::span<const RowRun> runs,
+              NormalEncoder& enc0, NormalEncoder& enc1, CutStats& stats, Take&& take) {
   const int k = s.grid;
   const double length = frame.rayLength(k);
-  int searched = 0;
-  const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data(), &searched);
-  const auto rays = static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
-  stats.ray_tests += rays;
-  if (s.sweep.method() == PartSweep::Method::General) {
-    stats.general_rays += rays;
-    stats.general_searched += static_cast<std::uint64_t>(searched);
-  }
-  for (int r = 0; r < n; ++r) {
-    const RowRun& run = scratch.runs[static_cast<std::size_t>(r)];
+  for (const RowRun& run : runs) {
     const SweepHit& hit = run.hit;
     if (hit.t1 <= 0.0 || hit.t0 >= length) continue;
     const std::uint32_t q0 = frame.quantize(k, hit.t0);
@@ -115,9 +109,12 @@ void rowRuns(const Setup& s, const GridFrame& frame, int iv, RowScratch& scratch
   }
 }
 
-// Cuts rows [v_begin, v_end) of one grid with the sweeps `setups[bucket[...]]`, in that order.
-// A row that several sweeps cross subtracts the union of their spans per ray (span_union.h),
-// which is the same as subtracting them one after another.
+// Cuts rows [v_begin, v_end) of one grid with the sweeps `setups[bucket[...]]`, in that order,
+// sweep by sweep over the block (a general sweep's rows are found together, block_rows.h). A
+// row that several sweeps cross subtracts the union of their spans per ray (span_union.h),
+// which is the same as subtracting them one after another; a row that one sweep crosses, or
+// every row when not merging, subtracts each sweep's spans as they come. Rows are independent,
+// so each row sees its sweeps in the bucket's order either way.
 void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucket, int k,
              int v_begin, int v_end, bool merge, TriDexel& model, RowScratch& scratch,
              CutStats& stats) {
@@ -125,40 +122,76 @@ void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucke
   DexelGrid& grid = edit.grid(k);
   const GridFrame& frame = model.frame();
   NormalEncoder enc0, enc1;
-  std::vector<const Setup*>& row_setups = scratch.row_setups;
-  for (int iv = v_begin; iv < v_end; ++iv) {
-    row_setups.clear();
-    for (std::uint32_t idx : bucket) {
-      const Setup& s = setups[idx];
-      if (iv >= s.v0 && iv <= s.v1) row_setups.push_back(&s);
+  const auto rows = static_cast<std::size_t>(v_end - v_begin);
+  std::vector<int>& crossing = scratch.crossing;
+  crossing.assign(rows, 0);
+  for (std::uint32_t idx : bucket) {
+    const Setup& s = setups[idx];
+    for (int iv = std::max(v_begin, s.v0); iv <= std::min(v_end - 1, s.v1); ++iv) {
+      ++crossing[static_cast<std::size_t>(iv - v_begin)];
     }
-    if (row_setups.empty()) continue;
-    RowChanges changes(edit, k, iv);
-    const auto subtract = [&](int iu0, int iu1, std::span<const SpanUnion::Span> spans) {
-      for (int iu = iu0; iu <= iu1; ++iu) {
-        for (const SpanUnion::Span& span : spans) {
-          DexelGrid::ChangedSpan changed;
-          if (grid.subtract(iu, iv, span.lo, span.hi, &changed)) {
-            ++stats.interval_updates;
-            changes.add(iu, changed);
-          }
+  }
+  if (scratch.row_runs.size() < rows) scratch.row_runs.resize(rows);
+  std::vector<RowChanges> changes;
+  changes.reserve(rows);
+  for (int iv = v_begin; iv < v_end; ++iv) changes.emplace_back(edit, k, iv);
+  const auto subtract = [&](int iv, int iu0, int iu1, std::span<const SpanUnion::Span> spans) {
+    RowChanges& row_changes = changes[static_cast<std::size_t>(iv - v_begin)];
+    for (int iu = iu0; iu <= iu1; ++iu) {
+      for (const SpanUnion::Span& span : spans) {
+        DexelGrid::ChangedSpan changed;
+        if (grid.subtract(iu, iv, span.lo, span.hi, &changed)) {
+          ++stats.interval_updates;
+          row_changes.add(iu, changed);
         }
       }
-    };
-    if (row_setups.size() == 1 || !merge) {
-      for (const Setup* s : row_setups) {
-        rowRuns(*s, frame, iv, scratch, enc0, enc1, stats, [&](const SpanUnion::Run& run) {
-          subtract(run.iu0, run.iu1, std::span(&run.span, 1));
-        });
-      }
-    } else {
-      for (const Setup* s : row_setups) {
-        rowRuns(*s, frame, iv, scratch, enc0, enc1, stats,
-                [&](const SpanUnion::Run& run) { scratch.spans.add(run); });
-      }
-      scratch.spans.flush(subtract);
     }
-    changes.finish();
+  };
+  // One sweep's runs on row iv: subtracted now, or kept for the row's union.
+  const auto takeRow = [&](const Setup& s, int iv, std::span<const RowRun> runs) {
+    const auto r = static_cast<std::size_t>(iv - v_begin);
+    if (crossing[r] == 1 || !merge) {
+      takeRuns(s, frame, runs, enc0, enc1, stats, [&](const SpanUnion::Run& run) {
+        subtract(iv, run.iu0, run.iu1, std::span(&run.span, 1));
+      });
+    } else {
+      takeRuns(s, frame, runs, enc0, enc1, stats,
+               [&](const SpanUnion::Run& run) { scratch.row_runs[r].push_back(run); });
+    }
+  };
+  for (std::uint32_t idx : bucket) {
+    const Setup& s = setups[idx];
+    const int lo = std::max(v_begin, s.v0), hi = std::min(v_end - 1, s.v1);
+    if (lo > hi) continue;
+    const auto rays =
+        static_cast<std::uint64_t>(hi - lo + 1) * static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
+    stats.ray_tests += rays;
+    if (s.sweep.method() == PartSweep::Method::General) {
+      stats.general_rays += rays;
+      scratch.block.start(s.sweep, frame, k, lo, hi, s.u0, s.u1);
+      for (int iv = lo; iv <= hi; ++iv) {
+        const int n = scratch.block.rowRuns(iv, scratch.runs.data());
+        takeRow(s, iv, std::span(scratch.runs.data(), static_cast<std::size_t>(n)));
+      }
+      stats.general_searched += static_cast<std::uint64_t>(scratch.block.searched());
+    } else {
+      for (int iv = lo; iv <= hi; ++iv) {
+        const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data());
+        takeRow(s, iv, std::span(scratch.runs.data(), static_cast<std::size_t>(n)));
+      }
+    }
+  }
+  for (std::size_t r = 0; r < rows; ++r) {
+    std::vector<SpanUnion::Run>& waiting = scratch.row_runs[r];
+    if (!waiting.empty()) {
+      for (const SpanUnion::Run& run : waiting) scratch.spans.add(run);
+      waiting.clear();
+      const int iv = v_begin + static_cast<int>(r);
+      scratch.spans.flush([&](int iu0, int iu1, std::span<const SpanUnion::Span> spans) {
+        subtract(iv, iu0, iu1, spans);
+      });
+    }
+    changes[r].finish();
   }
 }
 

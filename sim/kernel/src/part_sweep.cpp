@@ -674,11 +674,10 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       };
       const auto samePlane = [&](double ua, double ta, const Vec3& na, double ub, double tb,
                                  const Vec3& nb) {
-        constexpr double kSame = 1e-12;
-        const Vec3 dn = glm::abs(na - nb);
-        if (!(glm::dot(na, na) > 0.5) || std::max({dn.x, dn.y, dn.z}) > kSame) return false;
-        const double du = ub - ua, dt = tb - ta;
-        return std::abs(na[gu] * du + na[ga] * dt) <= kSame * (std::abs(du) + std::abs(dt));
+        Vec3 dx(0.0);
+        dx[gu] = ub - ua;
+        dx[ga] = tb - ta;
+        return onOnePlane(na, nb, dx);
       };
       int iu = lo;
       SweepHit at;

@@ -5,6 +5,8 @@
 
 #include "dextwin/sim/core/math.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -16,6 +18,18 @@ struct SweepHit {
 
   friend bool operator==(const SweepHit&, const SweepHit&) = default;
 };
+
+// Whether the ends of two parallel rays, `dx` apart (from the first end to the second), lie on one
+// plane with their outward normals na and nb equal, to rounding. Both then lie on the plane
+// that supports the convex sweep there, so the segment between them lies in the sweep's surface
+// and every parallel ray between them ends on that plane (interpolated, not searched).
+inline bool onOnePlane(const Vec3& na, const Vec3& nb, const Vec3& dx) {
+  constexpr double kSame = 1e-12;
+  const Vec3 dn = glm::abs(na - nb);
+  if (!(glm::dot(na, na) > 0.5) || std::max({dn.x, dn.y, dn.z}) > kSame) return false;
+  const Vec3 adx = glm::abs(dx);
+  return std::abs(glm::dot(na, dx)) <= kSame * (adx.x + adx.y + adx.z);
+}
 
 // One end of a span as a closed form gives it, in the part's tool frame.
 struct SweepEnd {

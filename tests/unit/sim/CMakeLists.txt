@@ -21,7 +21,7 @@ dextwin_sim_test(sim_kernel_tests
   SOURCES kernel/dexel_grid_test.cpp kernel/normal_codec_test.cpp kernel/polygon_test.cpp
           kernel/stock_test.cpp kernel/part_sweep_test.cpp kernel/kernel_accuracy_test.cpp
           kernel/queries_test.cpp kernel/revolved_cut_test.cpp
-          kernel/span_union_test.cpp
+          kernel/span_union_test.cpp kernel/block_rows_test.cpp
   LIBS dextwin_sim_kernel_internals dextwin_sim_scene)
 
 # Surface: dual contouring against exact geometry, chunks and snapshots, levels of detail,
