@@ -53,13 +53,26 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     return (at.q * dq + at.w.z * d.z) / dist;
   };
   if (warm != nullptr) {
-    const double starts[2] = {*warm + step - dir * (0.5 * std::abs(step) + 1e-9 * reach),
-                              *warm - dir * kWarmMargin * reach};
-    for (const double start : starts) {
-      if ((start - t) * dir > 0.0 && distanceAt(start) > kConvergedMm && dir * slope() < 0.0) {
-        t = start;
-        break;
+    // The previous ray's end moved on by its last step, where the distance falls along dir:
+    // inside or out, the tangent there meets zero outside before the crossing (the distance is
+    // convex, so it lies above its tangents, and it falls all the way from there back to the
+    // crossing), whence Newton's method approaches the crossing monotonically.
+    bool warmed = false;
+    const double moved = *warm + step;
+    if ((moved - t) * dir > 0.0) {
+      const double g = distanceAt(moved);
+      if (dist > 0.0) {
+        const double s = slope();
+        if (dir * s < 0.0) {
+          t = g > 0.0 ? moved : moved - g / s;
+          warmed = true;
+        }
       }
+    }
+    const double outside = *warm - dir * kWarmMargin * reach;
+    if (!warmed && (outside - t) * dir > 0.0 && distanceAt(outside) > kConvergedMm &&
+        dir * slope() < 0.0) {
+      t = outside;
     }
   }
   for (int i = 0; i < kNewtonSteps; ++i) {
@@ -274,9 +287,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           const Vec2 n1 = orient_ * (j2 / len - j * (glm::dot(e1, e2) / (len * len * len)));
           return Curve{e + r * n, e1 + r * n1};
         };
-        const auto curve = [&](double phi) { return curveAt(std::cos(phi), std::sin(phi)); };
-        const auto f = [&](double phi, double& slope) {
-          const Curve c = curve(phi);
+        const auto f = [&](double cs, double sn, double& slope) {
+          const Curve c = curveAt(cs, sn);
           slope = cross(pd_, c.o1);
           return cross(pd_, c.o - p0);
         };
@@ -297,14 +309,38 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           double x0 = phi_a + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
           double f0 = arc == 0 ? fa : fb;
           double x = 0.5 * (x0 + x1);
-          // The row's previous ray's crossing for this end, if it lay on the lateral surface.
+          // The row's previous ray's crossing for this end, if it lay on the lateral surface,
+          // moved on by the angle it moved from the ray before.
           if (hint != nullptr && hint->has_t && hint->piece[end] == feature) {
             const double turns = std::floor((hint->angle[end] - x0) / (2 * std::numbers::pi));
             const double start = hint->angle[end] - turns * 2 * std::numbers::pi;
-            if (start > x0 && start < x1) x = start;
+            const double moved = start + hint->angle_step[end];
+            if (moved > x0 && moved < x1) {
+              x = moved;
+            } else if (start > x0 && start < x1) {
+              x = start;
+            }
           }
+          // cos and sin of x, turned by each Newton step rather than evaluated again.
+          double cs = std::cos(x), sn = std::sin(x);
+          const auto moveTo = [&](double next) {
+            const double step = next - x, s2 = step * step;
+            if (std::abs(step) <= 0.1) {
+              // Taylor series to step^10: under 3e-19 off at 0.1.
+              const double sd = step * (1 - s2 / 6 * (1 - s2 / 20 * (1 - s2 / 42 * (1 - s2 / 72))));
+              const double cd =
+                  1 - s2 / 2 * (1 - s2 / 12 * (1 - s2 / 30 * (1 - s2 / 56 * (1 - s2 / 90))));
+              const double c = cs * cd - sn * sd;
+              sn = sn * cd + cs * sd;
+              cs = c;
+            } else {
+              cs = std::cos(next);
+              sn = std::sin(next);
+            }
+            x = next;
+          };
           for (int i = 0; i < kNewtonSteps && x1 - x0 > 1e-15; ++i) {
-            const double fx = f(x, slope);
+            const double fx = f(cs, sn, slope);
             if (fx == 0.0) break;
             if ((fx > 0.0) == (f0 > 0.0)) {
               x0 = x;
@@ -316,14 +352,13 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             // A step at rounding's level: converged (f's sign there is noise, so the bracket
             // must not judge it).
             if (std::abs(next - x) <= 1e-15 * std::max(1.0, std::abs(x))) {
-              x = next;
+              moveTo(next);
               break;
             }
             if (!(next > x0 && next < x1)) next = 0.5 * (x0 + x1);  // Newton left the arc
-            x = next;
+            moveTo(next);
           }
           // On the lateral surface proper: the nearest rim point's ruling, between the poses.
-          const double cs = std::cos(x), sn = std::sin(x);
           const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2;
           const Vec3 w = y0 + t * d_ - Vec3(a * cs, a * sn, torus_.zc);
           const double s = glm::dot(w, m3_) / (move_length_ * move_length_);
@@ -361,8 +396,11 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
       }
       hint->t[0] = lo.t;
       hint->t[1] = hi.t;
-      hint->angle[0] = angles[0];
-      hint->angle[1] = angles[1];
+      for (int end = 0; end < 2; ++end) {
+        const bool same = before.has_t && before.piece[end] == hint->piece[end];
+        hint->angle_step[end] = same ? angles[end] - before.angle[end] : 0.0;
+        hint->angle[end] = angles[end];
+      }
     }
   }
   if (set[0] && set[1]) return lo.t < hi.t ? Result::Hit : Result::Miss;
