@@ -296,7 +296,8 @@ BENCHMARK(BM_TiltedGeneralMethod)->DenseRange(0, 3)->Unit(benchmark::kMillisecon
 // whose faces lie at no multiple of h, 3.173 mm deep, straight or tilted 20 degrees across the
 // move (y-z plane) or along it (x-z, a lead angle: the tool's sweep has an axial part), at
 // lattice offsets 0, 0.25, 0.5 and 0.75 (h = 0.1). The exact answer is swept_tool_volume.h's;
-// vol_err is the report's estimator, dexel_mean_vol_err the old one.
+// vol_err is the report's estimator, dexel_mean_vol_err the old one; searched counts the
+// general_rays searched (the others lie on planes with searched neighbours, interpolated).
 void BM_OffsetTilt(benchmark::State& state) {
   const double h = 0.1, depth = 3.173, from_x = 12.3, to_x = 31.7, y = 14.77, length = 20;
   const double offset = 0.25 * static_cast<double>(state.range(2));
