@@ -31,13 +31,7 @@ void BlockRows::start(const PartSweep& sweep, const GridFrame& frame, int ray_ax
   state_.assign(cells, kMiss);
   if (runs_.size() < static_cast<std::size_t>(width_))
     runs_.resize(static_cast<std::size_t>(width_));
-  for (int r = 0; r < first_count_; ++r) {
-    const RowRun& run = first_[static_cast<std::size_t>(r)];
-    for (int iu = run.iu0; iu <= run.iu1; ++iu) {
-      hits_[cell(v0, iu)] = run.hit;
-      state_[cell(v0, iu)] = kHit;
-    }
-  }
+  put(v0, first_.data(), first_count_);
   searchRow(v1, u0, u1);
   // One list per bisection depth, made before any is referred to (at most log2(rows) + 2).
   if (need_.size() < 34) need_.resize(34);
@@ -47,15 +41,17 @@ void BlockRows::start(const PartSweep& sweep, const GridFrame& frame, int ray_ax
   fill(v0, v1, all, 1);
 }
 
-void BlockRows::searchRow(int iv, int lo, int hi) {
-  const int n = sweep_->intersectRow(*frame_, iv, lo, hi, runs_.data(), &searched_);
+void BlockRows::put(int iv, const RowRun* runs, int n) {
   for (int r = 0; r < n; ++r) {
-    const RowRun& run = runs_[static_cast<std::size_t>(r)];
-    for (int iu = run.iu0; iu <= run.iu1; ++iu) {
-      hits_[cell(iv, iu)] = run.hit;
+    for (int iu = runs[r].iu0; iu <= runs[r].iu1; ++iu) {
+      hits_[cell(iv, iu)] = runs[r].hit;
       state_[cell(iv, iu)] = kHit;
     }
   }
+}
+
+void BlockRows::searchRow(int iv, int lo, int hi) {
+  put(iv, runs_.data(), sweep_->intersectRow(*frame_, iv, lo, hi, runs_.data(), &searched_));
 }
 
 void BlockRows::fill(int va, int vb, const std::vector<int>& cols, std::size_t depth) {

@@ -41,6 +41,8 @@ class BlockRows {
     return static_cast<std::size_t>(iv - v0_) * static_cast<std::size_t>(width_) +
            static_cast<std::size_t>(iu - u0_);
   }
+  // Row iv's `n` runs into the table.
+  void put(int iv, const RowRun* runs, int n);
   // Searches row iv's rays lo .. hi.
   void searchRow(int iv, int lo, int hi);
   // Rows strictly between va and vb (both known) in the columns `cols` (ascending).
