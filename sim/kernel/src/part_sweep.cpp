@@ -107,6 +107,15 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
   const Vec3 axis = rotation[2];
   const Vec3 m = to - from;
   const auto* prism = std::get_if<Prism>(&part.shape);
+  move_ = m;
+  if (const auto* f = std::get_if<Frustum>(&part.shape)) {
+    core0_ = from + rotation * Vec3(0, 0, f->z0);
+    core1_ = from + rotation * Vec3(0, 0, f->z1);
+    core_rho_ = std::max(f->r0, f->r1);
+  } else if (const auto* t = std::get_if<TorusDisk>(&part.shape)) {
+    core0_ = core1_ = from + rotation * Vec3(0, 0, t->zc);
+    core_rho_ = t->a + t->r;
+  }
 
   int k = -1;
   for (int c = 0; c < 3; ++c) {
@@ -649,6 +658,30 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       // planes, where the ends are interpolated instead of searched (flat faces, a cylinder's or
       // cone's flank, and surfaces swept along the row). Probes gallop ahead 1, 2, 4, ... rays
       // while they land on the same planes, and bisect back to where they leave them.
+      if (core_rho_ >= 0.0) {
+        // Only rays within core_rho_ of the core swept along the move can meet the sweep. Seen
+        // along the rays that is a parallelogram widened by core_rho_: the union of its four
+        // edges' stadiums, convex, which the row meets in one interval (misses cost the most).
+        const auto seen = [&](const Vec3& q) { return Vec2(q[gu], q[gv]); };
+        const Vec2 corners[4] = {seen(core0_), seen(core1_), seen(core1_ + move_),
+                                 seen(core0_ + move_)};
+        double xa = kInf, xb = -kInf;
+        for (int e = 0; e < 4; ++e) {
+          const Vec2 e0 = corners[e], e1 = corners[(e + 1) % 4];
+          const double len = glm::length(e1 - e0);
+          const Vec2 dir = len > 0.0 ? (e1 - e0) / len : Vec2(1, 0);
+          double x0, x1;
+          Piece p0, p1;
+          if (lineStadium(v, e0, e1, dir, Vec2(-dir.y, dir.x), len, core_rho_, x0, x1, p0, p1)) {
+            xa = std::min(xa, x0);
+            xb = std::max(xb, x1);
+          }
+        }
+        if (!(xa <= xb)) return n;
+        const double pad = 1e-9 * (1.0 + std::abs(xa) + std::abs(xb));
+        clampRange(gu, xa - pad, xb + pad);
+        if (lo > hi) return n;
+      }
       Vec3 p(0.0);
       p[gv] = v;
       const double a = bounds_.lo[ga] - 1.0, b = bounds_.hi[ga] + 1.0;
@@ -684,42 +717,68 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       while (iu <= hi && !probe(iu, at)) ++iu;
       if (iu > hi) return n;
       emitNeeded(iu, at);
+      // Whether ray ib's span `hb` ends on the planes of iu's span `at`; if so the rays between
+      // are interpolated and ib's span emitted, and ib becomes iu.
+      const auto extend = [&](int ib, const SweepHit& hb) {
+        const double ua = frame.node(iu), ub = frame.node(ib);
+        if (!samePlane(ua, at.t0, at.n0, ub, hb.t0, hb.n0) ||
+            !samePlane(ua, at.t1, at.n1, ub, hb.t1, hb.n1)) {
+          return false;
+        }
+        const double w = 1.0 / (ib - iu);
+        for (int j = iu + 1; j < ib; ++j) {
+          const double f = (j - iu) * w;
+          SweepHit mid = at;
+          mid.t0 = at.t0 + (hb.t0 - at.t0) * f;
+          mid.t1 = at.t1 + (hb.t1 - at.t1) * f;
+          emitNeeded(j, mid);
+        }
+        emitNeeded(ib, hb);
+        iu = ib;
+        at = hb;
+        return true;
+      };
       int step = 1;
-      int off = hi + 1;  // the nearest ray ahead known to leave iu's planes (or miss)
+      // The nearest ray ahead known to leave iu's planes, and its probe (kept: it may start the
+      // next planes, or the row's misses).
+      int off = hi + 1;
+      SweepHit off_hit;
+      bool off_ok = false;
       while (iu < hi) {
-        const int next = std::min({hi, iu + step, off});
+        if (off == iu + 1) {
+          // The next ray was probed: it starts new planes, or the row's hits ended.
+          if (!off_ok) break;
+          emitNeeded(off, off_hit);
+          iu = off;
+          at = off_hit;
+          off = hi + 1;
+          step = 1;
+          continue;
+        }
+        const int next = std::min({hi, iu + step, off - 1});
         SweepHit got;
         const bool ok = probe(next, got);
-        const double ua = frame.node(iu), ub = frame.node(next);
-        if (ok && samePlane(ua, at.t0, at.n0, ub, got.t0, got.n0) &&
-            samePlane(ua, at.t1, at.n1, ub, got.t1, got.n1)) {
-          const double w = 1.0 / (next - iu);
-          for (int j = iu + 1; j < next; ++j) {
-            const double f = (j - iu) * w;
-            SweepHit mid = at;
-            mid.t0 = at.t0 + (got.t0 - at.t0) * f;
-            mid.t1 = at.t1 + (got.t1 - at.t1) * f;
-            emitNeeded(j, mid);
-          }
-          emitNeeded(next, got);
-          iu = next;
-          at = got;
+        if (ok && extend(next, got)) {
           // Galloping until a probe left the planes, then halving toward where it did.
-          if (off <= iu) off = hi + 1;  // that probe's planes were near enough these
           step = off <= hi ? std::max(1, (off - iu) / 2) : 2 * step;
           continue;
         }
-        if (next == iu + 1) {
-          if (!ok) break;  // the first miss after a hit: the row's hits ended
-          emitNeeded(next, got);
-          iu = next;
-          at = got;
-          step = 1;
-          off = hi + 1;
+        if (next > iu + 1) {
+          off = next;
+          off_hit = got;
+          off_ok = ok;
+          step = std::max(1, (off - iu) / 2);
           continue;
         }
-        off = next;
-        step = std::max(1, (off - iu) / 2);
+        // The next ray starts new planes, or the row's hits ended (the first miss after a hit).
+        if (!ok) break;
+        emitNeeded(next, got);
+        iu = next;
+        at = got;
+        step = 1;
+        // The probe ahead may lie on the new planes; else it still bounds them.
+        if (off <= hi && off_ok && extend(off, off_hit)) off = hi + 1;
+        if (off <= hi) step = std::max(1, (off - iu) / 2);
       }
       return n;
     }

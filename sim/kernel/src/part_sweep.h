@@ -113,6 +113,10 @@ class PartSweep {
   Vec3 c0_{0}, c1_{0};
   double radius_ = 0;
   SweepRootFinder general_;
+  // The general method's row bounds: the part lies within core_rho_ (negative: not known) of the
+  // segment [core0_, core1_] at the move's start, and moves by move_.
+  Vec3 core0_{0}, core1_{0}, move_{0};
+  double core_rho_ = -1;
 };
 
 }  // namespace dextwin::sim
