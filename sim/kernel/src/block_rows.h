@@ -1,5 +1,6 @@
-// BlockRows: the spans a general sweep (part_sweep.h's General method) gives a block of
-// neighbouring rows of one grid, searching fewer rays than row by row.
+// BlockRows: the spans a sweep whose rows interpolate (PartSweep::interpolates(): the general
+// method, capsules, polytopes) gives a block of neighbouring rows of one grid, searching fewer
+// rays than row by row.
 //
 // The block's first row is searched (PartSweep::intersectRow, which along a row interpolates rays
 // whose neighbours end on the same planes). Where that left most of its rays searched, the

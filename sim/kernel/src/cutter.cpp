@@ -166,14 +166,16 @@ void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucke
     const auto rays =
         static_cast<std::uint64_t>(hi - lo + 1) * static_cast<std::uint64_t>(s.u1 - s.u0 + 1);
     stats.ray_tests += rays;
-    if (s.sweep.method() == PartSweep::Method::General) {
-      stats.general_rays += rays;
+    if (s.sweep.interpolates()) {
       scratch.block.start(s.sweep, frame, k, lo, hi, s.u0, s.u1);
       for (int iv = lo; iv <= hi; ++iv) {
         const int n = scratch.block.rowRuns(iv, scratch.runs.data());
         takeRow(s, iv, std::span(scratch.runs.data(), static_cast<std::size_t>(n)));
       }
-      stats.general_searched += static_cast<std::uint64_t>(scratch.block.searched());
+      if (s.sweep.method() == PartSweep::Method::General) {
+        stats.general_rays += rays;
+        stats.general_searched += static_cast<std::uint64_t>(scratch.block.searched());
+      }
     } else {
       for (int iv = lo; iv <= hi; ++iv) {
         const int n = s.sweep.intersectRow(frame, iv, s.u0, s.u1, scratch.runs.data());

@@ -639,19 +639,12 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       return n;
     }
     case Method::Capsule:
-    case Method::Polytope: {
-      Vec3 p(0.0);
-      p[gv] = v;
-      for (int iu = lo; iu <= hi; ++iu) {
-        p[gu] = frame.node(iu);
-        if (intersect(p, hit)) emit(iu, hit);
-      }
-      return n;
-    }
+    case Method::Polytope:
     case Method::General: {
       // The row's plane meets the convex sweep in a convex set, so the rays that hit are
       // consecutive: stop at the first miss after a hit. Each ray's search starts from its
-      // neighbour's span (warm start), a frustum's from the pieces its neighbour's ends lay on.
+      // neighbour's span (warm start), a frustum's from the pieces its neighbour's ends lay on
+      // (capsules and polytopes are in closed form, searched alike).
       // Where two rays' ends lie on the same planes (equal outward normals, and the ends on one
       // plane with them), each plane supports the convex sweep at both ends, so the segment
       // between those ends lies in the sweep's surface: every ray between ends on the same
@@ -694,7 +687,8 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         if (searched != nullptr) ++*searched;
         p[gu] = frame.node(iu);
         row.near = last == iu - 1 ? &last_hit : nullptr;
-        const bool ok = general_.intersect(p, a, b, got, &row);
+        const bool ok =
+            method_ == Method::General ? general_.intersect(p, a, b, got, &row) : intersect(p, got);
         last = ok ? iu : lo - 2;
         if (ok) last_hit = got;
         return ok;

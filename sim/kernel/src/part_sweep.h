@@ -45,6 +45,11 @@ class PartSweep {
             int ray_axis);
 
   Method method() const { return method_; }
+  // Whether rows interpolate rays that end on planes with their neighbours' (the general
+  // method, capsules and polytopes), so that blocks of rows may go by columns (block_rows.h).
+  bool interpolates() const {
+    return method_ == Method::General || method_ == Method::Capsule || method_ == Method::Polytope;
+  }
   const Aabb& bounds() const { return bounds_; }
 
   // The span of the ray through `point` (its ray_axis coordinate is ignored) inside the sweep.
@@ -53,10 +58,10 @@ class PartSweep {
   // The rays iu in [u0, u1] of row iv of the lattice's grid along ray_axis (points in lattice-local
   // coordinates) that meet the sweep, written to `out` (room for u1 - u0 + 1) in runs of
   // neighbours with the same span, in order; returns the runs' count. Gives the same spans as
-  // intersect() on each ray; row invariants are computed once, and a flat floor's rays are one
-  // run found at its ends. The general method leaves normals zero at ends outside the ray,
-  // [0, its length], where no material lies, and adds to `searched` the rays it searched (it
-  // interpolates the others, whose ends lie on planes with their neighbours').
+  // intersect() on each ray (to 1e-10 mm where it interpolates()); row invariants are computed
+  // once, and a flat floor's rays are one run found at its ends. Where it interpolates(), it
+  // leaves normals zero at ends outside the ray, [0, its length], where no material lies, and
+  // adds to `searched` the rays it searched (the others end on planes with their neighbours').
   int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out,
                    int* searched = nullptr) const;
 

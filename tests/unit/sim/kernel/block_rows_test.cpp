@@ -13,8 +13,11 @@ namespace {
 
 TEST(BlockRows, GiveEveryRayItsOwnSpanByRowsOrByColumns) {
   const double lean = 20 * std::numbers::pi / 180;
+  // Frusta and the torus go by the general method, the ball's sphere as a capsule, the broach's
+  // tooth as a polytope.
   const std::vector<Tool> tools = {makeFlatEndMill(1, 4, 20), makeBullNoseEndMill(2, 4, 1.5, 20),
-                                   makeTaperedEndMill(3, 1, 0.2, 20), makeBallEndMill(4, 4, 20)};
+                                   makeTaperedEndMill(3, 1, 0.2, 20), makeBallEndMill(4, 4, 20),
+                                   makeBroach(5, {{11, {{-4, 0}, {4, 0}, {3, 2}, {-3, 2}}, 0, 3}})};
   struct Case {
     const char* name;
     Vec3 axis, move;
@@ -37,7 +40,7 @@ TEST(BlockRows, GiveEveryRayItsOwnSpanByRowsOrByColumns) {
       for (const ConvexPart& part : tool.parts) {
         for (int k = 0; k < 3; ++k) {
           const PartSweep sweep(part, rot, from, from + c.move, k);
-          if (sweep.method() != PartSweep::Method::General) continue;
+          if (!sweep.interpolates()) continue;
           const int u = axisU(k), v = axisV(k);
           const int cu = frame->cells[u], cv = frame->cells[v];
           std::vector<RowRun> runs(static_cast<std::size_t>(cu));

@@ -264,10 +264,10 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
               if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
                 const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
                 ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
-                if (sweep.method() == PartSweep::Method::General) {
-                  // A row's rays start their searches from their neighbour's span: the same
-                  // ends to the method's tolerance, not to the last bit (positions are stored
-                  // in steps of 3e-8 mm and more).
+                if (sweep.interpolates()) {
+                  // A row's rays start their searches from their neighbour's span, or are
+                  // interpolated on planes: the same ends to the method's tolerance, not to the
+                  // last bit (positions are stored in steps of 3e-8 mm and more).
                   // Normals only where the ray holds material, (0, length): zero elsewhere.
                   EXPECT_NEAR(h.t0, one.t0, 1e-10);
                   EXPECT_NEAR(h.t1, one.t1, 1e-10);
