@@ -155,11 +155,14 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   const auto warm = [&](int end, int feature) {
     return hint != nullptr && hint->has_t && hint->piece[end] == feature ? &hint->t[end] : nullptr;
   };
+  // The ends the feature being tried is asked for (bits 0 and 1): a feature tried first for one
+  // end's hint does not search for the other (the costly features: round ends, the lateral).
+  unsigned asked = 3u;
   // The torus of a pose (w0: the ray's origin from its centre) crossed for each end not yet
   // found, each crossing kept where `nearest` says the pose's rim is the nearest feature.
   const auto roundEnds = [&](const Vec3& w0, int feature, const auto& nearest) {
     for (int end = 0; end < 2; ++end) {
-      if (set[end]) continue;
+      if (set[end] || (asked >> end & 1u) == 0) continue;
       RoundEndPoint at;
       const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature),
                                          hint != nullptr ? hint->step[end] : 0.0, at);
@@ -305,7 +308,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         const int entering = orient_ * cross(pd_, mid_tangent) < 0.0 ? 0 : 1;
         for (int arc = 0; arc < 2; ++arc) {
           const int end = arc == entering ? 0 : 1;
-          if (set[end]) continue;
+          if (set[end] || (asked >> end & 1u) == 0) continue;
           double x0 = phi_a + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
           double f0 = arc == 0 ? fa : fb;
           double x = 0.5 * (x0 + x1);
@@ -377,16 +380,34 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   };
 
   const SpanHint before = hint != nullptr ? *hint : SpanHint{};
-  tryPieces(
-      kFeatures, hint,
-      [&](int feature) {
-        if (oblique_) {
-          tryOblique(feature);
-        } else {
-          tryPlanar(feature);
-        }
-      },
-      [&] { return set[0] && set[1]; }, found);
+  // The features where the row's previous ray ended, each for the ends that ended there; then
+  // every feature for the ends still open and not yet asked of it.
+  unsigned tried[kFeatures] = {};
+  const auto tryFeature = [&](int feature, unsigned ends) {
+    if (feature < 0 || feature >= kFeatures) return;
+    asked = ends & ~tried[feature] & (set[0] ? 2u : 3u) & (set[1] ? 1u : 3u);
+    if (asked == 0) return;
+    tried[feature] |= asked;
+    if (oblique_) {
+      tryOblique(feature);
+    } else {
+      tryPlanar(feature);
+    }
+  };
+  if (hint != nullptr) {
+    for (int end = 0; end < 2; ++end) {
+      const int piece = hint->piece[end];
+      tryFeature(piece, (hint->piece[0] == piece ? 1u : 0u) | (hint->piece[1] == piece ? 2u : 0u));
+    }
+  }
+  for (int feature = 0; feature < kFeatures && !(set[0] && set[1]); ++feature) {
+    tryFeature(feature, 3u);
+  }
+  if (hint != nullptr) {
+    for (int end = 0; end < 2; ++end) {
+      if (found[end] >= 0) hint->piece[end] = static_cast<std::int8_t>(found[end]);
+    }
+  }
   if (hint != nullptr) {
     hint->has_t = set[0] && set[1];
     if (hint->has_t) {
