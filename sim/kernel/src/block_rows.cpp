@@ -16,7 +16,9 @@ void BlockRows::start(const PartSweep& sweep, const GridFrame& frame, int ray_ax
   searched_ = 0;
   if (first_.size() < static_cast<std::size_t>(width_))
     first_.resize(static_cast<std::size_t>(width_));
-  first_count_ = sweep.intersectRow(frame, v0, u0, u1, first_.data(), &searched_);
+  breaks_.before.clear();
+  first_count_ = sweep.intersectRow(frame, v0, u0, u1, first_.data(), &searched_, &breaks_);
+  std::swap(breaks_.before, breaks_.now);
   int hit_rays = 0;
   for (int r = 0; r < first_count_; ++r) {
     hit_rays +=
@@ -97,7 +99,12 @@ void BlockRows::fill(int va, int vb, const std::vector<int>& cols, std::size_t d
 
 int BlockRows::rowRuns(int iv, RowRun* out) {
   if (!columns_) {
-    if (iv != v0_) return sweep_->intersectRow(*frame_, iv, u0_, u0_ + width_ - 1, out, &searched_);
+    if (iv != v0_) {
+      const int n =
+          sweep_->intersectRow(*frame_, iv, u0_, u0_ + width_ - 1, out, &searched_, &breaks_);
+      std::swap(breaks_.before, breaks_.now);
+      return n;
+    }
     std::copy_n(first_.begin(), first_count_, out);
     return first_count_;
   }

@@ -60,6 +60,7 @@ class BlockRows {
   std::vector<SweepHit> hits_;  // by columns: the block's hits, row by row
   std::vector<std::uint8_t> state_;
   std::vector<RowRun> runs_;            // one row's runs, as intersectRow gives them
+  RowBreaks breaks_;                    // by rows: the row before's stretches, guesses for the next
   std::vector<std::vector<int>> need_;  // per bisection depth: the columns left to search
 };
 

@@ -499,7 +499,7 @@ bool PartSweep::intersect(const Vec3& point, SweepHit& hit) const {
 }
 
 int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out,
-                            int* searched) const {
+                            int* searched, RowBreaks* breaks) const {
   const int ga = ray_axis_, gu = axisU(ga), gv = axisV(ga);
   const double v = frame.node(iv);
   int n = 0;
@@ -738,10 +738,15 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       int off = hi + 1;
       SweepHit off_hit;
       bool off_ok = false;
+      // The row before's breaks, the next one ahead of iu.
+      const std::vector<int>* guess = breaks != nullptr ? &breaks->before : nullptr;
+      std::size_t gi = 0;
+      if (breaks != nullptr) breaks->now.clear();
       while (iu < hi) {
         if (off == iu + 1) {
           // The next ray was probed: it starts new planes, or the row's hits ended.
           if (!off_ok) break;
+          if (breaks != nullptr) breaks->now.push_back(off);
           emitNeeded(off, off_hit);
           iu = off;
           at = off_hit;
@@ -749,7 +754,15 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
           step = 1;
           continue;
         }
-        const int next = std::min({hi, iu + step, off - 1});
+        int next = std::min({hi, iu + step, off - 1});
+        if (guess != nullptr && off > hi) {
+          // Not bisecting: probe where the row before's stretch ended, or its next began.
+          while (gi < guess->size() && (*guess)[gi] <= iu) ++gi;
+          if (gi < guess->size()) {
+            const int brk = (*guess)[gi];
+            next = std::min(hi, brk == iu + 1 ? brk : brk - 1);
+          }
+        }
         SweepHit got;
         const bool ok = probe(next, got);
         if (ok && extend(next, got)) {
@@ -766,6 +779,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         }
         // The next ray starts new planes, or the row's hits ended (the first miss after a hit).
         if (!ok) break;
+        if (breaks != nullptr) breaks->now.push_back(next);
         emitNeeded(next, got);
         iu = next;
         at = got;

@@ -19,6 +19,13 @@
 
 namespace dextwin::sim {
 
+// Where a row's stretches on planes begin: the rays whose planes are not the ray before's. Rows
+// that interpolate take the row before's as guesses (neighbouring rows' stretches end near
+// each other) and leave their own.
+struct RowBreaks {
+  std::vector<int> before, now;
+};
+
 // Neighbouring rays iu0 .. iu1 of a row that meet the sweep in the same span.
 struct RowRun {
   int iu0 = 0, iu1 = 0;
@@ -63,7 +70,7 @@ class PartSweep {
   // leaves normals zero at ends outside the ray, [0, its length], where no material lies, and
   // adds to `searched` the rays it searched (the others end on planes with their neighbours').
   int intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowRun* out,
-                   int* searched = nullptr) const;
+                   int* searched = nullptr, RowBreaks* breaks = nullptr) const;
 
  private:
   struct HalfSpace {
