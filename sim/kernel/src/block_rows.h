@@ -3,14 +3,15 @@
 // rays than row by row.
 //
 // The block's first row is searched (PartSweep::intersectRow, which along a row interpolates rays
-// whose neighbours end on the same planes). Where that left most of its rays searched, the
-// block goes by columns: the last row is searched too, and between two searched rows, a ray
-// whose two neighbours in its column (the same iu) end on the same planes (onOnePlane) ends on
-// them too, by the same convexity argument, and is interpolated; the other columns are searched
-// in the middle row, and the halves are done alike. Surfaces swept along a grid axis are planes
-// along it (a move along x makes every row of z rays and every column of y rays such a line),
-// so the rows see them one way and the columns the other. Otherwise each row is searched as
-// it is asked for (a table of the block's hits would cost more than it saves).
+// whose neighbours end on the same planes). Where that left more than a third of the rays it
+// hit searched, the block goes by columns: the last row is searched too, and between two searched
+// rows, a ray whose two neighbours in its column (the same iu) end on the same planes (onOnePlane)
+// ends on them too, by the same convexity argument, and is interpolated; the other columns are
+// searched in the middle row, and the halves are done alike. Surfaces swept along a grid axis are
+// planes along it (a move along x makes every row of z rays and every column of y rays such a
+// line), so the rows see them one way and the columns the other. Otherwise each row is searched as
+// it is asked for, guessing its stretches from the row before's (RowBreaks); a table of the
+// block's hits would cost more than it saves.
 #pragma once
 
 #include "part_sweep.h"

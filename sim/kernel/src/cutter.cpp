@@ -43,8 +43,8 @@ class NormalEncoder {
   std::uint32_t code_ = encodeNormal(Vec3(0.0));
 };
 
-// Scratch of one worker: the runs of one row's hits, a general sweep's block of rows, the union
-// of a row's spans, and per row of a block the runs waiting for it.
+// Scratch of one worker: the runs of one row's hits, a block of rows of a sweep that
+// interpolates, the union of a row's spans, and per row of a block the runs waiting for it.
 struct RowScratch {
   explicit RowScratch(int count_u) : runs(static_cast<std::size_t>(count_u)), spans(count_u) {}
   std::vector<RowRun> runs;
@@ -110,11 +110,11 @@ void takeRuns(const Setup& s, const GridFrame& frame, std::span<const RowRun> ru
 }
 
 // Cuts rows [v_begin, v_end) of one grid with the sweeps `setups[bucket[...]]`, in that order,
-// sweep by sweep over the block (a general sweep's rows are found together, block_rows.h). A
-// row that several sweeps cross subtracts the union of their spans per ray (span_union.h),
-// which is the same as subtracting them one after another; a row that one sweep crosses, or
-// every row when not merging, subtracts each sweep's spans as they come. Rows are independent,
-// so each row sees its sweeps in the bucket's order either way.
+// sweep by sweep over the block (the rows of a sweep that interpolates are found together,
+// block_rows.h). A row that several sweeps cross subtracts the union of their spans per ray
+// (span_union.h), which is the same as subtracting them one after another; a row that one
+// sweep crosses, or every row when not merging, subtracts each sweep's spans as they come. Rows
+// are independent, so each row sees its sweeps in the bucket's order either way.
 void runRows(std::span<const Setup> setups, std::span<const std::uint32_t> bucket, int k,
              int v_begin, int v_end, bool merge, TriDexel& model, RowScratch& scratch,
              CutStats& stats) {
