@@ -22,10 +22,10 @@ double cross(const Vec2& u, const Vec2& v) {
 
 // Where the ray w0 + t d (w0 relative to a torus disk's centre) crosses the disk's distance r:
 // Newton's method on the convex distance, from the ray's entry into (end 0) or exit from (end 1)
-// the bounding sphere, or from a warm start when that is outside and the distance falls from it:
-// the previous ray's end `warm` moved on by its last `step` and out by half of it, else moved out
-// by a twentieth of the part's reach. Found: t, and the point w, its radius rho and its distance
-// q beyond the rim.
+// the bounding sphere, or from a warm start: the previous ray's end `warm` moved on by the
+// `step` expected from it (inside or out, where the distance falls there), else moved out by a
+// twentieth of the part's reach (where that is outside and the distance falls from it). Found:
+// t, and the point w, its radius rho and its distance q beyond the rim.
 enum class RoundEnd { Found, Missed, Unsettled };
 struct RoundEndPoint {
   double t = 0, rho = 0, q = 0;
@@ -53,7 +53,7 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     return (at.q * dq + at.w.z * d.z) / dist;
   };
   if (warm != nullptr) {
-    // The previous ray's end moved on by its last step, where the distance falls along dir:
+    // The previous ray's end moved on by its expected step, where the distance falls along dir:
     // inside or out, the tangent there meets zero outside before the crossing (the distance is
     // convex, so it lies above its tangents, and it falls all the way from there back to the
     // crossing), whence Newton's method approaches the crossing monotonically.
@@ -165,7 +165,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
       if (set[end] || (asked >> end & 1u) == 0) continue;
       RoundEndPoint at;
       const RoundEnd got = crossRoundEnd(w0, d_, a, r, end, warm(end, feature),
-                                         hint != nullptr ? hint->step[end] : 0.0, at);
+                                         hint != nullptr ? hint->next_step[end] : 0.0, at);
       if (got != RoundEnd::Found) {
         unsure = unsure || got == RoundEnd::Unsettled;
         continue;
@@ -414,6 +414,10 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
       for (int end = 0; end < 2; ++end) {
         const bool same = before.has_t && before.piece[end] == hint->piece[end];
         hint->step[end] = same ? out[end]->t - before.t[end] : 0.0;
+        // The next step extrapolated from the last two (second order where both are known).
+        const double curve =
+            same && before.step[end] != 0.0 ? hint->step[end] - before.step[end] : 0.0;
+        hint->next_step[end] = hint->step[end] + curve;
       }
       hint->t[0] = lo.t;
       hint->t[1] = hi.t;
