@@ -767,7 +767,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         const bool ok = probe(next, got);
         if (ok && extend(next, got)) {
           // Galloping until a probe left the planes, then halving toward where it did.
-          step = off <= hi ? std::max(1, (off - iu) / 2) : 2 * step;
+          step = off <= hi ? std::max(1, (off - iu) / 2) : std::min(2 * step, hi - iu + 1);
           continue;
         }
         if (next > iu + 1) {
