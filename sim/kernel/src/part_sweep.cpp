@@ -645,12 +645,10 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
       // consecutive: stop at the first miss after a hit. Each ray's search starts from its
       // neighbour's span (warm start), a frustum's from the pieces its neighbour's ends lay on
       // (capsules and polytopes are in closed form, searched alike).
-      // Where two rays' ends lie on the same planes (equal outward normals, and the ends on one
-      // plane with them), each plane supports the convex sweep at both ends, so the segment
-      // between those ends lies in the sweep's surface: every ray between ends on the same
-      // planes, where the ends are interpolated instead of searched (flat faces, a cylinder's or
-      // cone's flank, and surfaces swept along the row). Probes gallop ahead 1, 2, 4, ... rays
-      // while they land on the same planes, and bisect back to where they leave them.
+      // Rays between two whose ends lie on the same planes (onOnePlane, sweep_hit.h) end on
+      // them too and are interpolated instead of searched (flat faces, a cylinder's or cone's
+      // flank, surfaces swept along the row). Probes gallop ahead 1, 2, 4, ... rays while they
+      // land on the same planes, and bisect back to where they leave them.
       if (core_rho_ >= 0.0) {
         // Only rays within core_rho_ of the core swept along the move can meet the sweep. Seen
         // along the rays that is a parallelogram widened by core_rho_: the union of its four
