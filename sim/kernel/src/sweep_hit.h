@@ -47,6 +47,7 @@ struct SpanHint {
   double next_step[2] = {0.0, 0.0};   // how it may move to the next ray (closed forms' guess)
   double angle[2] = {0.0, 0.0};       // where the piece is parametrised by an angle, that angle
   double angle_step[2] = {0.0, 0.0};  // how that angle moved from the ray before
+  double cos_sin[2][2] = {};          // that angle's cosine and sine
   bool has_t = false;
 };
 

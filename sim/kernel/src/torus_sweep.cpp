@@ -20,6 +20,22 @@ double cross(const Vec2& u, const Vec2& v) {
   return u.x * v.y - u.y * v.x;
 }
 
+// Turns (cs, sn), the cosine and sine of an angle, by `step` to those of `to`: by Taylor series
+// to step^10 where |step| <= 0.1 (under 3e-19 off there), else evaluated at `to`.
+void turn(double& cs, double& sn, double step, double to) {
+  if (std::abs(step) <= 0.1) {
+    const double s2 = step * step;
+    const double sd = step * (1 - s2 / 6 * (1 - s2 / 20 * (1 - s2 / 42 * (1 - s2 / 72))));
+    const double cd = 1 - s2 / 2 * (1 - s2 / 12 * (1 - s2 / 30 * (1 - s2 / 56 * (1 - s2 / 90))));
+    const double c = cs * cd - sn * sd;
+    sn = sn * cd + cs * sd;
+    cs = c;
+  } else {
+    cs = std::cos(to);
+    sn = std::sin(to);
+  }
+}
+
 // Where the ray w0 + t d (w0 relative to a torus disk's centre) crosses the disk's distance r:
 // Newton's method on the convex distance, from the ray's entry into (end 0) or exit from (end 1)
 // the bounding sphere, or from a warm start: the previous ray's end `warm` moved on by the
@@ -127,6 +143,32 @@ TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
   e1_ = e1;
   e2_ = e2;
   orient_ = cross(px_, py_) > 0.0 ? 1.0 : -1.0;
+  // The lateral surface (span's feature 4): f(phi) = cross(P'd, O(phi) - P0) is extreme at
+  // phi_a = atan2(cross(P'd, Y), cross(P'd, X)) and phi_a + pi, whatever the ray's origin P0.
+  pd2_ = glm::dot(pd_, pd_);
+  const double ca = cross(pd_, px_), sa = cross(pd_, py_), hyp = std::hypot(ca, sa);
+  lateral_ = pd2_ > 1e-24 && hyp > 0.0;  // else the rays run along the move
+  if (!lateral_) return;
+  phi_a_ = std::atan2(sa, ca);
+  cos_a_ = ca / hyp;
+  sin_a_ = sa / hyp;
+  across_a_ = cross(pd_, curveAt(cos_a_, sin_a_).o);
+  across_b_ = cross(pd_, curveAt(-cos_a_, -sin_a_).o);
+  // The arc whose normals face against the line's direction holds the entering crossing: the
+  // sign at the first arc's middle, phi_a + pi/2.
+  const Vec2 mid_tangent = -torus.a * cos_a_ * px_ - torus.a * sin_a_ * py_;
+  entering_arc_ = orient_ * cross(pd_, mid_tangent) < 0.0 ? 0 : 1;
+}
+
+TorusSweep::Curve TorusSweep::curveAt(double cs, double sn) const {
+  const double a = torus_.a;
+  const Vec2 e = pc_ + a * cs * px_ + a * sn * py_;
+  const Vec2 e1 = -a * sn * px_ + a * cs * py_, e2 = pc_ - e;
+  const double len = glm::length(e1);
+  const Vec2 j(e1.y, -e1.x), j2(e2.y, -e2.x);
+  const Vec2 n = orient_ * j / len;
+  const Vec2 n1 = orient_ * (j2 / len - j * (glm::dot(e1, e2) / (len * len * len)));
+  return Curve{e + torus_.r * n, e1 + torus_.r * n1};
 }
 
 TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
@@ -144,6 +186,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   int found[2] = {-1, -1};
   bool unsure = false;
   double angles[2] = {0.0, 0.0};  // the lateral crossings' angles, for the hint
+  double cos_sin[2][2] = {};
   const auto accept = [&](int end, double t, const Vec3& n, int feature) {
     if (set[end]) return;
     out[end]->t = t;
@@ -275,71 +318,46 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         // is a line, which meets the convex O twice or not at all: f(phi) = cross(P'd, O - P0)
         // is extreme where the line runs along O (and along E, whose tangent O's follows), at
         // phi_a = atan2(cross(P'd, Y), cross(P'd, X)) and phi_a + pi, and monotone between.
-        const double pd2 = glm::dot(pd_, pd_);
-        if (!(pd2 > 1e-24)) return;  // the ray along the move: it keeps one distance
+        if (!lateral_) return;
         const Vec2 p0(glm::dot(y0, e1_), glm::dot(y0, e2_));
-        struct Curve {
-          Vec2 o, o1;  // O and dO/dphi
-        };
-        const auto curveAt = [&](double cs, double sn) {
-          const Vec2 e = pc_ + a * cs * px_ + a * sn * py_;
-          const Vec2 e1 = -a * sn * px_ + a * cs * py_, e2 = pc_ - e;
-          const double len = glm::length(e1);
-          const Vec2 j(e1.y, -e1.x), j2(e2.y, -e2.x);
-          const Vec2 n = orient_ * j / len;
-          const Vec2 n1 = orient_ * (j2 / len - j * (glm::dot(e1, e2) / (len * len * len)));
-          return Curve{e + r * n, e1 + r * n1};
-        };
         const auto f = [&](double cs, double sn, double& slope) {
           const Curve c = curveAt(cs, sn);
           slope = cross(pd_, c.o1);
           return cross(pd_, c.o - p0);
         };
-        const double ca = cross(pd_, px_), sa = cross(pd_, py_), hyp = std::hypot(ca, sa);
-        if (!(hyp > 0.0)) return;
-        const double fa = cross(pd_, curveAt(ca / hyp, sa / hyp).o - p0);
-        const double fb = cross(pd_, curveAt(-ca / hyp, -sa / hyp).o - p0);
+        const double across0 = cross(pd_, p0);
+        const double fa = across_a_ - across0, fb = across_b_ - across0;
         if (!(fa * fb < 0.0)) return;
-        const double phi_a = std::atan2(sa, ca);
         double slope;
-        // The arc whose normals face against the line's direction holds the entering crossing:
-        // the sign at the first arc's middle, phi_a + pi/2.
-        const Vec2 mid_tangent = -a * (ca / hyp) * px_ - a * (sa / hyp) * py_;
-        const int entering = orient_ * cross(pd_, mid_tangent) < 0.0 ? 0 : 1;
         for (int arc = 0; arc < 2; ++arc) {
-          const int end = arc == entering ? 0 : 1;
+          const int end = arc == entering_arc_ ? 0 : 1;
           if (set[end] || (asked >> end & 1u) == 0) continue;
-          double x0 = phi_a + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
+          double x0 = phi_a_ + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
           double f0 = arc == 0 ? fa : fb;
-          double x = 0.5 * (x0 + x1);
-          // The row's previous ray's crossing for this end, if it lay on the lateral surface,
-          // moved on by the angle it moved from the ray before.
+          // From the arc's middle, phi_a + pi/2 past its start; or from the row's previous
+          // ray's crossing for this end, if it lay on the lateral surface, moved on by the angle
+          // it moved from the ray before (cos and sin turned by that step, as below).
+          const double side = arc == 0 ? 1.0 : -1.0;
+          double x = 0.5 * (x0 + x1), cs = -side * sin_a_, sn = side * cos_a_;
           if (hint != nullptr && hint->has_t && hint->piece[end] == feature) {
             const double turns = std::floor((hint->angle[end] - x0) / (2 * std::numbers::pi));
             const double start = hint->angle[end] - turns * 2 * std::numbers::pi;
             const double moved = start + hint->angle_step[end];
+            const double* hinted = hint->cos_sin[end];
             if (moved > x0 && moved < x1) {
               x = moved;
+              cs = hinted[0];
+              sn = hinted[1];
+              turn(cs, sn, hint->angle_step[end], moved);
             } else if (start > x0 && start < x1) {
               x = start;
+              cs = hinted[0];
+              sn = hinted[1];
             }
           }
           // cos and sin of x, turned by each Newton step rather than evaluated again.
-          double cs = std::cos(x), sn = std::sin(x);
           const auto moveTo = [&](double next) {
-            const double step = next - x, s2 = step * step;
-            if (std::abs(step) <= 0.1) {
-              // Taylor series to step^10: under 3e-19 off at 0.1.
-              const double sd = step * (1 - s2 / 6 * (1 - s2 / 20 * (1 - s2 / 42 * (1 - s2 / 72))));
-              const double cd =
-                  1 - s2 / 2 * (1 - s2 / 12 * (1 - s2 / 30 * (1 - s2 / 56 * (1 - s2 / 90))));
-              const double c = cs * cd - sn * sd;
-              sn = sn * cd + cs * sd;
-              cs = c;
-            } else {
-              cs = std::cos(next);
-              sn = std::sin(next);
-            }
+            turn(cs, sn, next - x, next);
             x = next;
           };
           for (int i = 0; i < kNewtonSteps && x1 - x0 > 1e-15; ++i) {
@@ -362,7 +380,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             moveTo(next);
           }
           // On the lateral surface proper: the nearest rim point's ruling, between the poses.
-          const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2;
+          const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2_;
           const Vec3 w = y0 + t * d_ - Vec3(a * cs, a * sn, torus_.zc);
           const double s = glm::dot(w, m3_) / (move_length_ * move_length_);
           if (s < -tol / move_length_ || s > 1.0 + tol / move_length_) continue;
@@ -371,6 +389,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           if (!(std::abs(len - r) <= 1e-6 * r)) continue;
           accept(end, t, n / len, feature);
           angles[end] = x;
+          cos_sin[end][0] = cs;
+          cos_sin[end][1] = sn;
         }
         return;
       }
@@ -425,6 +445,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         const bool same = before.has_t && before.piece[end] == hint->piece[end];
         hint->angle_step[end] = same ? angles[end] - before.angle[end] : 0.0;
         hint->angle[end] = angles[end];
+        hint->cos_sin[end][0] = cos_sin[end][0];
+        hint->cos_sin[end][1] = cos_sin[end][1];
       }
     }
   }

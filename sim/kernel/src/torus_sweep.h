@@ -60,6 +60,16 @@ class TorusSweep {
   Vec3 low_{0.0}, high_{0.0}, e1_{0.0}, e2_{0.0};
   Vec2 px_{0.0}, py_{0.0}, pc_{0.0}, pd_{0.0};
   double orient_ = 1.0;
+  // The lateral surface's constants for these rays (lateral_: the rays cross the move): where
+  // the rays' images run along the offset ellipse, phi_a (cos, sin) and phi_a + pi, the offset
+  // ellipse's points there across the rays' direction, and which arc the rays enter by.
+  bool lateral_ = false;
+  double pd2_ = 0, phi_a_ = 0, cos_a_ = 0, sin_a_ = 0, across_a_ = 0, across_b_ = 0;
+  int entering_arc_ = 0;
+  struct Curve {
+    Vec2 o, o1;  // the offset ellipse O(phi) and dO/dphi
+  };
+  Curve curveAt(double cs, double sn) const;
 };
 
 }  // namespace dextwin::sim
