@@ -137,7 +137,7 @@ SweepRootFinder::SweepRootFinder(const ConvexPart& part, const Mat3& rotation, c
     frustum_.emplace(*f, inverse_ * axis, move_tool_);
   } else if (const auto* t = std::get_if<TorusDisk>(&part.shape);
              t != nullptr && t->a > 0.0 && TorusSweep::conditioned(move_tool_)) {
-    torus_.emplace(*t, inverse_ * axis, move_tool_);
+    torus_.emplace(*t, inverse_ * axis, move_tool_, part.covered_above);
   }
 }
 

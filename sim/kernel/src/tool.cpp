@@ -55,7 +55,10 @@ Tool makeBullNoseEndMill(std::uint32_t id, double radius_mm, double corner_radiu
   Tool t;
   t.id = id;
   t.kind = ToolKind::BullNoseEndMill;
-  t.parts.push_back({TorusDisk{corner_radius_mm, radius_mm - corner_radius_mm, corner_radius_mm}});
+  // The shank (radius a + r from the corner's plane up) covers the corner's upper half when it
+  // reaches the corner's top.
+  t.parts.push_back({TorusDisk{corner_radius_mm, radius_mm - corner_radius_mm, corner_radius_mm}, 0,
+                     length_mm >= 2 * corner_radius_mm});
   if (length_mm > corner_radius_mm) {
     t.parts.push_back({Frustum{corner_radius_mm, length_mm, radius_mm, radius_mm}});
   }

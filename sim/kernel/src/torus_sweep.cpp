@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace dextwin::sim {
@@ -9,7 +10,9 @@ namespace {
 
 constexpr int kNewtonSteps = 60;
 constexpr double kConvergedMm = 1e-13;
-constexpr int kFeatures = 6;
+// Features 0 to 5 are the torus disk's (their meaning depends on the move); 6 is the sweep of
+// the disk's equator, E, where only the lower half is swept.
+constexpr int kFeatures = 7, kEquator = 6;
 // Moves whose axial part is at most this fraction of their length are taken as in the plane;
 // the oblique cylinder's closed forms are well conditioned from the second fraction up.
 constexpr double kPlanarFraction = 1e-12, kObliqueFraction = 1e-5;
@@ -118,10 +121,18 @@ bool TorusSweep::conditioned(const Vec3& m) {
   return axial <= kPlanarFraction * length || axial >= kObliqueFraction * length;
 }
 
-TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m)
-    : torus_(torus), d_(d), m3_(m), m_(m.x, m.y), len_(glm::length(Vec2(m.x, m.y))) {
+TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m, bool lower_half)
+    : torus_(torus),
+      lower_half_(lower_half),
+      d_(d),
+      m3_(m),
+      m_(m.x, m.y),
+      len_(glm::length(Vec2(m.x, m.y))) {
   move_length_ = glm::length(m);
   oblique_ = std::abs(m.z) > kPlanarFraction * move_length_;
+  // Moves in the plane sweep E flat, on the covering part's swept bottom: the two parts' spans
+  // would meet at a plane each computes its own way, and rounding could leave a gap.
+  lower_half_ = lower_half_ && oblique_;
   e_ = len_ > 0.0 ? m_ / len_ : Vec2(1, 0);
   n_ = Vec2(-e_.y, e_.x);
   sd_ = d.x * e_.x + d.y * e_.y;
@@ -187,13 +198,17 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   bool unsure = false;
   double angles[2] = {0.0, 0.0};  // the lateral crossings' angles, for the hint
   double cos_sin[2][2] = {};
+  // Ends inside the covering part's sweep: E's, and the upper half's (n.z > 0).
+  bool inside[2] = {false, false};
   const auto accept = [&](int end, double t, const Vec3& n, int feature) {
-    if (set[end]) return;
+    if (set[end]) return false;
+    inside[end] = lower_half_ && (feature == kEquator || n.z > 1e-12);
     out[end]->t = t;
     out[end]->n = n;
     out[end]->edge = false;
     set[end] = true;
     found[end] = feature;
+    return true;
   };
   const auto warm = [&](int end, int feature) {
     return hint != nullptr && hint->has_t && hint->piece[end] == feature ? &hint->t[end] : nullptr;
@@ -387,15 +402,73 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           const Vec3 n = w - s * m3_;
           const double len = glm::length(n);
           if (!(std::abs(len - r) <= 1e-6 * r)) continue;
-          accept(end, t, n / len, feature);
           angles[end] = x;
           cos_sin[end][0] = cs;
           cos_sin[end][1] = sn;
+          accept(end, t, n / len, feature);
         }
         return;
       }
       default:
         return;
+    }
+  };
+
+  // The sweep of the equator disk (radius R = a + r in the plane z = zc) along an oblique move,
+  // E: it lies in the lower half's sweep, and where the ray leaves E through the lower half's
+  // boundary, that is the lower half's end too: through E's top (+z, the support of the lower
+  // half's sweep there) or through the equator's swept circle where its normal points up
+  // (within the lower half's normal cone at the equator, between radial and +z). Such ends lie
+  // inside the covering part's sweep, not on it (but at the top's rim), so the two parts' spans
+  // overlap by more than rounding.
+  const auto tryEquator = [&] {
+    const double R = a + r;
+    // The ray's point at t less s m lies in the disk's plane at s = sp + sd t, at u(t) = A + t B
+    // from the disk's centre there; E is where s is in [0, 1] and |u| <= R.
+    const double mz = m3_.z, sp = h0 / mz, sd = hd / mz;
+    const Vec2 A(y0.x - sp * m3_.x, y0.y - sp * m3_.y), B(d_.x - sd * m3_.x, d_.y - sd * m3_.y);
+    double ts[2] = {-std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    if (sd != 0.0) {
+      ts[0] = -sp / sd;
+      ts[1] = (1.0 - sp) / sd;
+      if (ts[1] < ts[0]) std::swap(ts[0], ts[1]);
+    } else if (sp < 0.0 || sp > 1.0) {
+      return;
+    }
+    const double qa = glm::dot(B, B), qb = glm::dot(A, B), qc = glm::dot(A, A) - R * R;
+    double tq[2] = {-std::numeric_limits<double>::infinity(),
+                    std::numeric_limits<double>::infinity()};
+    if (qa > 0.0) {
+      const double disc = qb * qb - qa * qc;
+      if (disc < 0.0) return;
+      const double q = -(qb + std::copysign(std::sqrt(disc), qb));
+      tq[0] = q / qa;
+      tq[1] = q != 0.0 ? qc / q : q / qa;
+      if (tq[1] < tq[0]) std::swap(tq[0], tq[1]);
+    } else if (qc > 0.0) {
+      return;  // the ray runs along the move, outside the equator's circle
+    }
+    const double e0 = std::max(ts[0], tq[0]), e1 = std::min(ts[1], tq[1]);
+    if (!(e0 <= e1)) return;
+    for (int end = 0; end < 2; ++end) {
+      if (set[end] || (asked >> end & 1u) == 0) continue;
+      const double t = end == 0 ? e0 : e1;
+      if (t == ts[end]) {
+        // On a pose's cap: the top one (the upper pose's) is the lower half's boundary.
+        const double s = sp + sd * t;
+        if ((mz > 0.0) == (s > 0.5)) accept(end, t, Vec3(0, 0, 1), kEquator);
+        continue;
+      }
+      // On the equator's swept circle, whose outward normal is tau x m turned outward:
+      // (|mz| rho^, -sign(mz) m.rho^).
+      const Vec2 u = A + t * B;
+      const double len = glm::length(u);
+      if (!(len > 0.0)) continue;
+      const Vec2 radial = u / len;
+      const Vec3 n(std::abs(mz) * radial.x, std::abs(mz) * radial.y,
+                   -std::copysign(1.0, mz) * (m3_.x * radial.x + m3_.y * radial.y));
+      if (n.z >= -1e-12 * move_length_) accept(end, t, n / glm::length(n), kEquator);
     }
   };
 
@@ -408,12 +481,17 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     asked = ends & ~tried[feature] & (set[0] ? 2u : 3u) & (set[1] ? 1u : 3u);
     if (asked == 0) return;
     tried[feature] |= asked;
-    if (oblique_) {
+    if (feature == kEquator) {
+      if (lower_half_) tryEquator();
+    } else if (oblique_) {
       tryOblique(feature);
     } else {
       tryPlanar(feature);
     }
   };
+  // E first: a closed form that shows itself an end or not, where the whole sweep's end would
+  // be a Newton solve on the upper half.
+  if (lower_half_) tryFeature(kEquator, 3u);
   if (hint != nullptr) {
     for (int end = 0; end < 2; ++end) {
       const int piece = hint->piece[end];
@@ -450,7 +528,11 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
       }
     }
   }
-  if (set[0] && set[1]) return lo.t < hi.t ? Result::Hit : Result::Miss;
+  if (set[0] && set[1]) {
+    // A span with both ends in the covering part's sweep lies in it (convex): it adds nothing.
+    if (inside[0] && inside[1]) return Result::Miss;
+    return lo.t < hi.t ? Result::Hit : Result::Miss;
+  }
   // One end without the other, or a graze: not decided here.
   if (set[0] || set[1] || unsure) return Result::Unsure;
   return Result::Miss;

@@ -17,6 +17,16 @@
 // point of S lies on the feature assumed (its offset in that feature's normal cone) is on the
 // sweep's surface; by convexity the ray enters the sweep there if the distance falls along the
 // ray, else it leaves. The features where the row's previous ray ended are tried first.
+//
+// Where the half above the disk's plane lies inside another part of the tool (a bull-nose corner
+// under its shank, whose section there is the equator's disk E), only the union of the two parts'
+// sweeps matters, and for moves with an axial part the span is cut to what the union needs. Each
+// end is the whole sweep's or, where the ray meets the lower half's sweep's boundary on the sweep
+// of E (E's top, or the equator's swept circle where its normal points up: closed forms, tried
+// first), that point, which lies inside the other part's sweep; a span with both ends inside that
+// sweep is dropped as a miss. What is cut off lies between two points of the covering sweep, so
+// the union is the same; it saves the Newton solves on the upper half, about half the ends of
+// rays over such a corner.
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
@@ -35,8 +45,9 @@ class TorusSweep {
   static bool conditioned(const Vec3& m);
 
   // d: the rays' unit direction, m: the move, both in the tool frame; the torus' a > 0 and
-  // conditioned(m).
-  TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m);
+  // conditioned(m). lower_half: the half above the disk's plane lies inside the tool's other
+  // parts (ConvexPart::covered_above), so spans are cut to what the union needs (see above).
+  TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m, bool lower_half = false);
 
   enum class Result { Hit, Miss, Unsure };
 
@@ -46,6 +57,7 @@ class TorusSweep {
 
  private:
   TorusDisk torus_;
+  bool lower_half_;
   Vec3 d_, m3_;
   double move_length_ = 0;
   bool oblique_;  // the move has an axial part (more than 1e-12 of its length)

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numbers>
 #include <random>
 
@@ -50,6 +51,7 @@ struct Tally {
   int hits = 0;
   double max_err = 0;
   int normals = 0;  // ends where the reference is smooth enough to give a normal
+  int covered = 0;  // spans left out as inside a covering part's sweep
   double max_normal_err = 0;
 };
 
@@ -75,7 +77,18 @@ void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rn
   const Vec3 to = from + c.move;
   for (const ConvexPart& part : tool.parts) {
     const PartSweep sweep(part, rot, from, to, ray_axis);
-    const ReferenceSweep ref{&part, rot, from, to - from};
+    const ReferenceSweep whole{&part, rot, from, to - from};
+    // A corner covered above may give its lower half's sweep instead, or nothing where its span
+    // lies in a covering part's sweep (the union is the same: CoveredCornerGivesTheSameToolSweep).
+    const ReferenceSweep lower{&part, rot, from, to - from, true};
+    std::vector<ReferenceSweep> covers;
+    if (part.covered_above) {
+      for (const ConvexPart& other : tool.parts) {
+        if (&other != &part && other.tooth_slot == part.tooth_slot) {
+          covers.push_back({&other, rot, from, to - from});
+        }
+      }
+    }
     const Aabb box = sweep.bounds().inflated(0.5);
     const int u = axisU(ray_axis), v = axisV(ray_axis);
     std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
@@ -85,7 +98,18 @@ void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rn
       p[v] = dv(rng);
       SweepHit hit;
       const bool got = sweep.intersect(p, hit);
-      const auto want = ref.ray(p, ray_axis, box.lo[ray_axis] - 1, box.hi[ray_axis] + 1);
+      const double lo = box.lo[ray_axis] - 1, hi = box.hi[ray_axis] + 1;
+      using Span = std::optional<std::pair<double, double>>;
+      const Span want_whole = whole.ray(p, ray_axis, lo, hi);
+      const Span want_lower = part.covered_above ? lower.ray(p, ray_axis, lo, hi) : Span{};
+      // The reference nearer to what was got.
+      const auto distance = [&](const Span& w) {
+        if (!w || !got) return w.has_value() == got ? 0.0 : 1e300;
+        return std::max(std::abs(hit.t0 - w->first), std::abs(hit.t1 - w->second));
+      };
+      const bool use_lower = part.covered_above && distance(want_lower) < distance(want_whole);
+      const Span& want = use_lower ? want_lower : want_whole;
+      const ReferenceSweep& ref = use_lower ? lower : whole;
       ++tally.compared;
       char at[96];
       std::snprintf(at, sizeof at, " at (%.17g, %.17g)", p[u], p[v]);
@@ -97,6 +121,18 @@ void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rn
           EXPECT_LT(hit.t1 - hit.t0, 1e-5) << what;
         }
         continue;
+      }
+      if (!got && want_whole) {
+        const auto inCover = [&](const ReferenceSweep& cover) {
+          Vec3 a = p, b = p;
+          a[ray_axis] = want_whole->first;
+          b[ray_axis] = want_whole->second;
+          return cover.phi(a) <= 1e-7 && cover.phi(b) <= 1e-7;
+        };
+        if (std::any_of(covers.begin(), covers.end(), inCover)) {
+          ++tally.covered;
+          continue;
+        }
       }
       if (!got) {
         EXPECT_LT(want->second - want->first, 1e-5)
@@ -154,9 +190,10 @@ TEST(PartSweep, MatchesReferenceForEveryToolKindMoveAndRay) {
     }
     EXPECT_GT(tally.hits, tally.compared / 5) << toolKindName(tool.kind) << ": too few rays hit";
     EXPECT_GT(tally.normals, tally.hits / 2) << toolKindName(tool.kind) << ": too few normals";
-    std::printf("%-20s %5d rays, %5d hits, max end error %.3g mm, %d normals within %.3g\n",
-                toolKindName(tool.kind), tally.compared, tally.hits, tally.max_err, tally.normals,
-                tally.max_normal_err);
+    std::printf(
+        "%-20s %5d rays, %5d hits, max end error %.3g mm, %d normals within %.3g, %d covered\n",
+        toolKindName(tool.kind), tally.compared, tally.hits, tally.max_err, tally.normals,
+        tally.max_normal_err, tally.covered);
   }
 }
 
@@ -293,6 +330,98 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
     }
   }
   EXPECT_GT(hits, rays / 50);
+}
+
+// The union of a ray's spans in sweeps, in order, merged where they overlap or touch; each end
+// with the normal of the span that gave it.
+std::vector<SweepHit> unionOf(std::vector<SweepHit> spans) {
+  std::sort(spans.begin(), spans.end(),
+            [](const SweepHit& a, const SweepHit& b) { return a.t0 < b.t0; });
+  std::vector<SweepHit> out;
+  for (const SweepHit& s : spans) {
+    if (!out.empty() && s.t0 <= out.back().t1) {
+      if (s.t1 > out.back().t1) {
+        out.back().t1 = s.t1;
+        out.back().n1 = s.n1;
+      }
+    } else {
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+// A bull-nose corner covered above by its shank (ConvexPart::covered_above) cuts its spans to what
+// the union with the shank's needs where the move has an axial part (torus_sweep.h); with the
+// shank's, they make the same union as the whole corner's: the same intervals, ends to 1e-10 mm,
+// the normals at the union's ends to 1e-9. Tilted axes with lead and ramp moves, random moves, a
+// move in the corner's plane and a plunge, rays along every axis; many rays' corner spans differ
+// (ends on the equator's sweep, or dropped inside the shank's), so the cut spans are compared.
+TEST(PartSweep, CoveredCornerGivesTheSameToolSweep) {
+  const Tool tool = makeBullNoseEndMill(3, 4, 1.5, 20);
+  ASSERT_EQ(tool.parts.size(), 2u);
+  ASSERT_TRUE(tool.parts[0].covered_above);
+  ConvexPart whole = tool.parts[0];
+  whole.covered_above = false;
+  const double lead = 20 * std::numbers::pi / 180;
+  std::vector<Case> cases = {
+      {"lead 20, along x", {std::sin(lead), 0, std::cos(lead)}, {19.4, 0, 0}},
+      {"lead 20, against x", {std::sin(lead), 0, std::cos(lead)}, {-19.4, 0, 0}},
+      {"tilted, ramp", {0.3, -0.2, 0.93}, {6, 4, -3}},
+      {"tilted, climbing", {0.3, -0.2, 0.93}, {6, 4, 3}},
+      {"axis z, ramp", {0, 0, 1}, {8, 3, -2}},
+      {"tilt 20 across, in the plane", {0, -std::sin(lead), std::cos(lead)}, {19.4, 0, 0}},
+      {"axis z, plunge", {0, 0, 1}, {0, 0, -6}},
+  };
+  std::mt19937 rng(20261224);
+  std::normal_distribution<double> gauss;
+  for (int trial = 0; trial < 4; ++trial) {
+    const Vec3 axis = glm::normalize(Vec3(gauss(rng), gauss(rng), 2.0 + gauss(rng)));
+    cases.push_back({"random", axis, 8.0 * Vec3(gauss(rng), gauss(rng), gauss(rng))});
+  }
+  int compared = 0, differing = 0;
+  for (const Case& c : cases) {
+    const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
+    const Vec3 from(1.25, -2.5, 3.75), to = from + c.move;
+    for (int k = 0; k < 3; ++k) {
+      const PartSweep covered(tool.parts[0], rot, from, to, k), plain(whole, rot, from, to, k),
+          shank(tool.parts[1], rot, from, to, k);
+      const Aabb box = plain.bounds().inflated(0.5);
+      const int u = axisU(k), v = axisV(k);
+      std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
+      for (int r = 0; r < 300; ++r) {
+        Vec3 p(0.0);
+        p[u] = du(rng);
+        p[v] = dv(rng);
+        SweepHit hc, hp, hs;
+        const bool gc = covered.intersect(p, hc), gp = plain.intersect(p, hp),
+                   gs = shank.intersect(p, hs);
+        if (gc != gp || (gc && (std::abs(hc.t0 - hp.t0) > 1e-6 || std::abs(hc.t1 - hp.t1) > 1e-6)))
+          ++differing;
+        std::vector<SweepHit> a, b;
+        if (gs) {
+          a.push_back(hs);
+          b.push_back(hs);
+        }
+        if (gc) a.push_back(hc);
+        if (gp) b.push_back(hp);
+        const std::vector<SweepHit> ua = unionOf(a), ub = unionOf(b);
+        const std::string what = std::string(c.name) + " / ray " + "xyz"[k] + " at " +
+                                 std::to_string(p[u]) + ", " + std::to_string(p[v]);
+        ASSERT_EQ(ua.size(), ub.size()) << what;
+        for (std::size_t i = 0; i < ua.size(); ++i) {
+          ++compared;
+          EXPECT_NEAR(ua[i].t0, ub[i].t0, 1e-10) << what;
+          EXPECT_NEAR(ua[i].t1, ub[i].t1, 1e-10) << what;
+          EXPECT_LT(glm::length(ua[i].n0 - ub[i].n0), 1e-9) << what;
+          EXPECT_LT(glm::length(ua[i].n1 - ub[i].n1), 1e-9) << what;
+        }
+      }
+    }
+  }
+  std::printf("%d union spans compared, %d rays whose corner span differs\n", compared, differing);
+  EXPECT_GT(compared, 3000);
+  EXPECT_GT(differing, 500);
 }
 
 // A frustum cut back to a box (frustumWithin) sweeps the same spans inside the box as the whole

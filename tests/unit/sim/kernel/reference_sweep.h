@@ -31,15 +31,17 @@ inline double distToConvexPolygon(const std::vector<Vec2>& poly, const Vec2& p) 
   return out ? outside : inside;
 }
 
-// phi of a part in its tool frame.
-inline double partPhi(const ConvexPart& part, const Vec3& x) {
+// phi of a part in its tool frame; of a torus disk's lower half (below its disk's plane) where
+// lower_half.
+inline double partPhi(const ConvexPart& part, const Vec3& x, bool lower_half = false) {
   if (const auto* f = std::get_if<Frustum>(&part.shape)) {
     const double r = f->r0 + (f->r1 - f->r0) * (x.z - f->z0) / (f->z1 - f->z0);
     return std::max({std::hypot(x.x, x.y) - r, f->z0 - x.z, x.z - f->z1});
   }
   if (const auto* t = std::get_if<TorusDisk>(&part.shape)) {
     const double radial = std::max(0.0, std::hypot(x.x, x.y) - t->a);
-    return std::hypot(radial, x.z - t->zc) - t->r;
+    const double phi = std::hypot(radial, x.z - t->zc) - t->r;
+    return lower_half ? std::max(phi, x.z - t->zc) : phi;
   }
   const auto& p = std::get<Prism>(part.shape);
   const Vec2 q(glm::dot(x, p.u), glm::dot(x, p.v));
@@ -84,11 +86,13 @@ struct ReferenceSweep {
   const ConvexPart* part;
   Mat3 rotation;
   Vec3 from, move;
+  bool lower_half = false;  // a torus disk's lower half only
 
   double phi(const Vec3& x) const {
     const Mat3 rt = glm::transpose(rotation);
-    return goldenMin([&](double s) { return partPhi(*part, rt * (x - from - s * move)); }, 0.0, 1.0,
-                     90);
+    return goldenMin(
+        [&](double s) { return partPhi(*part, rt * (x - from - s * move), lower_half); }, 0.0, 1.0,
+        90);
   }
 
   // [t0, t1] of the ray point + t e_k inside the sweep, t in [lo, hi].

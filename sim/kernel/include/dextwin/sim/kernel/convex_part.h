@@ -45,6 +45,10 @@ struct ConvexPart {
   std::variant<Frustum, TorusDisk, Prism> shape;
   // Index into Tool::tooth_ids of the tooth this part belongs to.
   std::uint32_t tooth_slot = 0;
+  // A torus disk whose half above its disk's plane lies inside the tool's other parts of the same
+  // tooth (a bull-nose corner under the shank): the cutter may then find only the lower half's
+  // sweep, since the union is the same.
+  bool covered_above = false;
 };
 
 // The part's bounding box in the workpiece frame when the tool frame is turned by `rotation` and
