@@ -55,6 +55,16 @@ struct Tally {
   double max_normal_err = 0;
 };
 
+// A ray along axis k through a random point of the box's cross-section (its k coordinate 0).
+Vec3 randomRay(const Aabb& box, int k, std::mt19937& rng) {
+  const int u = axisU(k), v = axisV(k);
+  std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
+  Vec3 p(0.0);
+  p[u] = du(rng);
+  p[v] = dv(rng);
+  return p;
+}
+
 // The reference's gradient at x by central differences; false where the one-sided differences
 // disagree (an edge or corner of the sweep, where no single normal is right).
 bool smoothGradient(const ReferenceSweep& ref, const Vec3& x, Vec3& gradient) {
@@ -91,11 +101,8 @@ void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rn
     }
     const Aabb box = sweep.bounds().inflated(0.5);
     const int u = axisU(ray_axis), v = axisV(ray_axis);
-    std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
     for (int r = 0; r < 16; ++r) {
-      Vec3 p(0.0);
-      p[u] = du(rng);
-      p[v] = dv(rng);
+      const Vec3 p = randomRay(box, ray_axis, rng);
       SweepHit hit;
       const bool got = sweep.intersect(p, hit);
       const double lo = box.lo[ray_axis] - 1, hi = box.hi[ray_axis] + 1;
@@ -388,11 +395,8 @@ TEST(PartSweep, CoveredCornerGivesTheSameToolSweep) {
           shank(tool.parts[1], rot, from, to, k);
       const Aabb box = plain.bounds().inflated(0.5);
       const int u = axisU(k), v = axisV(k);
-      std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
       for (int r = 0; r < 300; ++r) {
-        Vec3 p(0.0);
-        p[u] = du(rng);
-        p[v] = dv(rng);
+        const Vec3 p = randomRay(box, k, rng);
         SweepHit hc, hp, hs;
         const bool gc = covered.intersect(p, hc), gp = plain.intersect(p, hp),
                    gs = shank.intersect(p, hs);
@@ -446,12 +450,8 @@ TEST(PartSweep, FrustumCutBackToABoxSweepsTheSameInsideIt) {
       EXPECT_GE(f1.z0, f0.z0);
       for (int k = 0; k < 3; ++k) {
         const PartSweep a(whole, rot, from, to, k), b(cut, rot, from, to, k);
-        const int u = axisU(k), v = axisV(k);
-        std::uniform_real_distribution<double> du(box.lo[u], box.hi[u]), dv(box.lo[v], box.hi[v]);
         for (int r = 0; r < 200; ++r) {
-          Vec3 p(0.0);
-          p[u] = du(rng);
-          p[v] = dv(rng);
+          const Vec3 p = randomRay(box, k, rng);
           SweepHit ha, hb;
           const bool ga = a.intersect(p, ha), gb = b.intersect(p, hb);
           // Clipped to the box along the ray, the spans agree.
