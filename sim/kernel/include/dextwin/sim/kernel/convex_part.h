@@ -46,8 +46,8 @@ struct ConvexPart {
   // Index into Tool::tooth_ids of the tooth this part belongs to.
   std::uint32_t tooth_slot = 0;
   // A torus disk whose half above its disk's plane lies inside the tool's other parts of the same
-  // tooth (a bull-nose corner under the shank): the cutter may then find only the lower half's
-  // sweep, since the union is the same.
+  // tooth (a bull-nose corner under the shank): the cutter may then cut the part's spans to what
+  // the union with theirs needs (torus_sweep.h).
   bool covered_above = false;
 };
 
