@@ -3,6 +3,7 @@
 #include "block_rows.h"
 
 #include "dextwin/sim/kernel/tool.h"
+#include "sweep_cases.h"
 
 #include <gtest/gtest.h>
 
@@ -18,11 +19,7 @@ TEST(BlockRows, GiveEveryRayItsOwnSpanByRowsOrByColumns) {
   const std::vector<Tool> tools = {makeFlatEndMill(1, 4, 20), makeBullNoseEndMill(2, 4, 1.5, 20),
                                    makeTaperedEndMill(3, 1, 0.2, 20), makeBallEndMill(4, 4, 20),
                                    makeBroach(5, {{11, {{-4, 0}, {4, 0}, {3, 2}, {-3, 2}}, 0, 3}})};
-  struct Case {
-    const char* name;
-    Vec3 axis, move;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<testing::SweepCase> cases = {
       {"leaning along x", {std::sin(lean), 0, std::cos(lean)}, {19.4, 0, 0}},
       {"leaning across x", {0, -std::sin(lean), std::cos(lean)}, {19.4, 0, 0}},
       {"leaning along y, ramp", {0, std::sin(lean), std::cos(lean)}, {0, 12, -1.5}},
@@ -33,65 +30,52 @@ TEST(BlockRows, GiveEveryRayItsOwnSpanByRowsOrByColumns) {
   constexpr int kRows = 8;
   long rays = 0, hits = 0, column_rays = 0, column_searched = 0;
   BlockRows block;
-  for (const Tool& tool : tools) {
-    for (const Case& c : cases) {
-      const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
-      const Vec3 from(1.25, -2.5, 3.75);
-      for (const ConvexPart& part : tool.parts) {
-        for (int k = 0; k < 3; ++k) {
-          const PartSweep sweep(part, rot, from, from + c.move, k);
-          if (!sweep.interpolates()) continue;
-          const int u = axisU(k), v = axisV(k);
-          const int cu = frame->cells[u], cv = frame->cells[v];
-          std::vector<RowRun> runs(static_cast<std::size_t>(cu));
-          for (int v0 = 0; v0 < cv; v0 += kRows) {
-            const int v1 = std::min(cv - 1, v0 + kRows - 1);
-            block.start(sweep, *frame, k, v0, v1, 0, cu - 1);
-            for (int iv = v0; iv <= v1; ++iv) {
-              const int n = block.rowRuns(iv, runs.data());
-              std::vector<char> covered(static_cast<std::size_t>(cu), 0);
-              for (int r = 0; r < n; ++r) {
-                const RowRun& run = runs[static_cast<std::size_t>(r)];
-                for (int iu = run.iu0; iu <= run.iu1; ++iu) {
-                  covered[static_cast<std::size_t>(iu)] = 1;
-                  Vec3 p(0.0);
-                  p[u] = frame->node(iu);
-                  p[v] = frame->node(iv);
-                  SweepHit one;
-                  ASSERT_TRUE(sweep.intersect(p, one))
-                      << toolKindName(tool.kind) << " " << c.name << " grid " << k;
-                  EXPECT_NEAR(run.hit.t0, one.t0, 1e-10);
-                  EXPECT_NEAR(run.hit.t1, one.t1, 1e-10);
-                  const double length = frame->rayLength(k);
-                  const auto inside = [&](double t) { return t > 0.0 && t < length; };
-                  EXPECT_LT(glm::length(run.hit.n0 - (inside(one.t0) ? one.n0 : Vec3(0.0))), 1e-7);
-                  EXPECT_LT(glm::length(run.hit.n1 - (inside(one.t1) ? one.n1 : Vec3(0.0))), 1e-7);
-                  ++hits;
-                }
-              }
-              // Rays left out miss.
-              for (int iu = 0; iu < cu; iu += 5) {
-                if (covered[static_cast<std::size_t>(iu)] != 0) continue;
+  testing::forEachPartSweep(
+      tools, cases,
+      [&](const Tool& tool, const testing::SweepCase& c, const PartSweep& sweep, int k) {
+        if (!sweep.interpolates()) return;
+        const int u = axisU(k), v = axisV(k);
+        const int cu = frame->cells[u], cv = frame->cells[v];
+        std::vector<RowRun> runs(static_cast<std::size_t>(cu));
+        for (int v0 = 0; v0 < cv; v0 += kRows) {
+          const int v1 = std::min(cv - 1, v0 + kRows - 1);
+          block.start(sweep, *frame, k, v0, v1, 0, cu - 1);
+          for (int iv = v0; iv <= v1; ++iv) {
+            const int n = block.rowRuns(iv, runs.data());
+            std::vector<char> covered(static_cast<std::size_t>(cu), 0);
+            for (int r = 0; r < n; ++r) {
+              const RowRun& run = runs[static_cast<std::size_t>(r)];
+              for (int iu = run.iu0; iu <= run.iu1; ++iu) {
+                covered[static_cast<std::size_t>(iu)] = 1;
                 Vec3 p(0.0);
                 p[u] = frame->node(iu);
                 p[v] = frame->node(iv);
                 SweepHit one;
-                EXPECT_FALSE(sweep.intersect(p, one))
-                    << toolKindName(tool.kind) << " " << c.name << " grid " << k << " ray " << iu
-                    << "," << iv;
+                ASSERT_TRUE(sweep.intersect(p, one))
+                    << toolKindName(tool.kind) << " " << c.name << " grid " << k;
+                testing::expectOwnSpan(run.hit, one, frame->rayLength(k));
+                ++hits;
               }
             }
-            const long block_rays = static_cast<long>(v1 - v0 + 1) * cu;
-            rays += block_rays;
-            if (block.byColumns()) {
-              column_rays += block_rays;
-              column_searched += block.searched();
+            // Rays left out miss.
+            for (int iu = 0; iu < cu; iu += 5) {
+              if (covered[static_cast<std::size_t>(iu)] != 0) continue;
+              Vec3 p(0.0);
+              p[u] = frame->node(iu);
+              p[v] = frame->node(iv);
+              SweepHit one;
+              EXPECT_FALSE(sweep.intersect(p, one)) << toolKindName(tool.kind) << " " << c.name
+                                                    << " grid " << k << " ray " << iu << "," << iv;
             }
           }
+          const long block_rays = static_cast<long>(v1 - v0 + 1) * cu;
+          rays += block_rays;
+          if (block.byColumns()) {
+            column_rays += block_rays;
+            column_searched += block.searched();
+          }
         }
-      }
-    }
-  }
+      });
   EXPECT_GT(hits, rays / 50);
   // Columns were taken, and searched fewer rays than the blocks hold.
   EXPECT_GT(column_rays, rays / 20);

@@ -5,6 +5,7 @@
 
 #include "dextwin/sim/kernel/tool.h"
 #include "reference_sweep.h"
+#include "sweep_cases.h"
 
 #include <gtest/gtest.h>
 
@@ -39,11 +40,7 @@ std::vector<Tool> allToolKinds() {
   return tools;
 }
 
-struct Case {
-  const char* name;
-  Vec3 axis;
-  Vec3 move;
-};
+using Case = testing::SweepCase;
 
 // Counts rays compared and the largest end error; records every disagreement beyond tolerance.
 struct Tally {
@@ -83,7 +80,7 @@ bool smoothGradient(const ReferenceSweep& ref, const Vec3& x, Vec3& gradient) {
 
 void compareRays(const Tool& tool, const Case& c, int ray_axis, std::mt19937& rng, Tally& tally) {
   const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
-  const Vec3 from(1.25, -2.5, 3.75);
+  const Vec3 from = testing::kSweepFrom;
   const Vec3 to = from + c.move;
   for (const ConvexPart& part : tool.parts) {
     const PartSweep sweep(part, rot, from, to, ray_axis);
@@ -273,69 +270,54 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
   auto frame = GridFrame::fit({Vec3(-20), Vec3(40)}, 0.37, Vec3(0.21, 0.5, 0.77), 1u << 30);
   ASSERT_TRUE(frame.ok());
   int rays = 0, hits = 0;
-  for (const Tool& tool : allToolKinds()) {
-    for (const Case& c : cases) {
-      const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
-      const Vec3 from(1.25, -2.5, 3.75);
-      for (const ConvexPart& part : tool.parts) {
-        for (int k = 0; k < 3; ++k) {
-          const PartSweep sweep(part, rot, from, from + c.move, k);
-          const int u = axisU(k), v = axisV(k);
-          std::vector<RowRun> runs(static_cast<std::size_t>(frame->cells[u]));
-          for (int iv = 0; iv < frame->cells[v]; iv += 3) {
-            const int n_runs = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, runs.data());
-            // The runs, ray by ray: in order, apart or with different spans.
-            std::vector<RowHit> row;
-            for (int r = 0; r < n_runs; ++r) {
-              const RowRun& run = runs[static_cast<std::size_t>(r)];
-              ASSERT_LE(run.iu0, run.iu1);
-              if (r > 0) {
-                const RowRun& before = runs[static_cast<std::size_t>(r - 1)];
-                ASSERT_LT(before.iu1, run.iu0);
-                EXPECT_TRUE(before.iu1 + 1 < run.iu0 || !(before.hit == run.hit));
-              }
-              for (int iu = run.iu0; iu <= run.iu1; ++iu) row.push_back({iu, run.hit});
+  testing::forEachPartSweep(
+      allToolKinds(), cases, [&](const Tool& tool, const Case& c, const PartSweep& sweep, int k) {
+        const int u = axisU(k), v = axisV(k);
+        std::vector<RowRun> runs(static_cast<std::size_t>(frame->cells[u]));
+        for (int iv = 0; iv < frame->cells[v]; iv += 3) {
+          const int n_runs = sweep.intersectRow(*frame, iv, 0, frame->cells[u] - 1, runs.data());
+          // The runs, ray by ray: in order, apart or with different spans.
+          std::vector<RowHit> row;
+          for (int r = 0; r < n_runs; ++r) {
+            const RowRun& run = runs[static_cast<std::size_t>(r)];
+            ASSERT_LE(run.iu0, run.iu1);
+            if (r > 0) {
+              const RowRun& before = runs[static_cast<std::size_t>(r - 1)];
+              ASSERT_LT(before.iu1, run.iu0);
+              EXPECT_TRUE(before.iu1 + 1 < run.iu0 || !(before.hit == run.hit));
             }
-            const int n = static_cast<int>(row.size());
-            int next = 0;
-            for (int iu = 0; iu < frame->cells[u]; ++iu) {
-              Vec3 p(0.0);
-              p[u] = frame->node(iu);
-              p[v] = frame->node(iv);
-              SweepHit one;
-              const bool got = sweep.intersect(p, one);
-              ++rays;
-              if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
-                const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
-                ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
-                if (sweep.interpolates()) {
-                  // A row's rays start their searches from their neighbour's span, or are
-                  // interpolated on planes: the same ends to the method's tolerance, not to the
-                  // last bit (positions are stored in steps of 3e-8 mm and more).
-                  // Normals only where the ray holds material, (0, length): zero elsewhere.
-                  EXPECT_NEAR(h.t0, one.t0, 1e-10);
-                  EXPECT_NEAR(h.t1, one.t1, 1e-10);
-                  const double length = frame->rayLength(k);
-                  const auto inside = [&](double t) { return t > 0.0 && t < length; };
-                  EXPECT_LT(glm::length(h.n0 - (inside(h.t0) ? one.n0 : Vec3(0.0))), 1e-7);
-                  EXPECT_LT(glm::length(h.n1 - (inside(h.t1) ? one.n1 : Vec3(0.0))), 1e-7);
-                } else {
-                  EXPECT_EQ(h.t0, one.t0);
-                  EXPECT_EQ(h.t1, one.t1);
-                  EXPECT_EQ(h.n0, one.n0);
-                  EXPECT_EQ(h.n1, one.n1);
-                }
-                ++hits;
+            for (int iu = run.iu0; iu <= run.iu1; ++iu) row.push_back({iu, run.hit});
+          }
+          const int n = static_cast<int>(row.size());
+          int next = 0;
+          for (int iu = 0; iu < frame->cells[u]; ++iu) {
+            Vec3 p(0.0);
+            p[u] = frame->node(iu);
+            p[v] = frame->node(iv);
+            SweepHit one;
+            const bool got = sweep.intersect(p, one);
+            ++rays;
+            if (next < n && row[static_cast<std::size_t>(next)].iu == iu) {
+              const SweepHit& h = row[static_cast<std::size_t>(next++)].hit;
+              ASSERT_TRUE(got) << toolKindName(tool.kind) << " " << c.name;
+              if (sweep.interpolates()) {
+                // A row's rays start their searches from their neighbour's span, or are
+                // interpolated on planes (positions are stored in steps of 3e-8 mm and more).
+                testing::expectOwnSpan(h, one, frame->rayLength(k));
               } else {
-                EXPECT_FALSE(got) << toolKindName(tool.kind) << " " << c.name << " grid " << k
-                                  << " ray " << iu << "," << iv << " skipped by the row";
+                EXPECT_EQ(h.t0, one.t0);
+                EXPECT_EQ(h.t1, one.t1);
+                EXPECT_EQ(h.n0, one.n0);
+                EXPECT_EQ(h.n1, one.n1);
               }
+              ++hits;
+            } else {
+              EXPECT_FALSE(got) << toolKindName(tool.kind) << " " << c.name << " grid " << k
+                                << " ray " << iu << "," << iv << " skipped by the row";
             }
           }
         }
-      }
-    }
-  }
+      });
   EXPECT_GT(hits, rays / 50);
 }
 
@@ -389,7 +371,7 @@ TEST(PartSweep, CoveredCornerGivesTheSameToolSweep) {
   int compared = 0, differing = 0;
   for (const Case& c : cases) {
     const Mat3 rot = rotationFromZ(glm::normalize(c.axis));
-    const Vec3 from(1.25, -2.5, 3.75), to = from + c.move;
+    const Vec3 from = testing::kSweepFrom, to = from + c.move;
     for (int k = 0; k < 3; ++k) {
       const PartSweep covered(tool.parts[0], rot, from, to, k), plain(whole, rot, from, to, k),
           shank(tool.parts[1], rot, from, to, k);
