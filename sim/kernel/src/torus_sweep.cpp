@@ -53,6 +53,25 @@ struct RoundEndPoint {
 
 RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int end,
                        const double* warm, double step, RoundEndPoint& at) {
+  if (d.z == 0.0) {
+    // A ray in a plane across the axis (the rays across a tool tilted about their lattice
+    // axis) meets the disk's cross-section there, a disk of radius a + sqrt(r^2 - h^2): a
+    // quadratic.
+    const double h = w0.z;
+    if (!(std::abs(h) <= r)) return RoundEnd::Missed;
+    const double q = std::sqrt((r - h) * (r + h)), R = a + q;
+    const double B = w0.x * d.x + w0.y * d.y, C = w0.x * w0.x + w0.y * w0.y - R * R;
+    const double disc = B * B - C;
+    if (disc < 0.0) return RoundEnd::Missed;
+    const double root = -(B + std::copysign(std::sqrt(disc), B));
+    double t0 = root, t1 = root != 0.0 ? C / root : root;  // d.xy is a unit vector
+    if (t1 < t0) std::swap(t0, t1);
+    at.t = end == 0 ? t0 : t1;
+    at.w = w0 + at.t * d;
+    at.rho = std::sqrt(at.w.x * at.w.x + at.w.y * at.w.y);
+    at.q = q;
+    return at.rho > 0.0 ? RoundEnd::Found : RoundEnd::Missed;
+  }
   const double reach = a + r;
   const double B = glm::dot(w0, d), C = glm::dot(w0, w0) - reach * reach;
   const double disc = B * B - C;
