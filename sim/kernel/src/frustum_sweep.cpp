@@ -70,6 +70,7 @@ FrustumSweep::FrustumSweep(const Frustum& f, const Vec3& d, const Vec3& m) : f_(
   tangent_ = std::abs(c_) > 1e-300;
   tangent_a_ = tangent_ ? a_ - b_ * b_ / c_ : 0.0;
   scale_ = std::max({1.0, std::abs(f.z1), std::abs(f.r1), std::abs(f.r0)});
+  across_ = d_.z == 0.0;
 }
 
 Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
@@ -103,8 +104,109 @@ Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
   return Vec3(0.0);
 }
 
+bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const {
+  // The ray lies at height Z; the frustum at pose s holds its points where z0 <= Z - s m.z <= z1
+  // (s in [sa, sb]), within the radius rho(s) there: t in s Me - Pe -+ sqrt(Q(s)), with the ray's
+  // origin P and the move M seen along the ray (e, unit) and across it, and Q = rho^2 - (the
+  // distance across). The sweep's section in (t, s) is convex, so its upper end is concave in s
+  // (and its lower convex): each end is at sa, at sb, or where the cone's tangent runs along s
+  // (dQ/ds = 0, as in span()'s first group; never where only Q = 0, where the section rises or
+  // falls steeply). Every candidate is a point of the section, so the furthest one is each end.
+  const Frustum& f = f_;
+  const double Z = y0.z;
+  const double scale = std::max({scale_, std::abs(y0.x), std::abs(y0.y), std::abs(y0.z)});
+  const double inner = 1e-9 * scale;  // strictly inside a constraint, not at an edge
+  const double tie = 1e-12 * scale;
+  // The poses' range and what bounds it at either end.
+  double sa = 0.0, sb = 1.0;
+  Kind ka = Kind::Lateral, kb = Kind::Lateral;  // a pose's lateral surface, or a cap's rim
+  if (m_.z != 0.0) {
+    const double s_bottom = (Z - f.z0) / m_.z, s_top = (Z - f.z1) / m_.z;
+    const bool up = m_.z > 0.0;  // then the bottom bounds s from above
+    const double lo_cap = up ? s_top : s_bottom, hi_cap = up ? s_bottom : s_top;
+    if (lo_cap > sa) {
+      sa = lo_cap;
+      ka = up ? Kind::TopRim : Kind::BottomRim;
+    }
+    if (hi_cap < sb) {
+      sb = hi_cap;
+      kb = up ? Kind::BottomRim : Kind::TopRim;
+    }
+    if (!(sa <= sb)) return false;
+  } else if (!(Z >= f.z0 && Z <= f.z1)) {
+    return false;
+  }
+  const double rho0 = f.r0 + beta_ * (Z - f.z0), rho1 = rho_s_;
+  const Vec2 e(d_.x, d_.y), n(-d_.y, d_.x), P(y0.x, y0.y), M(m_.x, m_.y);
+  const double Pe = glm::dot(P, e), Pn = glm::dot(P, n), Me = glm::dot(M, e), Mn = glm::dot(M, n);
+
+  Best ends[2];
+  bool set[2] = {false, false};
+  const auto wAt = [&](const Best& b) { return y0 + b.t * d_ - b.s * m_; };
+  // The point (t, s) of the section's boundary as a candidate for either end.
+  const auto consider = [&](double t, double s, Kind kind) {
+    // On a cap's rim at a pose, a corner; on a lateral surface next to a cap, an edge.
+    if ((kind == Kind::BottomRim || kind == Kind::TopRim) && !(s > 1e-12 && s < 1 - 1e-12)) {
+      kind = Kind::Edge;
+    }
+    const double z = Z - s * m_.z;
+    if (kind == Kind::Lateral && (z < f.z0 + inner || z > f.z1 - inner)) kind = Kind::Edge;
+    for (int end = 0; end < 2; ++end) {
+      Best& b = ends[end];
+      const double gain = end == 0 ? b.t - t : t - b.t;  // > 0: further out
+      if (!set[end] || gain > tie) {
+        b = {t, s, kind};
+        set[end] = true;
+        continue;
+      }
+      if (gain < -tie || kind == b.kind) continue;
+      // A tie between two pieces: one normal where theirs agree, else an edge.
+      bool ok_old = false, ok_new = false;
+      const Vec3 n_old = normal(b.kind, wAt(b), ok_old);
+      const Vec3 n_new = normal(kind, wAt({t, s, kind}), ok_new);
+      if (!(ok_old && ok_new && glm::dot(n_old, n_new) > 1.0 - 1e-10)) b.kind = Kind::Edge;
+      if (gain > 0.0) {
+        b.t = t;
+        b.s = s;
+      }
+    }
+  };
+  // The pose-s disk's chord.
+  const auto chord = [&](double s, Kind kind) {
+    const double across = Pn - s * Mn, rho = rho0 + rho1 * s;
+    const double q = (rho - across) * (rho + across);
+    if (!(q >= 0.0)) return;
+    const double root = std::sqrt(q), mid = s * Me - Pe;
+    consider(mid - root, s, kind);
+    consider(mid + root, s, kind);
+  };
+  chord(sa, ka);
+  if (sb > sa) chord(sb, kb);
+  if (tangent_) {
+    // Q(t, s) = a t^2 + 2 b t s + c s^2 + 2 e t + 2 g s + h (span()'s), here with rho_t = 0.
+    const double eq = Pe, g = -(y0.x * m_.x + y0.y * m_.y) - rho0 * rho1;
+    const double h = y0.x * y0.x + y0.y * y0.y - rho0 * rho0;
+    quadraticRoots(tangent_a_, eq - b_ * g / c_, h - g * g / c_, [&](double t) {
+      const double s = -(b_ * t + g) / c_;
+      if (s > sa && s < sb) consider(t, s, Kind::Lateral);
+    });
+  }
+  if (!set[0] || !set[1] || !(ends[0].t < ends[1].t)) return false;
+  SweepEnd* out[2] = {&lo, &hi};
+  for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;
+  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
+  for (int end = 0; end < 2; ++end) {
+    bool ok = true;
+    const bool needed = out[end]->t > need.lo && out[end]->t < need.hi;
+    out[end]->n = needed ? normal(ends[end].kind, wAt(ends[end]), ok) : Vec3(0.0);
+    out[end]->edge = !ok;
+  }
+  return true;
+}
+
 bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint,
                         const Need& need) const {
+  if (across_) return spanAcross(y0, lo, hi, need);
   const Frustum& f = f_;
   const double rho0 = f.r0 + beta_ * (y0.z - f.z0);
   // Q = a t^2 + 2 b t s + c s^2 + 2 e t + 2 g s + h.

@@ -12,6 +12,9 @@
 // (or all were seen, and the furthest feasible one is taken).
 // What depends on the ray's direction and the move alone is computed once, in the constructor.
 // A ray along the move gets the frustum's own span at the first pose, lengthened by the move.
+// A ray across the axis (the rays across a tool tilted about their lattice axis) lies at one
+// height: each pose's section there is a disk, and the span's ends are a concave function's
+// extremes over the poses, in closed form (spanAcross).
 #pragma once
 
 #include "dextwin/sim/kernel/convex_part.h"
@@ -34,6 +37,8 @@ class FrustumSweep {
   struct Best;
 
   Vec3 normal(Kind kind, const Vec3& w, bool& ok) const;
+  // span() for rays across the axis (d.z = 0), see there.
+  bool spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const;
 
   Frustum f_;
   Vec3 d_, m_;          // m_ is zero for rays along the move, which shift by along_ instead
@@ -48,6 +53,7 @@ class FrustumSweep {
   bool tangent_;                    // c != 0: the conic has points where dQ/ds = 0
   double tangent_a_;                // a - b^2 / c
   double scale_;                    // the part's share of the rounding tolerances' scale
+  bool across_;                     // the rays run across the axis (d.z = 0)
 };
 
 }  // namespace dextwin::sim
