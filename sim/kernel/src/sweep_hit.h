@@ -43,11 +43,8 @@ struct SweepEnd {
 struct SpanHint {
   std::int8_t piece[2] = {0, 0};
   double t[2] = {0.0, 0.0};
-  double step[2] = {0.0, 0.0};        // how t moved from the ray before (0: not on one piece)
-  double next_step[2] = {0.0, 0.0};   // how it may move to the next ray (closed forms' guess)
-  double angle[2] = {0.0, 0.0};       // where the piece is parametrised by an angle, that angle
-  double angle_step[2] = {0.0, 0.0};  // how that angle moved from the ray before
-  double cos_sin[2][2] = {};          // that angle's cosine and sine
+  double step[2] = {0.0, 0.0};       // how t moved from the ray before (0: not on one piece)
+  double next_step[2] = {0.0, 0.0};  // how it may move to the next ray (closed forms' guess)
   bool has_t = false;
 };
 

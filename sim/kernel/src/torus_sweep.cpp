@@ -184,6 +184,21 @@ TorusSweep::TorusSweep(const TorusDisk& torus, const Vec3& d, const Vec3& m, boo
   sin_a_ = sa / hyp;
   across_a_ = cross(pd_, curveAt(cos_a_, sin_a_).o);
   across_b_ = cross(pd_, curveAt(-cos_a_, -sin_a_).o);
+  samples_.resize(2 * (kArcSamples + 1));
+  for (int arc = 0; arc < 2; ++arc) {
+    for (int i = 0; i <= kArcSamples; ++i) {
+      const double phi = phi_a_ + (arc + static_cast<double>(i) / kArcSamples) * std::numbers::pi;
+      ArcSample& at = samples_[static_cast<std::size_t>(arc * (kArcSamples + 1) + i)];
+      at.cs = std::cos(phi);
+      at.sn = std::sin(phi);
+      at.across = cross(pd_, curveAt(at.cs, at.sn).o);
+    }
+    // The arc's ends as the lateral test takes them.
+    samples_[static_cast<std::size_t>(arc * (kArcSamples + 1))].across =
+        arc == 0 ? across_a_ : across_b_;
+    samples_[static_cast<std::size_t>(arc * (kArcSamples + 1) + kArcSamples)].across =
+        arc == 0 ? across_b_ : across_a_;
+  }
   // The arc whose normals face against the line's direction holds the entering crossing: the
   // sign at the first arc's middle, phi_a + pi/2.
   const Vec2 mid_tangent = -torus.a * cos_a_ * px_ - torus.a * sin_a_ * py_;
@@ -201,6 +216,21 @@ TorusSweep::Curve TorusSweep::curveAt(double cs, double sn) const {
   return Curve{e + torus_.r * n, e1 + torus_.r * n1};
 }
 
+Vec2 TorusSweep::curvatureAt(double cs, double sn) const {
+  // With E the ellipse: E'' = C - E, E''' = -E'; N = J E' / L (L = |E'|, J the turn in
+  // curveAt); O = E + r N.
+  const double a = torus_.a;
+  const Vec2 e1 = -a * sn * px_ + a * cs * py_, e2 = -a * cs * px_ - a * sn * py_, e3 = -e1;
+  const double len = glm::length(e1), l2 = len * len, l3 = l2 * len;
+  const double e12 = glm::dot(e1, e2);
+  const auto j = [](const Vec2& v) { return Vec2(v.y, -v.x); };
+  const Vec2 n2 =
+      orient_ *
+      (j(e3) / len - 2.0 * j(e2) * (e12 / l3) -
+       j(e1) * ((glm::dot(e2, e2) + glm::dot(e1, e3)) / l3 - 3.0 * e12 * e12 / (l3 * l2)));
+  return e2 + torus_.r * n2;
+}
+
 TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
                                     SpanHint* hint) const {
   const double a = torus_.a, r = torus_.r;
@@ -215,8 +245,6 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   bool set[2] = {false, false};
   int found[2] = {-1, -1};
   bool unsure = false;
-  double angles[2] = {0.0, 0.0};  // the lateral crossings' angles, for the hint
-  double cos_sin[2][2] = {};
   // Ends inside the covering part's sweep: E's, and the upper half's (n.z > 0).
   bool inside[2] = {false, false};
   const auto accept = [&](int end, double t, const Vec3& n, int feature) {
@@ -368,27 +396,32 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           if (set[end] || (asked >> end & 1u) == 0) continue;
           double x0 = phi_a_ + arc * std::numbers::pi, x1 = x0 + std::numbers::pi;
           double f0 = arc == 0 ? fa : fb;
-          // From the arc's middle, phi_a + pi/2 past its start; or from the row's previous
-          // ray's crossing for this end, if it lay on the lateral surface, moved on by the angle
-          // it moved from the ray before (cos and sin turned by that step, as below).
-          const double side = arc == 0 ? 1.0 : -1.0;
-          double x = 0.5 * (x0 + x1), cs = -side * sin_a_, sn = side * cos_a_;
-          if (hint != nullptr && hint->has_t && hint->piece[end] == feature) {
-            const double turns = std::floor((hint->angle[end] - x0) / (2 * std::numbers::pi));
-            const double start = hint->angle[end] - turns * 2 * std::numbers::pi;
-            const double moved = start + hint->angle_step[end];
-            const double* hinted = hint->cos_sin[end];
-            if (moved > x0 && moved < x1) {
-              x = moved;
-              cs = hinted[0];
-              sn = hinted[1];
-              turn(cs, sn, hint->angle_step[end], moved);
-            } else if (start > x0 && start < x1) {
-              x = start;
-              cs = hinted[0];
-              sn = hinted[1];
-            }
+          // The samples bracketing the crossing (f's sign changes between them), and a start
+          // between them where the parabola through three samples' (across, angle) meets the
+          // ray's across (the chord's where that falls outside).
+          const ArcSample* at = &samples_[static_cast<std::size_t>(arc * (kArcSamples + 1))];
+          int i0 = 0, i1 = kArcSamples;
+          while (i1 - i0 > 1) {
+            const int mid = (i0 + i1) / 2;
+            ((at[mid].across - across0 > 0.0) == (f0 > 0.0) ? i0 : i1) = mid;
           }
+          const double step = std::numbers::pi / kArcSamples;
+          const double f_lo = at[i0].across - across0, f_hi = at[i1].across - across0;
+          double u = f_lo / (f_lo - f_hi);  // the start's place between them, 0 to 1
+          {
+            const int i2 = i1 < kArcSamples ? i1 + 1 : i0 - 1;
+            const double f2 = at[i2].across - across0, u2 = i2 - i0;
+            // Lagrange in f through (f_lo, 0), (f_hi, 1), (f2, u2), at f = 0.
+            const double q = f_lo * f2 / ((f_hi - f_lo) * (f_hi - f2)) +
+                             u2 * f_lo * f_hi / ((f2 - f_lo) * (f2 - f_hi));
+            if (q > 0.0 && q < 1.0) u = q;
+          }
+          if (!(u > 0.0 && u < 1.0)) u = 0.5;
+          x1 = x0 + i1 * step;
+          x0 += i0 * step;
+          f0 = f_lo;
+          double x = x0 + u * step, cs = at[i0].cs, sn = at[i0].sn;
+          turn(cs, sn, u * step, x);
           // cos and sin of x, turned by each Newton step rather than evaluated again.
           const auto moveTo = [&](double next) {
             turn(cs, sn, next - x, next);
@@ -406,9 +439,19 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             double next = slope != 0.0 ? x - fx / slope : 0.5 * (x0 + x1);
             // A step at rounding's level: converged (f's sign there is noise, so the bracket
             // must not judge it).
-            if (std::abs(next - x) <= 1e-15 * std::max(1.0, std::abs(x))) {
+            const double newton = next - x, limit = 1e-15 * std::max(1.0, std::abs(x));
+            if (std::abs(newton) <= limit) {
               moveTo(next);
               break;
+            }
+            // Or a small step whose successor would be: Newton's error after a step D is
+            // about c D^2 with c = |f''| / (2 |f'|), here taken ten times over.
+            if (std::abs(newton) <= 1e-6 && next > x0 && next < x1) {
+              const double c = std::abs(cross(pd_, curvatureAt(cs, sn))) / (2.0 * std::abs(slope));
+              if (c * std::abs(newton) <= 0.1 && 10.0 * c * newton * newton <= limit) {
+                moveTo(next);
+                break;
+              }
             }
             if (!(next > x0 && next < x1)) next = 0.5 * (x0 + x1);  // Newton left the arc
             moveTo(next);
@@ -421,9 +464,6 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           const Vec3 n = w - s * m3_;
           const double len = glm::length(n);
           if (!(std::abs(len - r) <= 1e-6 * r)) continue;
-          angles[end] = x;
-          cos_sin[end][0] = cs;
-          cos_sin[end][1] = sn;
           accept(end, t, n / len, feature);
         }
         return;
@@ -538,13 +578,6 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
       }
       hint->t[0] = lo.t;
       hint->t[1] = hi.t;
-      for (int end = 0; end < 2; ++end) {
-        const bool same = before.has_t && before.piece[end] == hint->piece[end];
-        hint->angle_step[end] = same ? angles[end] - before.angle[end] : 0.0;
-        hint->angle[end] = angles[end];
-        hint->cos_sin[end][0] = cos_sin[end][0];
-        hint->cos_sin[end][1] = cos_sin[end][1];
-      }
     }
   }
   if (set[0] && set[1]) {

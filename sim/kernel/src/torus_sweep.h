@@ -11,7 +11,8 @@
 //    above (divisions), their rims (the torus at that pose), and the lateral surface: seen along
 //    m the rim is an ellipse, the sweep's edge that ellipse offset by r, and the ray a line, whose
 //    two crossings lie one on each arc between the angles where the line runs along the ellipse
-//    (closed form), each found by Newton's method kept inside its arc.
+//    (closed form), each found by Newton's method kept inside its arc, from a start interpolated
+//    between the angles sampled per sweep that bracket it.
 // A torus at a pose is crossed by Newton's method on the static part's convex distance, from the
 // ray's entry into the part's bounding sphere or the row's previous end. A crossing whose nearest
 // point of S lies on the feature assumed (its offset in that feature's normal cone) is on the
@@ -33,6 +34,7 @@
 #include "sweep_hit.h"
 
 #include <cstdint>
+#include <vector>
 
 namespace dextwin::sim {
 
@@ -78,10 +80,21 @@ class TorusSweep {
   bool lateral_ = false;
   double pd2_ = 0, phi_a_ = 0, cos_a_ = 0, sin_a_ = 0, across_a_ = 0, across_b_ = 0;
   int entering_arc_ = 0;
+  // Along each arc (from phi_a + arc pi), kArcSamples + 1 evenly spaced angles, their cos and
+  // sin, and cross(P'd, O) there: monotone along the arc, they bracket a ray's crossing to a
+  // 64th of the arc, and its start for Newton's method is interpolated between them. Kept apart
+  // (only moves with an axial part have them), arc by arc.
+  static constexpr int kArcSamples = 64;
+  struct ArcSample {
+    double cs, sn, across;
+  };
+  std::vector<ArcSample> samples_;
   struct Curve {
     Vec2 o, o1;  // the offset ellipse O(phi) and dO/dphi
   };
   Curve curveAt(double cs, double sn) const;
+  // d^2 O / dphi^2 there.
+  Vec2 curvatureAt(double cs, double sn) const;
 };
 
 }  // namespace dextwin::sim
