@@ -102,7 +102,7 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
       if (dist > 0.0) {
         const double s = slope();
         if (dir * s < 0.0) {
-          t = g > 0.0 ? moved : moved - g / s;
+          t = moved - g / s;  // from outside too: the step stops short of the crossing
           warmed = true;
         }
       }
@@ -123,11 +123,17 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     if (!(dir * s < 0.0)) return RoundEnd::Missed;  // the distance no longer falls: it passes
     const double newton = g / s;
     t -= newton;
-    // Newton's steps shrink quadratically and never pass the crossing: a step this small leaves
-    // t within it of the crossing, and the point found (a step back) serves for the normal.
-    if (std::abs(newton) <= kConvergedMm) {
+    // From outside, Newton's steps stop short of the crossing by what the distance's curvature
+    // allows: at most 1/r outside the part's offset, so a step D leaves e = (D + e)^2 / (2 r
+    // |slope|), under 1.5 D^2 / (2 r |slope|) where D <= 0.2 r |slope|, and the distance there
+    // under 0.75 D^2 / r beyond r. Where that meets the tolerance the point reached is the
+    // crossing, and its normal is taken there.
+    if (0.75 * newton * newton <= kConvergedMm * r && std::abs(newton) <= 0.2 * r * std::abs(s)) {
+      at.w = w0 + t * d;
+      at.rho = std::sqrt(at.w.x * at.w.x + at.w.y * at.w.y);
+      at.q = std::max(0.0, at.rho - a);
       at.t = t;
-      return dist > 0.0 ? RoundEnd::Found : RoundEnd::Missed;
+      return RoundEnd::Found;
     }
   }
   return RoundEnd::Unsettled;  // a graze, converging slowly
