@@ -406,11 +406,11 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
           // between them where the parabola through three samples' (across, angle) meets the
           // ray's across (the chord's where that falls outside).
           const ArcSample* at = &samples_[static_cast<std::size_t>(arc * (kArcSamples + 1))];
-          int i0 = 0, i1 = kArcSamples;
-          while (i1 - i0 > 1) {
-            const int mid = (i0 + i1) / 2;
-            ((at[mid].across - across0 > 0.0) == (f0 > 0.0) ? i0 : i1) = mid;
+          int i0 = 0;  // the last sample on the arc start's side: f0's sign
+          for (int half = kArcSamples / 2; half > 0; half /= 2) {
+            i0 += (at[i0 + half].across - across0 > 0.0) == (f0 > 0.0) ? half : 0;
           }
+          const int i1 = i0 + 1;
           const double step = std::numbers::pi / kArcSamples;
           const double f_lo = at[i0].across - across0, f_hi = at[i1].across - across0;
           double u = f_lo / (f_lo - f_hi);  // the start's place between them, 0 to 1

@@ -84,7 +84,7 @@ class TorusSweep {
   // sin, and cross(P'd, O) there: monotone along the arc, they bracket a ray's crossing to a
   // 64th of the arc, and its start for Newton's method is interpolated between them. Kept apart
   // (only moves with an axial part have them), arc by arc.
-  static constexpr int kArcSamples = 64;
+  static constexpr int kArcSamples = 64;  // a power of two (the search halves it)
   struct ArcSample {
     double cs, sn, across;
   };
