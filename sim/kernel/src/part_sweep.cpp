@@ -115,6 +115,18 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
   } else if (const auto* t = std::get_if<TorusDisk>(&part.shape)) {
     core0_ = core1_ = from + rotation * Vec3(0, 0, t->zc);
     core_rho_ = t->a + t->r;
+    if (axis[ray_axis] == 0.0) {
+      // The part at pose s lies within r of the height zc + s (m . axis).
+      const double along = glm::dot(m, axis);
+      axis_ = axis;
+      slab_lo_ = t->zc - t->r + std::min(0.0, along);
+      // A corner covered above, on a move with an axial part, gives only what its lower half
+      // adds to the union where the closed form takes it (torus_sweep.h); above every pose's
+      // equator a ray meets only upper halves, inside the covering part's sweep.
+      const bool lower = part.covered_above && std::abs(along) > 1e-12 * glm::length(m) &&
+                         TorusSweep::conditioned(glm::transpose(rotation) * m);
+      slab_hi_ = t->zc + (lower ? 0.0 : t->r) + std::max(0.0, along);
+    }
   }
 
   int k = -1;
@@ -672,6 +684,22 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         const double pad = 1e-9 * (1.0 + std::abs(xa) + std::abs(xb));
         clampRange(gu, xa - pad, xb + pad);
         if (lo > hi) return n;
+      }
+      if (slab_lo_ <= slab_hi_) {
+        // Rays across a torus disk's axis: only those at heights within its sweep's slab.
+        const double base = axis_[gv] * v - glm::dot(axis_, from_), rate = axis_[gu];
+        const double pad = 1e-9 * (1.0 + std::abs(slab_lo_) + std::abs(slab_hi_));
+        const double zlo = slab_lo_ - pad - base, zhi = slab_hi_ + pad - base;
+        if (rate == 0.0) {
+          if (zlo > 0.0 || zhi < 0.0) return n;
+        } else {
+          if (rate > 0.0) {
+            clampRange(gu, zlo / rate, zhi / rate);
+          } else {
+            clampRange(gu, zhi / rate, zlo / rate);
+          }
+          if (lo > hi) return n;
+        }
       }
       Vec3 p(0.0);
       p[gv] = v;
