@@ -112,6 +112,12 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
     core0_ = from + rotation * Vec3(0, 0, f->z0);
     core1_ = from + rotation * Vec3(0, 0, f->z1);
     core_rho_ = std::max(f->r0, f->r1);
+    if (axis[ray_axis] == 0.0) {
+      const double along = glm::dot(m, axis);
+      axis_ = axis;
+      slab_lo_ = f->z0 + std::min(0.0, along);
+      slab_hi_ = f->z1 + std::max(0.0, along);
+    }
   } else if (const auto* t = std::get_if<TorusDisk>(&part.shape)) {
     core0_ = core1_ = from + rotation * Vec3(0, 0, t->zc);
     core_rho_ = t->a + t->r;
@@ -686,7 +692,7 @@ int PartSweep::intersectRow(const GridFrame& frame, int iv, int u0, int u1, RowR
         if (lo > hi) return n;
       }
       if (slab_lo_ <= slab_hi_) {
-        // Rays across a torus disk's axis: only those at heights within its sweep's slab.
+        // Rays across the axis: only those at heights within the sweep's slab.
         const double base = axis_[gv] * v - glm::dot(axis_, from_), rate = axis_[gu];
         const double pad = 1e-9 * (1.0 + std::abs(slab_lo_) + std::abs(slab_hi_));
         const double zlo = slab_lo_ - pad - base, zhi = slab_hi_ + pad - base;
