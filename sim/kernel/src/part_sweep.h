@@ -129,9 +129,8 @@ class PartSweep {
   // segment [core0_, core1_] at the move's start, and moves by move_.
   Vec3 core0_{0}, core1_{0}, move_{0};
   double core_rho_ = -1;
-  // Where the rays run across a frustum's or torus disk's axis, each at one height along it: the
-  // heights
-  // (axis . (x - from)) of the slab the sweep lies in (slab_lo_ > slab_hi_: not known).
+  // Where the rays run across a frustum's or torus disk's axis, each at one height along it:
+  // the heights (axis . (x - from)) of the slab the sweep lies in (slab_lo_ > slab_hi_: none).
   Vec3 axis_{0};
   double slab_lo_ = 1, slab_hi_ = 0;
 };
