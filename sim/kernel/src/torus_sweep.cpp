@@ -556,7 +556,17 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   };
   // E first: a closed form that shows itself an end or not, where the whole sweep's end would
   // be a Newton solve on the upper half.
-  if (lower_half_) tryFeature(kEquator, 3u);
+  if (lower_half_) {
+    tryFeature(kEquator, 3u);
+    if (set[0] && set[1] && inside[0] && inside[1]) {
+      // Both ends on E: in the covering part's sweep (see the end); nothing to warm-start.
+      if (hint != nullptr) {
+        hint->piece[0] = hint->piece[1] = static_cast<std::int8_t>(kEquator);
+        hint->has_t = false;
+      }
+      return Result::Miss;
+    }
+  }
   if (hint != nullptr) {
     for (int end = 0; end < 2; ++end) {
       const int piece = hint->piece[end];
