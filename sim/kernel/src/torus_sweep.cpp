@@ -237,8 +237,82 @@ Vec2 TorusSweep::curvatureAt(double cs, double sn) const {
   return e2 + torus_.r * n2;
 }
 
+TorusSweep::Result TorusSweep::spanAlong(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
+                                         SpanHint* hint) const {
+  // The ray's point at t is in the part at pose s where its point at t - s along is in the part
+  // at pose 0 (along = d . m, the ray running along the move, up to 1e-12 of its length across
+  // it, as lateral_ decides): the span is pose 0's [t_in, t_out] lengthened by the move.
+  const double a = torus_.a, r = torus_.r;
+  const Vec3 w0(y0.x, y0.y, y0.z - torus_.zc);  // from pose 0's centre
+  const double along = glm::dot(d_, m3_);
+  const double shift[2] = {std::min(0.0, along), std::max(0.0, along)};
+  SweepEnd* out[2] = {&lo, &hi};
+  double t[2] = {0.0, 0.0};
+  int piece[2] = {2, 2};  // the hint's pieces: 2 a crossing of the torus, kEquator the equator's
+  const auto solve = [&](int end) {
+    RoundEndPoint at;
+    const bool warm = hint != nullptr && hint->has_t && hint->piece[end] == 2;
+    const double* from = warm ? &hint->t[end] : nullptr;
+    const RoundEnd got =
+        crossRoundEnd(w0, d_, a, r, end, from, warm ? hint->next_step[end] : 0.0, at);
+    if (got != RoundEnd::Found) return got;
+    t[end] = at.t;
+    const Vec3 n = at.q > 0.0 ? Vec3(at.q * at.w.x / at.rho, at.q * at.w.y / at.rho, at.w.z)
+                              : Vec3(0.0, 0.0, at.w.z);
+    out[end]->n = n / glm::length(n);
+    out[end]->edge = false;
+    return got;
+  };
+  const auto unsure = [](RoundEnd got) {
+    return got == RoundEnd::Unsettled ? Result::Unsure : Result::Miss;
+  };
+  if (!lower_half_) {
+    for (int end = 0; end < 2; ++end) {
+      if (const RoundEnd got = solve(end); got != RoundEnd::Found) return unsure(got);
+    }
+  } else {
+    // Only the lower half, below the equator's plane, which the ray crosses at t_e (d.z != 0 on
+    // a move with an axial part). Through the equator's disk E: one end is there (the top of
+    // the lower half, inside the covering part's sweep), the other a crossing below it.
+    // Beside E: the ray's span in the part lies on one side of the plane, and adds nothing
+    // above it.
+    const double t_e = -w0.z / d_.z;
+    const Vec3 p = w0 + t_e * d_;
+    const int below_end = d_.z > 0.0 ? 0 : 1;  // the end below the plane
+    if (p.x * p.x + p.y * p.y <= (a + r) * (a + r)) {
+      const int top = 1 - below_end;
+      t[top] = t_e;
+      piece[top] = kEquator;
+      out[top]->n = Vec3(0.0, 0.0, 1.0);
+      out[top]->edge = false;
+      if (const RoundEnd got = solve(below_end); got != RoundEnd::Found) return unsure(got);
+    } else {
+      if (const RoundEnd got = solve(0); got != RoundEnd::Found) return unsure(got);
+      if ((t[0] - t_e) * d_.z > 0.0) return Result::Miss;  // entered above the plane
+      if (const RoundEnd got = solve(1); got != RoundEnd::Found) return unsure(got);
+    }
+  }
+  if (!(t[0] < t[1])) return Result::Miss;
+  if (hint != nullptr) {
+    const SpanHint before = *hint;
+    for (int end = 0; end < 2; ++end) {
+      hint->piece[end] = static_cast<std::int8_t>(piece[end]);
+      const bool same = before.has_t && before.piece[end] == piece[end];
+      hint->step[end] = same ? t[end] - before.t[end] : 0.0;
+      const double curve =
+          same && before.step[end] != 0.0 ? hint->step[end] - before.step[end] : 0.0;
+      hint->next_step[end] = hint->step[end] + curve;
+      hint->t[end] = t[end];
+    }
+    hint->has_t = true;
+  }
+  for (int end = 0; end < 2; ++end) out[end]->t = t[end] + shift[end];
+  return Result::Hit;
+}
+
 TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
                                     SpanHint* hint) const {
+  if (oblique_ && !lateral_) return spanAlong(y0, lo, hi, hint);
   const double a = torus_.a, r = torus_.r;
   // The ray in the stadium's coordinates: along the move, across it, and above the disk's plane.
   const double s0 = y0.x * e_.x + y0.y * e_.y, q0 = y0.x * n_.x + y0.y * n_.y;

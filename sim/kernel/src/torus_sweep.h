@@ -13,6 +13,9 @@
 //    two crossings lie one on each arc between the angles where the line runs along the ellipse
 //    (closed form), each found by Newton's method kept inside its arc, from a start interpolated
 //    between the angles sampled per sweep that bracket it.
+// A ray along a move with an axial part meets the sweep where it meets the part at pose 0, moved
+// on by the move (spanAlong): two static crossings, or one and the equator's for a covered
+// corner.
 // A torus at a pose is crossed by Newton's method on the static part's convex distance, from the
 // ray's entry into the part's bounding sphere or the row's previous end. A crossing whose nearest
 // point of S lies on the feature assumed (its offset in that feature's normal cone) is on the
@@ -58,6 +61,9 @@ class TorusSweep {
   Result span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint = nullptr) const;
 
  private:
+  // span() for rays along a move with an axial part (see there).
+  Result spanAlong(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint) const;
+
   TorusDisk torus_;
   bool lower_half_;
   Vec3 d_, m3_;
