@@ -71,6 +71,7 @@ FrustumSweep::FrustumSweep(const Frustum& f, const Vec3& d, const Vec3& m) : f_(
   tangent_a_ = tangent_ ? a_ - b_ * b_ / c_ : 0.0;
   scale_ = std::max({1.0, std::abs(f.z1), std::abs(f.r1), std::abs(f.r0)});
   across_ = d_.z == 0.0;
+  static_ = m_ == Vec3(0.0) && f.r0 == f.r1;
 }
 
 Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
@@ -204,9 +205,70 @@ bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
   return true;
 }
 
+bool FrustumSweep::spanStatic(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const {
+  // The caps' slab, then the lateral surface's quadratic |y0.xy + t d.xy|^2 <= r^2; each end is
+  // the inner of the two, on an edge where they meet (as in span()'s tests).
+  const Frustum& f = f_;
+  const double scale = std::max({scale_, std::abs(y0.x), std::abs(y0.y), std::abs(y0.z)});
+  const double inner = 1e-9 * scale;
+  const double tie = 1e-12 * scale;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  double cap[2] = {-kInf, kInf};
+  Kind cap_kind[2] = {Kind::Bottom, Kind::Top};
+  if (d_.z != 0.0) {
+    cap[0] = (f.z0 - y0.z) / d_.z;
+    cap[1] = (f.z1 - y0.z) / d_.z;
+    if (d_.z < 0.0) {
+      std::swap(cap[0], cap[1]);
+      std::swap(cap_kind[0], cap_kind[1]);
+    }
+  } else if (!(y0.z >= f.z0 && y0.z <= f.z1)) {
+    return false;
+  }
+  const double R = f.r0;
+  const double A = d_.x * d_.x + d_.y * d_.y, B = y0.x * d_.x + y0.y * d_.y;
+  const double C = y0.x * y0.x + y0.y * y0.y - R * R;
+  double side[2] = {-kInf, kInf};
+  if (A > 0.0) {
+    const double disc = B * B - A * C;
+    if (disc < 0.0) return false;
+    const double q = -(B + std::copysign(std::sqrt(disc), B));
+    side[0] = q / A;
+    side[1] = q != 0.0 ? C / q : side[0];
+    if (side[1] < side[0]) std::swap(side[0], side[1]);
+  } else if (C > 0.0) {
+    return false;  // along the axis, outside the cylinder
+  }
+  SweepEnd* out[2] = {&lo, &hi};
+  for (int end = 0; end < 2; ++end) {
+    const double x = end == 0 ? 1.0 : -1.0;  // inward
+    const bool on_cap = (cap[end] - side[end]) * x > tie;
+    const bool corner = !on_cap && (side[end] - cap[end]) * x <= tie;
+    const double t = on_cap ? cap[end] : side[end];
+    Kind kind = on_cap ? cap_kind[end] : Kind::Lateral;
+    const Vec3 w = y0 + t * d_;
+    if (corner) kind = Kind::Edge;
+    if (kind == Kind::Lateral && (w.z < f.z0 + inner || w.z > f.z1 - inner)) kind = Kind::Edge;
+    if ((kind == Kind::Bottom || kind == Kind::Top) &&
+        !(w.x * w.x + w.y * w.y - R * R < -inner * std::max(1.0, R))) {
+      kind = Kind::Edge;
+    }
+    out[end]->t = t;
+    const bool needed = t + (end == 0 ? std::min(0.0, along_) : std::max(0.0, along_)) > need.lo &&
+                        t + (end == 0 ? std::min(0.0, along_) : std::max(0.0, along_)) < need.hi;
+    bool ok = true;
+    out[end]->n = needed ? normal(kind, w, ok) : Vec3(0.0);
+    out[end]->edge = !ok;
+  }
+  if (!std::isfinite(lo.t) || !std::isfinite(hi.t) || !(lo.t < hi.t)) return false;
+  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
+  return true;
+}
+
 bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint,
                         const Need& need) const {
   if (across_) return spanAcross(y0, lo, hi, need);
+  if (static_) return spanStatic(y0, lo, hi, need);
   const Frustum& f = f_;
   const double rho0 = f.r0 + beta_ * (y0.z - f.z0);
   // Q = a t^2 + 2 b t s + c s^2 + 2 e t + 2 g s + h.

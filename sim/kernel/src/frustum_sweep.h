@@ -11,7 +11,8 @@
 // group by group, those where the row's previous ray ended first, until both ends are shown so
 // (or all were seen, and the furthest feasible one is taken).
 // What depends on the ray's direction and the move alone is computed once, in the constructor.
-// A ray along the move gets the frustum's own span at the first pose, lengthened by the move.
+// A ray along the move gets the frustum's own span at the first pose, lengthened by the move
+// (for a cylinder, a quadratic clipped to the caps' slab: spanStatic).
 // A ray across the axis (the rays across a tool tilted about their lattice axis) lies at one
 // height: each pose's section there is a disk, and the span's ends are a concave function's
 // extremes over the poses, in closed form (spanAcross).
@@ -39,6 +40,8 @@ class FrustumSweep {
   Vec3 normal(Kind kind, const Vec3& w, bool& ok) const;
   // span() for rays across the axis (d.z = 0), see there.
   bool spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const;
+  // span() for a cylinder seen at one pose (rays along the move, or a part at rest).
+  bool spanStatic(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const;
 
   Frustum f_;
   Vec3 d_, m_;          // m_ is zero for rays along the move, which shift by along_ instead
@@ -54,6 +57,7 @@ class FrustumSweep {
   double tangent_a_;                // a - b^2 / c
   double scale_;                    // the part's share of the rounding tolerances' scale
   bool across_;                     // the rays run across the axis (d.z = 0)
+  bool static_;                     // a cylinder with m_ zero
 };
 
 }  // namespace dextwin::sim
