@@ -462,8 +462,9 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         // phi_a = atan2(cross(P'd, Y), cross(P'd, X)) and phi_a + pi, and monotone between.
         if (!lateral_) return;
         const Vec2 p0(glm::dot(y0, e1_), glm::dot(y0, e2_));
+        Curve c;  // O and O' at the last angle evaluated
         const auto f = [&](double cs, double sn, double& slope) {
-          const Curve c = curveAt(cs, sn);
+          c = curveAt(cs, sn);
           slope = cross(pd_, c.o1);
           return cross(pd_, c.o - p0);
         };
@@ -507,9 +508,16 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             turn(cs, sn, next - x, next);
             x = next;
           };
+          // The crossing's point O, where the loop below leaves it from the last evaluation.
+          bool have_point = false;
+          Vec2 point(0.0);
           for (int i = 0; i < kNewtonSteps && x1 - x0 > 1e-15; ++i) {
             const double fx = f(cs, sn, slope);
-            if (fx == 0.0) break;
+            if (fx == 0.0) {
+              point = c.o;
+              have_point = true;
+              break;
+            }
             if ((fx > 0.0) == (f0 > 0.0)) {
               x0 = x;
               f0 = fx;
@@ -521,14 +529,20 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             // must not judge it).
             const double newton = next - x, limit = 1e-15 * std::max(1.0, std::abs(x));
             if (std::abs(newton) <= limit) {
+              point = c.o + newton * c.o1;  // to rounding
+              have_point = true;
               moveTo(next);
               break;
             }
             // Or a small step whose successor would be: Newton's error after a step D is
-            // about c D^2 with c = |f''| / (2 |f'|), here taken ten times over.
+            // about k D^2 with k = |f''| / (2 |f'|), here taken ten times over. The point is
+            // then O's Taylor polynomial to D^2 (its error about |O'''| D^3 / 6).
             if (std::abs(newton) <= 1e-6 && next > x0 && next < x1) {
-              const double c = std::abs(cross(pd_, curvatureAt(cs, sn))) / (2.0 * std::abs(slope));
-              if (c * std::abs(newton) <= 0.1 && 10.0 * c * newton * newton <= limit) {
+              const Vec2 o2 = curvatureAt(cs, sn);
+              const double k = std::abs(cross(pd_, o2)) / (2.0 * std::abs(slope));
+              if (k * std::abs(newton) <= 0.1 && 10.0 * k * newton * newton <= limit) {
+                point = c.o + newton * c.o1 + (0.5 * newton * newton) * o2;
+                have_point = true;
                 moveTo(next);
                 break;
               }
@@ -537,7 +551,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
             moveTo(next);
           }
           // On the lateral surface proper: the nearest rim point's ruling, between the poses.
-          const double t = glm::dot(curveAt(cs, sn).o - p0, pd_) / pd2_;
+          if (!have_point) point = curveAt(cs, sn).o;
+          const double t = glm::dot(point - p0, pd_) / pd2_;
           const Vec3 w = y0 + t * d_ - Vec3(a * cs, a * sn, torus_.zc);
           const double s = glm::dot(w, m3_) / (move_length_ * move_length_);
           if (s < -tol / move_length_ || s > 1.0 + tol / move_length_) continue;
