@@ -35,7 +35,7 @@ struct CutStats {
 struct CutterOptions {
   int threads = 1;
   std::size_t batch_moves = 4096;  // moves set up at once (bounds memory)
-  int rows_per_block = 8;  // rows of rays per parallel work item (a multiple of kRowsPerPool)
+  int rows_per_block = 16;  // rows of rays per parallel work item (a multiple of kRowsPerPool)
   // Subtract, per ray, the union of the spans a batch's sweeps give it (the same model, fewer
   // subtractions); off, each sweep's spans are subtracted as they come (tests and benchmarks
   // compare the two).
