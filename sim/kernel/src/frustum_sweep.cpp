@@ -105,6 +105,44 @@ Vec3 FrustumSweep::normal(Kind kind, const Vec3& w, bool& ok) const {
   return Vec3(0.0);
 }
 
+inline void FrustumSweep::keepFurther(Best& best, bool& set, int end, Best candidate,
+                                      const Vec3& y0, double tie) const {
+  const double gain = end == 0 ? best.t - candidate.t : candidate.t - best.t;  // > 0: further
+  if (!set || gain > tie) {
+    best = candidate;
+    set = true;
+    return;
+  }
+  if (gain < -tie) return;
+  // A tie: the end lies on two pieces of the surface (a cap swept within its own plane gives
+  // many). One normal when theirs agree, else an edge.
+  if (candidate.kind != best.kind) {
+    bool ok_old = false, ok_new = false;
+    const Vec3 n_old = normal(best.kind, y0 + best.t * d_ - best.s * m_, ok_old);
+    const Vec3 n_new = normal(candidate.kind, y0 + candidate.t * d_ - candidate.s * m_, ok_new);
+    if (!(ok_old && ok_new && glm::dot(n_old, n_new) > 1.0 - 1e-10)) candidate.kind = Kind::Edge;
+  }
+  if (gain > 0.0) {
+    best.t = candidate.t;
+    best.s = candidate.s;
+  }
+  best.kind = candidate.kind;
+}
+
+inline void FrustumSweep::putEnds(const Best (&ends)[2], const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
+                                  const Need& need) const {
+  SweepEnd* out[2] = {&lo, &hi};
+  for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;
+  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
+  for (int end = 0; end < 2; ++end) {
+    bool ok = true;
+    const bool needed = out[end]->t > need.lo && out[end]->t < need.hi;
+    const Vec3 w = y0 + ends[end].t * d_ - ends[end].s * m_;
+    out[end]->n = needed ? normal(ends[end].kind, w, ok) : Vec3(0.0);
+    out[end]->edge = !ok;
+  }
+}
+
 bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const {
   // The ray lies at height Z; the frustum at pose s holds its points where z0 <= Z - s m.z <= z1
   // (s in [sa, sb]), within the radius rho(s) there: t in s Me - Pe -+ sqrt(Q(s)), with the ray's
@@ -143,7 +181,6 @@ bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
 
   Best ends[2];
   bool set[2] = {false, false};
-  const auto wAt = [&](const Best& b) { return y0 + b.t * d_ - b.s * m_; };
   // The point (t, s) of the section's boundary as a candidate for either end.
   const auto consider = [&](double t, double s, Kind kind) {
     // On a cap's rim at a pose, a corner; on a lateral surface next to a cap, an edge.
@@ -152,25 +189,7 @@ bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
     }
     const double z = Z - s * m_.z;
     if (kind == Kind::Lateral && (z < f.z0 + inner || z > f.z1 - inner)) kind = Kind::Edge;
-    for (int end = 0; end < 2; ++end) {
-      Best& b = ends[end];
-      const double gain = end == 0 ? b.t - t : t - b.t;  // > 0: further out
-      if (!set[end] || gain > tie) {
-        b = {t, s, kind};
-        set[end] = true;
-        continue;
-      }
-      if (gain < -tie || kind == b.kind) continue;
-      // A tie between two pieces: one normal where theirs agree, else an edge.
-      bool ok_old = false, ok_new = false;
-      const Vec3 n_old = normal(b.kind, wAt(b), ok_old);
-      const Vec3 n_new = normal(kind, wAt({t, s, kind}), ok_new);
-      if (!(ok_old && ok_new && glm::dot(n_old, n_new) > 1.0 - 1e-10)) b.kind = Kind::Edge;
-      if (gain > 0.0) {
-        b.t = t;
-        b.s = s;
-      }
-    }
+    for (int end = 0; end < 2; ++end) keepFurther(ends[end], set[end], end, {t, s, kind}, y0, tie);
   };
   // The pose-s disk's chord.
   const auto chord = [&](double s, Kind kind) {
@@ -193,15 +212,7 @@ bool FrustumSweep::spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
     });
   }
   if (!set[0] || !set[1] || !(ends[0].t < ends[1].t)) return false;
-  SweepEnd* out[2] = {&lo, &hi};
-  for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;
-  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
-  for (int end = 0; end < 2; ++end) {
-    bool ok = true;
-    const bool needed = out[end]->t > need.lo && out[end]->t < need.hi;
-    out[end]->n = needed ? normal(ends[end].kind, wAt(ends[end]), ok) : Vec3(0.0);
-    out[end]->edge = !ok;
-  }
+  putEnds(ends, y0, lo, hi, need);
   return true;
 }
 
@@ -239,7 +250,7 @@ bool FrustumSweep::spanStatic(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
   } else if (C > 0.0) {
     return false;  // along the axis, outside the cylinder
   }
-  SweepEnd* out[2] = {&lo, &hi};
+  Best ends[2];
   for (int end = 0; end < 2; ++end) {
     const double x = end == 0 ? 1.0 : -1.0;  // inward
     const bool on_cap = (cap[end] - side[end]) * x > tie;
@@ -253,15 +264,12 @@ bool FrustumSweep::spanStatic(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
         !(w.x * w.x + w.y * w.y - R * R < -inner * std::max(1.0, R))) {
       kind = Kind::Edge;
     }
-    out[end]->t = t;
-    const bool needed = t + (end == 0 ? std::min(0.0, along_) : std::max(0.0, along_)) > need.lo &&
-                        t + (end == 0 ? std::min(0.0, along_) : std::max(0.0, along_)) < need.hi;
-    bool ok = true;
-    out[end]->n = needed ? normal(kind, w, ok) : Vec3(0.0);
-    out[end]->edge = !ok;
+    ends[end] = {t, 0.0, kind};
   }
-  if (!std::isfinite(lo.t) || !std::isfinite(hi.t) || !(lo.t < hi.t)) return false;
-  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
+  if (!std::isfinite(ends[0].t) || !std::isfinite(ends[1].t) || !(ends[0].t < ends[1].t)) {
+    return false;
+  }
+  putEnds(ends, y0, lo, hi, need);
   return true;
 }
 
@@ -314,30 +322,9 @@ bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hi
   Best ends[2];       // the lower end and the upper one
   bool set[2] = {};   // ends[i] holds a feasible candidate
   bool done[2] = {};  // reached at a point shown to be the extreme
-  const auto wAt = [&](const Best& b) { return y0 + b.t * d_ - b.s * m_; };
   // The best feasible candidate so far, where no candidate has been shown to be the extreme.
   const auto update = [&](int end, double t, double s, Kind kind) {
-    Best& b = ends[end];
-    const double gain = end == 0 ? b.t - t : t - b.t;  // > 0: further out
-    if (!set[end] || gain > tie) {
-      b = {t, s, kind};
-      set[end] = true;
-      return;
-    }
-    if (gain < -tie) return;
-    // A tie: the end lies on two pieces of the surface (a cap swept within its own plane gives
-    // many). One normal when theirs agree, else an edge.
-    if (kind != b.kind) {
-      bool ok_old = false, ok_new = false;
-      const Vec3 n_old = normal(b.kind, wAt(b), ok_old);
-      const Vec3 n_new = normal(kind, wAt({t, s, kind}), ok_new);
-      if (!(ok_old && ok_new && glm::dot(n_old, n_new) > 1.0 - 1e-10)) kind = Kind::Edge;
-    }
-    if (gain > 0.0) {
-      b.t = t;
-      b.s = s;
-    }
-    b.kind = kind;
+    keepFurther(ends[end], set[end], end, {t, s, kind}, y0, tie);
   };
   int group = 0;  // the candidate group being tried
   int found[2] = {-1, -1};
@@ -429,15 +416,7 @@ bool FrustumSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hi
   tryPieces(
       kGroups, hint, tryGroup, [&] { return done[0] && done[1]; }, found);
   if (!set[0] || !set[1] || !(ends[0].t < ends[1].t)) return false;
-  SweepEnd* out[2] = {&lo, &hi};
-  for (int end = 0; end < 2; ++end) out[end]->t = ends[end].t;
-  if (along_ != 0.0) (along_ > 0.0 ? hi.t : lo.t) += along_;
-  for (int end = 0; end < 2; ++end) {
-    bool ok = true;
-    const bool needed = out[end]->t > need.lo && out[end]->t < need.hi;
-    out[end]->n = needed ? normal(ends[end].kind, wAt(ends[end]), ok) : Vec3(0.0);
-    out[end]->edge = !ok;
-  }
+  putEnds(ends, y0, lo, hi, need);
   return true;
 }
 

@@ -38,6 +38,14 @@ class FrustumSweep {
   struct Best;
 
   Vec3 normal(Kind kind, const Vec3& w, bool& ok) const;
+  // Keeps in `best` (`set`: it holds one) the further of it and `candidate` for end `end` (0 the
+  // lower), a tie within `tie` on two pieces being one normal where theirs agree, else an edge.
+  void keepFurther(Best& best, bool& set, int end, Best candidate, const Vec3& y0,
+                   double tie) const;
+  // Writes the span with ends `ends` (lower, upper; t before lengthening by along_), its
+  // normals where `need` holds them.
+  void putEnds(const Best (&ends)[2], const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
+               const Need& need) const;
   // span() for rays across the axis (d.z = 0), see there.
   bool spanAcross(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const Need& need) const;
   // span() for a cylinder seen at one pose (rays along the move, or a part at rest).
