@@ -17,7 +17,8 @@
 // on by the move (spanAlong): two static crossings, or one and the equator's for a covered
 // corner.
 // A torus at a pose is crossed by Newton's method on the static part's convex distance, from the
-// ray's entry into the part's bounding sphere or the row's previous end. A crossing whose nearest
+// ray's entry into the part's bounding sphere or the row's previous end (a ray across the axis,
+// at one height, as a chord of the disk there). A crossing whose nearest
 // point of S lies on the feature assumed (its offset in that feature's normal cone) is on the
 // sweep's surface; by convexity the ray enters the sweep there if the distance falls along the
 // ray, else it leaves. The features where the row's previous ray ended are tried first.
