@@ -241,12 +241,7 @@ bool FrustumSweep::spanStatic(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, const 
   const double C = y0.x * y0.x + y0.y * y0.y - R * R;
   double side[2] = {-kInf, kInf};
   if (A > 0.0) {
-    const double disc = B * B - A * C;
-    if (disc < 0.0) return false;
-    const double q = -(B + std::copysign(std::sqrt(disc), B));
-    side[0] = q / A;
-    side[1] = q != 0.0 ? C / q : side[0];
-    if (side[1] < side[0]) std::swap(side[0], side[1]);
+    if (!orderedRoots(A, B, C, side[0], side[1])) return false;
   } else if (C > 0.0) {
     return false;  // along the axis, outside the cylinder
   }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 namespace dextwin::sim {
 
@@ -53,6 +54,18 @@ struct Need {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
 };
+
+// The roots lo <= hi of A u^2 + 2 B u + C = 0 (A > 0), in the stable form (one from the sum,
+// the other from the product); false where there are none.
+inline bool orderedRoots(double A, double B, double C, double& lo, double& hi) {
+  const double disc = B * B - A * C;
+  if (disc < 0.0) return false;
+  const double q = -(B + std::copysign(std::sqrt(disc), B));
+  lo = q / A;
+  hi = q != 0.0 ? C / q : lo;
+  if (hi < lo) std::swap(lo, hi);
+  return true;
+}
 
 // Runs `tryPiece(i)` for the pieces i in [0, count) of a closed form, those in `hint` first,
 // until `done()`; then records in `hint` the pieces `found` gives for each end (-1: none).

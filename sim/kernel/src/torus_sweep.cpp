@@ -51,6 +51,20 @@ struct RoundEndPoint {
   Vec3 w{0.0};
 };
 
+// The row's hint after a span whose pieces it already holds, ends t0 and t1 (the pieces' own t):
+// the steps from the ray before (`before`) where it ended on the same piece, and the next step
+// extrapolated from the last two (second order where both are known).
+void advanceHint(SpanHint& hint, const SpanHint& before, double t0, double t1) {
+  const double t[2] = {t0, t1};
+  for (int end = 0; end < 2; ++end) {
+    const bool same = before.has_t && before.piece[end] == hint.piece[end];
+    hint.step[end] = same ? t[end] - before.t[end] : 0.0;
+    const double curve = same && before.step[end] != 0.0 ? hint.step[end] - before.step[end] : 0.0;
+    hint.next_step[end] = hint.step[end] + curve;
+    hint.t[end] = t[end];
+  }
+}
+
 RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int end,
                        const double* warm, double step, RoundEndPoint& at) {
   if (d.z == 0.0) {
@@ -60,12 +74,10 @@ RoundEnd crossRoundEnd(const Vec3& w0, const Vec3& d, double a, double r, int en
     const double h = w0.z;
     if (!(std::abs(h) <= r)) return RoundEnd::Missed;
     const double q = std::sqrt((r - h) * (r + h)), R = a + q;
-    const double B = w0.x * d.x + w0.y * d.y, C = w0.x * w0.x + w0.y * w0.y - R * R;
-    const double disc = B * B - C;
-    if (disc < 0.0) return RoundEnd::Missed;
-    const double root = -(B + std::copysign(std::sqrt(disc), B));
-    double t0 = root, t1 = root != 0.0 ? C / root : root;  // d.xy is a unit vector
-    if (t1 < t0) std::swap(t0, t1);
+    double t0, t1;  // d.xy is a unit vector
+    if (!orderedRoots(1.0, w0.x * d.x + w0.y * d.y, w0.x * w0.x + w0.y * w0.y - R * R, t0, t1)) {
+      return RoundEnd::Missed;
+    }
     at.t = end == 0 ? t0 : t1;
     at.w = w0 + at.t * d;
     at.rho = std::sqrt(at.w.x * at.w.x + at.w.y * at.w.y);
@@ -295,16 +307,9 @@ TorusSweep::Result TorusSweep::spanAlong(const Vec3& y0, SweepEnd& lo, SweepEnd&
   if (!(t[0] < t[1])) return Result::Miss;
   if (hint != nullptr) {
     const SpanHint before = *hint;
-    for (int end = 0; end < 2; ++end) {
-      hint->piece[end] = static_cast<std::int8_t>(piece[end]);
-      const bool same = before.has_t && before.piece[end] == piece[end];
-      hint->step[end] = same ? t[end] - before.t[end] : 0.0;
-      const double curve =
-          same && before.step[end] != 0.0 ? hint->step[end] - before.step[end] : 0.0;
-      hint->next_step[end] = hint->step[end] + curve;
-      hint->t[end] = t[end];
-    }
+    for (int end = 0; end < 2; ++end) hint->piece[end] = static_cast<std::int8_t>(piece[end]);
     hint->has_t = true;
+    advanceHint(*hint, before, t[0], t[1]);
   }
   for (int end = 0; end < 2; ++end) out[end]->t = t[end] + shift[end];
   return Result::Hit;
@@ -390,11 +395,8 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
         const double u0 = side * q0 - a, ud = side * td_;
         const double A = ud * ud + hd * hd, B = u0 * ud + h0 * hd, C = u0 * u0 + h0 * h0 - r * r;
         if (!(A > 0.0)) return;  // along the edge: it stays at one distance
-        const double disc = B * B - A * C;
-        if (disc < 0.0) return;
-        const double q = -(B + std::copysign(std::sqrt(disc), B));
-        double ta = q / A, tb = q != 0.0 ? C / q : ta;
-        if (tb < ta) std::swap(ta, tb);
+        double ta, tb;
+        if (!orderedRoots(A, B, C, ta, tb)) return;
         for (int end = 0; end < 2; ++end) {
           const double t = end == 0 ? ta : tb;
           const double s = s0 + sd_ * t, u = u0 + ud * t;
@@ -594,12 +596,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
     double tq[2] = {-std::numeric_limits<double>::infinity(),
                     std::numeric_limits<double>::infinity()};
     if (qa > 0.0) {
-      const double disc = qb * qb - qa * qc;
-      if (disc < 0.0) return;
-      const double q = -(qb + std::copysign(std::sqrt(disc), qb));
-      tq[0] = q / qa;
-      tq[1] = q != 0.0 ? qc / q : q / qa;
-      if (tq[1] < tq[0]) std::swap(tq[0], tq[1]);
+      if (!orderedRoots(qa, qb, qc, tq[0], tq[1])) return;
     } else if (qc > 0.0) {
       return;  // the ray runs along the move, outside the equator's circle
     }
@@ -672,18 +669,7 @@ TorusSweep::Result TorusSweep::span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi,
   }
   if (hint != nullptr) {
     hint->has_t = set[0] && set[1];
-    if (hint->has_t) {
-      for (int end = 0; end < 2; ++end) {
-        const bool same = before.has_t && before.piece[end] == hint->piece[end];
-        hint->step[end] = same ? out[end]->t - before.t[end] : 0.0;
-        // The next step extrapolated from the last two (second order where both are known).
-        const double curve =
-            same && before.step[end] != 0.0 ? hint->step[end] - before.step[end] : 0.0;
-        hint->next_step[end] = hint->step[end] + curve;
-      }
-      hint->t[0] = lo.t;
-      hint->t[1] = hi.t;
-    }
+    if (hint->has_t) advanceHint(*hint, before, lo.t, hi.t);
   }
   if (set[0] && set[1]) {
     // A span with both ends in the covering part's sweep lies in it (convex): it adds nothing.
