@@ -266,6 +266,9 @@ TEST(PartSweep, RowsGiveTheSameSpansAsSingleRays) {
       {"tilted", {0.3, -0.2, 0.93}, {6, 4, -3}},
       {"tilted, across", {0.3, -0.2, 0.93}, {6, 9, 0}},
       {"tilted, along y", {0.5, 0.0, 0.86}, {0, 9, 0}},
+      // Leaning 20 degrees along the move: y rays across the axis (chords, the slab's rows),
+      // x rays along the move, and the covered corner's lower half (bench_cut's along20).
+      {"leaning along x", {0.34202014332566871, 0.0, 0.93969262078590843}, {19.4, 0, 0}},
   };
   auto frame = GridFrame::fit({Vec3(-20), Vec3(40)}, 0.37, Vec3(0.21, 0.5, 0.77), 1u << 30);
   ASSERT_TRUE(frame.ok());
