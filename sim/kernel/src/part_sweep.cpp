@@ -126,13 +126,10 @@ PartSweep::PartSweep(const ConvexPart& part, const Mat3& rotation, const Vec3& f
       const double along = glm::dot(m, axis);
       axis_ = axis;
       slab_lo_ = t->zc - t->r + std::min(0.0, along);
-      // A corner covered above, on a move with an axial part, gives only what its lower half
-      // adds to the union where the closed form takes it (torus_sweep.h); above every pose's
-      // equator a ray meets only upper halves, inside the covering part's sweep.
-      const bool lower = part.covered_above && t->a > 0.0 &&
-                         std::abs(along) > 1e-12 * glm::length(m) &&
-                         TorusSweep::conditioned(glm::transpose(rotation) * m);
-      slab_hi_ = t->zc + (lower ? 0.0 : t->r) + std::max(0.0, along);
+      // Where the closed form gives only what a covered corner's lower half adds to the union
+      // (torus_sweep.h), above every pose's equator a ray meets only upper halves, inside the
+      // covering part's sweep.
+      slab_hi_ = t->zc + (general_.lowerHalfOnly() ? 0.0 : t->r) + std::max(0.0, along);
     }
   }
 

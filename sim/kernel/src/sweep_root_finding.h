@@ -26,6 +26,9 @@ class SweepRootFinder {
   SweepRootFinder(const ConvexPart& part, const Mat3& rotation, const Vec3& from, const Vec3& move,
                   int ray_axis);
 
+  // Whether the part's spans are a covered torus corner's lower half's (torus_sweep.h).
+  bool lowerHalfOnly() const { return torus_ && torus_->lowerHalf(); }
+
   // G at x and its gradient (in the rays' frame).
   // s_hint, when given, carries the minimising s between calls at nearby points: a bracket of
   // +-1e-3 about it is tried first (falling back to [0, 1]), and the new minimiser is left in it.

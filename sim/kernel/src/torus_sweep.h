@@ -61,6 +61,9 @@ class TorusSweep {
   // feature took an end that one did take the other of: the caller then iterates.
   Result span(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint = nullptr) const;
 
+  // Whether spans are cut to the lower half's (covered above, on a move with an axial part).
+  bool lowerHalf() const { return lower_half_; }
+
  private:
   // span() for rays along a move with an axial part (see there).
   Result spanAlong(const Vec3& y0, SweepEnd& lo, SweepEnd& hi, SpanHint* hint) const;
