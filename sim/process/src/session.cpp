@@ -410,7 +410,7 @@ BatchOutcome Session::check(const SampleBatch& batch) {
   return ok;
 }
 
-BatchOutcome Session::apply(const SampleBatch& batch) {
+BatchOutcome Session::apply(const SampleBatch& batch, const BeforeApply& before_apply) {
   const auto t0 = Clock::now();
   if (auto it = sequences_.find(batch.producer_id); it != sequences_.end()) {
     if (batch.sequence <= it->second) {
@@ -431,6 +431,10 @@ BatchOutcome Session::apply(const SampleBatch& batch) {
     }
   }
   BatchOutcome outcome = check(batch);
+  if (outcome.accepted && before_apply) {
+    if (Status s = before_apply(batch); !s)
+      outcome = refused(batch, -1, "batch", s.error().message);
+  }
   if (!outcome.accepted) {
     outcome.version = version_;
     return outcome;

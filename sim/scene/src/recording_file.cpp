@@ -94,13 +94,12 @@ std::string encodeBatchRecord(const SampleBatch& batch) {
   return frameRecord(serializeSampleBatch(batch));
 }
 
-Result<Recording> decodeRecording(std::string_view bytes) {
+Result<RecordingReader> RecordingReader::open(std::string_view bytes) {
   if (!bytes.starts_with(kRecordingMagic)) {
     return Error{"not a dextwin recording: it does not start with \"" +
                  std::string(kRecordingMagic) + "\""};
   }
-  std::size_t at = kRecordingMagic.size();
-  const RecordAt first = recordAt(bytes, at);
+  const RecordAt first = recordAt(bytes, kRecordingMagic.size());
   if (!first.error.empty()) return Error{"the recording's header: " + first.error};
   pb::RecordingHeader header;
   if (!header.ParseFromArray(first.payload.data(), static_cast<int>(first.payload.size()))) {
@@ -113,40 +112,62 @@ Result<Recording> decodeRecording(std::string_view bytes) {
   }
   auto scene = sceneFromProto(header.scene());
   if (!scene) return Error{"the recording's scene: " + scene.error().message};
-  Recording out;
+  RecordingReader reader;
   google::protobuf::util::JsonPrintOptions print;
   print.preserve_proto_field_names = true;
-  (void)google::protobuf::util::MessageToJsonString(header.scene(), &out.scene_json, print);
-  out.scene = std::move(scene).value();
-  out.created_unix_ns = header.created_unix_ns();
-  at += kRecordHeaderBytes + first.payload.size();
-  while (at < bytes.size()) {
-    const RecordAt record = recordAt(bytes, at);
-    std::string error = record.error;
-    if (error.empty()) {
-      auto batch = parseSampleBatch(record.payload);
-      if (batch) {
-        out.batches.push_back(std::move(batch).value());
-        at += kRecordHeaderBytes + record.payload.size();
-        continue;
-      }
-      error = batch.error().message;
+  (void)google::protobuf::util::MessageToJsonString(header.scene(), &reader.scene_json_, print);
+  reader.scene_ = std::move(scene).value();
+  reader.created_unix_ns_ = header.created_unix_ns();
+  reader.bytes_ = bytes;
+  reader.at_ = kRecordingMagic.size() + kRecordHeaderBytes + first.payload.size();
+  return reader;
+}
+
+std::optional<SampleBatch> RecordingReader::next() {
+  if (at_ >= bytes_.size() || !dropped_tail_.empty()) return std::nullopt;
+  const RecordAt record = recordAt(bytes_, at_);
+  std::string error = record.error;
+  if (error.empty()) {
+    auto batch = parseSampleBatch(record.payload);
+    if (batch) {
+      at_ += kRecordHeaderBytes + record.payload.size();
+      ++batches_;
+      return std::move(batch).value();
     }
-    out.dropped_tail = "record " + std::to_string(out.batches.size() + 1) + " at byte " +
-                       std::to_string(at) + ": " + error + "; " +
-                       std::to_string(bytes.size() - at) + " bytes dropped from there";
-    break;
+    error = batch.error().message;
   }
-  out.valid_bytes = at;
+  dropped_tail_ = "record " + std::to_string(batches_ + 1) + " at byte " + std::to_string(at_) +
+                  ": " + error + "; " + std::to_string(bytes_.size() - at_) +
+                  " bytes dropped from there";
+  return std::nullopt;
+}
+
+Result<Recording> decodeRecording(std::string_view bytes) {
+  auto reader = RecordingReader::open(bytes);
+  if (!reader) return reader.error();
+  Recording out;
+  while (auto batch = reader->next()) out.batches.push_back(std::move(*batch));
+  out.scene_json = reader->sceneJson();
+  out.created_unix_ns = reader->createdUnixNs();
+  out.valid_bytes = reader->validBytes();
+  out.dropped_tail = reader->droppedTail();
+  out.scene = std::move(*reader).takeScene();
   return out;
 }
 
-Result<Recording> readRecording(const std::string& path) {
+Result<std::string> readRecordingBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{path + ": cannot open the recording"};
   std::ostringstream text;
   text << in.rdbuf();
-  auto recording = decodeRecording(text.str());
+  if (in.bad()) return Error{path + ": reading failed"};
+  return std::move(text).str();
+}
+
+Result<Recording> readRecording(const std::string& path) {
+  auto bytes = readRecordingBytes(path);
+  if (!bytes) return bytes.error();
+  auto recording = decodeRecording(*bytes);
   if (!recording) return Error{path + ": " + recording.error().message};
   return recording;
 }

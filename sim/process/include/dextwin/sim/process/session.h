@@ -27,6 +27,7 @@
 #include "dextwin/sim/surface/surface_mesher.h"
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -78,8 +79,11 @@ class Session {
   // grinding passes (revolved cuts), broaching strokes. What `dextwin simulate` runs; once.
   Result<CutStats> runProcesses();
 
-  // A batch of live samples (see the file comment).
-  BatchOutcome apply(const SampleBatch& batch);
+  // A batch of live samples (see the file comment). `before_apply`, when set, runs once the batch
+  // is known to be new and valid and before anything changes (a journal writes it there); its
+  // error refuses the batch (field "batch") and nothing is applied.
+  using BeforeApply = std::function<Status(const SampleBatch&)>;
+  BatchOutcome apply(const SampleBatch& batch, const BeforeApply& before_apply = {});
   // Every live path's open chord becomes final and is cut as planned (the end of a stream).
   void finishPaths();
 

@@ -9,6 +9,7 @@
 #include "dextwin/sim/process/scene.h"
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +32,39 @@ Result<std::string> encodeRecordingStart(std::string_view scene_json, std::int64
 // One batch's record.
 std::string encodeBatchRecord(const SampleBatch& batch);
 
+// Reads a recording's records one at a time, from bytes it does not own (they must outlive it):
+// what recovery and replay use so that a long journal is never decoded whole.
+class RecordingReader {
+ public:
+  // The magic and the header. Errors: not a recording (magic), a header that is torn, corrupt or
+  // of another format version, a scene that does not load.
+  static Result<RecordingReader> open(std::string_view bytes);
+
+  const std::string& sceneJson() const { return scene_json_; }  // in the protobuf JSON mapping
+  const Scene& scene() const { return scene_; }
+  Scene takeScene() && { return std::move(scene_); }
+  std::int64_t createdUnixNs() const { return created_unix_ns_; }
+
+  // The next batch; none at the end of the bytes, or at a record that is torn, fails its
+  // checksum or is not a SampleBatch (droppedTail() then says which record, at which byte, why).
+  std::optional<SampleBatch> next();
+  // Where the last whole, valid record read so far ends.
+  std::uint64_t validBytes() const { return at_; }
+  // Empty unless next() stopped at a bad record: "record N at byte B: why; K bytes dropped".
+  const std::string& droppedTail() const { return dropped_tail_; }
+  std::size_t batchesRead() const { return batches_; }
+
+ private:
+  RecordingReader() = default;
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+  std::size_t batches_ = 0;
+  std::string scene_json_;
+  Scene scene_;
+  std::int64_t created_unix_ns_ = 0;
+  std::string dropped_tail_;
+};
+
 struct Recording {
   std::string scene_json;  // the header's scene, in the protobuf JSON mapping
   Scene scene;
@@ -43,10 +77,11 @@ struct Recording {
   std::string dropped_tail;
 };
 
-// The whole file. Errors: not a recording (magic), a header that is torn, corrupt or of another
-// format version, a scene that does not load. A bad record after the header ends the batches
-// there (`dropped_tail` says where and why): what was written before it is kept.
+// The whole file, through RecordingReader (its errors). A bad record after the header ends the
+// batches there (`dropped_tail` says where and why): what was written before it is kept.
 Result<Recording> decodeRecording(std::string_view bytes);
+// The file's bytes (errors name the path).
+Result<std::string> readRecordingBytes(const std::string& path);
 Result<Recording> readRecording(const std::string& path);
 
 // Writes the start and every batch to `path` (replaced). Errors name the path.
