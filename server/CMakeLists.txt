@@ -21,10 +21,12 @@ find_package(OpenSSL REQUIRED)  # Asio's TLS (HTTPS, WSS); gRPC brings its own
 
 add_library(dextwin_server STATIC
   src/access_tokens.cpp
+  src/data_directory.cpp
   src/demo.cpp
   src/frame_header.cpp
   src/grpc_service.cpp
   src/http_server.cpp
+  src/journal.cpp
   src/material_settings.cpp
   src/metrics.cpp
   src/render_service.cpp

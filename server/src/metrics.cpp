@@ -111,7 +111,9 @@ Metrics::Metrics()
       render_seconds(latencyBounds()),
       encode_seconds(latencyBounds()),
       sample_to_frame_seconds(latencyBounds()),
-      apply_seconds(latencyBounds()) {}
+      apply_seconds(latencyBounds()),
+      journal_sync_seconds(latencyBounds()),
+      ack_seconds(latencyBounds()) {}
 
 std::string Metrics::exposition() const {
   std::string out;
@@ -139,6 +141,13 @@ std::string Metrics::exposition() const {
           frames_still.load());
   counter("dextwin_snapshots_total", "Snapshots rendered.", snapshots.load());
   counter("dextwin_http_requests_total", "HTTP requests served.", http_requests.load());
+  counter("dextwin_journal_bytes_total", "Bytes written to the sessions' journals.",
+          journal_bytes.load());
+  counter("dextwin_journal_syncs_total", "fdatasyncs of the sessions' journals.",
+          journal_syncs.load());
+  counter("dextwin_journal_failures_total",
+          "Journal writes or syncs that failed (each refused what it carried).",
+          journal_failures.load());
   help(out, "dextwin_viewers", "gauge", "Viewers connected.");
   line(out, "dextwin_viewers", "", static_cast<double>(viewers.load()));
   help(out, "dextwin_ingest_connections", "gauge", "Ingest WebSocket connections.");
@@ -161,6 +170,9 @@ std::string Metrics::exposition() const {
   histogram("dextwin_apply_seconds", "Time to validate and cut one batch.", apply_seconds);
   histogram("dextwin_remesh_seconds", "Time to re-mesh and publish a session's surface.",
             remesh_seconds);
+  histogram("dextwin_journal_sync_seconds", "Time of one journal fdatasync.", journal_sync_seconds);
+  histogram("dextwin_ack_seconds",
+            "From a batch's arrival to its acknowledgement (durable under --sync).", ack_seconds);
   histogram("dextwin_render_seconds", "Time to draw and read back one frame.", render_seconds);
   histogram("dextwin_encode_seconds", "Time to encode one frame.", encode_seconds);
   histogram("dextwin_sample_to_frame_seconds",

@@ -58,6 +58,13 @@ struct Metrics {
   Histogram encode_seconds;
   Histogram sample_to_frame_seconds;
   Histogram apply_seconds;
+  // The journals (--data): bytes written, fdatasyncs and their durations, failed writes or syncs,
+  // and from a batch's arrival to its acknowledgement once durable.
+  std::atomic<std::uint64_t> journal_bytes{0};
+  std::atomic<std::uint64_t> journal_syncs{0};
+  std::atomic<std::uint64_t> journal_failures{0};
+  Histogram journal_sync_seconds;
+  Histogram ack_seconds;
 
   // Per session: its id, model version and queued batches, asked for at each scrape.
   struct SessionGauge {
