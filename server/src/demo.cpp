@@ -5,6 +5,9 @@
 #include "dextwin/sim/process/recording.h"
 #include "dextwin/sim/scene/scene_load.h"
 
+#include <boost/json/parse.hpp>
+#include <boost/json/serialize.hpp>
+
 namespace dextwin::server {
 namespace {
 
@@ -19,23 +22,27 @@ constexpr double kDemoResolutionMm = 0.25;
 sim::Result<std::unique_ptr<Demo>> Demo::start(SessionRegistry& registry,
                                                std::shared_ptr<spdlog::logger> logger,
                                                std::string id) {
-  auto scene = sim::loadSceneJson(demoSceneJson());
+  boost::json::value json = boost::json::parse(demoSceneJson());
+  json.as_object()["settings"].as_object()["resolution_mm"] = kDemoResolutionMm;
+  std::string scene_json = boost::json::serialize(json);
+  auto scene = sim::loadSceneJson(scene_json);
   if (!scene) return sim::Error{"the demo scene: " + scene.error().message};
-  scene->settings.resolution_mm = kDemoResolutionMm;
   sim::RecordOptions options;
   options.producer_id = "demo";
   auto batches = sim::recordScene(*scene, options);
   if (!batches) return sim::Error{"the demo recording: " + batches.error().message};
   return std::unique_ptr<Demo>(new Demo(registry, std::move(logger), std::move(id),
-                                        std::move(scene).value(), std::move(batches).value()));
+                                        std::move(scene).value(), std::move(scene_json),
+                                        std::move(batches).value()));
 }
 
 Demo::Demo(SessionRegistry& registry, std::shared_ptr<spdlog::logger> logger, std::string id,
-           sim::Scene scene, std::vector<sim::SampleBatch> batches)
+           sim::Scene scene, std::string scene_json, std::vector<sim::SampleBatch> batches)
     : registry_(registry),
       logger_(std::move(logger)),
       id_(std::move(id)),
       scene_(std::move(scene)),
+      scene_json_(std::move(scene_json)),
       batches_(std::move(batches)) {
   thread_ = std::thread([this] { run(); });
 }
@@ -57,7 +64,7 @@ bool Demo::sleepUntil(Clock::time_point when) {
 void Demo::run() {
   for (std::uint64_t round = 1;; ++round) {
     registry_.remove(id_);
-    auto made = registry_.create(id_, scene_);
+    auto made = registry_.create(id_, scene_, scene_json_);
     if (auto* e = std::get_if<ServiceError>(&made)) {
       logger_->error("demo: session {} not made: {}", id_, e->message);
       return;

@@ -27,7 +27,7 @@ class Demo {
 
  private:
   Demo(SessionRegistry& registry, std::shared_ptr<spdlog::logger> logger, std::string id,
-       sim::Scene scene, std::vector<sim::SampleBatch> batches);
+       sim::Scene scene, std::string scene_json, std::vector<sim::SampleBatch> batches);
   void run();
   // Sleeps until `when` or until stopped; false when stopped.
   bool sleepUntil(Clock::time_point when);
@@ -36,6 +36,7 @@ class Demo {
   std::shared_ptr<spdlog::logger> logger_;
   std::string id_;
   sim::Scene scene_;
+  std::string scene_json_;  // what a journal keeps
   std::vector<sim::SampleBatch> batches_;
   std::mutex mutex_;
   std::condition_variable stop_;

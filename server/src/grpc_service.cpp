@@ -4,6 +4,7 @@
 #include "dextwin/sim/scene/scene_load.h"
 #include "dextwin/v1/twin.grpc.pb.h"
 
+#include <google/protobuf/util/json_util.h>
 #include <grpcpp/security/server_credentials.h>
 #include <grpcpp/server.h>
 #include <grpcpp/server_builder.h>
@@ -679,7 +680,11 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
       return refusal(context,
                      {400, "bad_scene", "scene." + m, "scene." + m.substr(0, m.find(':'))});
     }
-    auto made = backend.services.registry.create(request.id(), *scene);
+    std::string scene_json;  // what the journal keeps (the message was valid: it converts)
+    google::protobuf::util::JsonPrintOptions print;
+    print.preserve_proto_field_names = true;
+    (void)google::protobuf::util::MessageToJsonString(request.scene(), &scene_json, print);
+    auto made = backend.services.registry.create(request.id(), *scene, scene_json);
     if (auto* e = std::get_if<ServiceError>(&made)) return refusal(context, *e);
     response = sessionInfo(*std::get<std::shared_ptr<SessionHost>>(made), backend.services.render);
     return grpc::Status::OK;

@@ -826,12 +826,13 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     if (!scene_json || !scene_json->is_object()) {
       return fail({400, "missing_scene", "scene: a dextwin.v1.Scene object is required", "scene"});
     }
-    auto scene = sim::loadSceneJson(boost::json::serialize(*scene_json));
+    const std::string scene_text = boost::json::serialize(*scene_json);
+    auto scene = sim::loadSceneJson(scene_text);
     if (!scene) {
       const std::string& m = scene.error().message;
       return fail({400, "bad_scene", "scene." + m, "scene." + m.substr(0, m.find(':'))});
     }
-    auto made = services.registry.create(id, *scene);
+    auto made = services.registry.create(id, *scene, scene_text);
     if (auto* e = std::get_if<ServiceError>(&made)) return fail(*e);
     const auto& host = std::get<std::shared_ptr<SessionHost>>(made);
     return reply(jsonResponse(

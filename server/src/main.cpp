@@ -83,6 +83,13 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--tls-key", options.tls_key, "Private key (PEM) of --tls-cert")
       ->check(CLI::ExistingFile);
+  app.add_option("--data", options.data_dir,
+                 "Directory of the sessions' journals: what they accepted survives a restart "
+                 "(default: none, memory only)");
+  app.add_option("--sync", options.sync,
+                 "When a batch is acknowledged: batch (after its fdatasync; nothing acknowledged "
+                 "is lost), interval:MS (fdatasync every MS; a power loss loses up to MS), none "
+                 "(the kernel writes back; a power loss loses what it had not)");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   try {
@@ -101,6 +108,9 @@ int main(int argc, char** argv) {
   // With no flags at all, or --demo, the demo runs (DESIGN.md).
   options.demo = !no_demo && (demo || argc == 1);
 
+  // A file-size limit (ulimit -f) makes a journal write fail with EFBIG, refused like a full disk,
+  // instead of killing the process.
+  std::signal(SIGXFSZ, SIG_IGN);
   auto server = dextwin::server::Server::start(options);
   if (!server) {
     std::cerr << "dextwin-server: " << server.error().message << "\n";

@@ -1,6 +1,7 @@
 #include "dextwin/server/server.h"
 
 #include "assets.h"
+#include "data_directory.h"
 #include "demo.h"
 #include "grpc_service.h"
 #include "http_server.h"
@@ -75,10 +76,23 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   registry_options.lod_errors_mm = options.lod_errors_mm;
   registry_options.host.metrics = &impl->metrics;
   registry_options.host.queue_batches = options.session_queue;
+  auto sync = parseSyncPolicy(options.sync);
+  if (!sync) return sync.error();
+  registry_options.sync = *sync;
   impl->registry = std::make_unique<SessionRegistry>(
       registry_options, [render](const std::shared_ptr<SessionHost>&) { render->wake(); },
       [render](const std::shared_ptr<SessionHost>& host) { render->forget(host); });
   SessionRegistry* registry = impl->registry.get();
+  if (!options.data_dir.empty()) {
+    auto data = DataDirectory::open(options.data_dir);
+    if (!data) return data.error();
+    const std::size_t n = registry->recover(std::move(data).value());
+    impl->logger->info("--data {}: {} sessions to recover; journals synced per --sync {}",
+                       options.data_dir.string(), n, describe(*sync));
+  } else {
+    impl->logger->info(
+        "no --data: sessions are not journaled (what they accepted lives in memory)");
+  }
   impl->metrics.sessions = [registry] {
     std::vector<Metrics::SessionGauge> out;
     for (const auto& host : registry->list()) {
@@ -94,7 +108,8 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   http_options.tls = *tls;
   auto http = HttpServer::create(
       http_options, HttpServices{*impl->registry, *impl->render, impl->metrics, impl->logger,
-                                 std::string(indexHtml()), [] { return true; }, &impl->tokens});
+                                 std::string(indexHtml()),
+                                 [registry] { return !registry->recovering(); }, &impl->tokens});
   if (!http) return http.error();
   impl->http = std::move(http).value();
   impl->http->start();

@@ -1,17 +1,30 @@
 #include "session_host.h"
 
+#include "dextwin/sim/scene/recording_file.h"
+
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <utility>
 
 namespace dextwin::server {
 
+namespace {
+
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+}  // namespace
+
 SessionHost::SessionHost(std::string id, sim::Scene scene, sim::Session session,
-                         const HostOptions& options)
+                         const HostOptions& options, HostJournal journal)
     : id_(std::move(id)),
       scene_(std::move(scene)),
       options_(options),
       session_(std::move(session)),
+      journal_(std::move(journal)),
+      recovered_(journal_.recovered == nullptr),
       state_(std::make_shared<const SessionState>(
           SessionState{0,
                        0,
@@ -36,7 +49,21 @@ void SessionHost::stop() {
     stopping_ = true;
   }
   changed_.notify_all();
-  if (writer_.joinable() && writer_.get_id() != std::this_thread::get_id()) writer_.join();
+  if (writer_.joinable() && writer_.get_id() != std::this_thread::get_id()) {
+    writer_.join();
+    if (journal_.open) journal_.open->close();  // the acks it still owes go out
+  }
+}
+
+sim::Status SessionHost::deleteJournal() {
+  stop();
+  if (journal_.open) return journal_.open->remove();
+  if (!journal_.path.empty()) {  // recovered, but not reopened
+    std::error_code ec;
+    std::filesystem::remove(journal_.path, ec);
+    if (ec) return sim::Error{journal_.path.string() + ": cannot delete: " + ec.message()};
+  }
+  return {};
 }
 
 bool SessionHost::stopped() const {
@@ -131,6 +158,92 @@ void SessionHost::publish(Clock::time_point last_arrival, std::uint64_t last_seq
   if (listener) listener();
 }
 
+bool SessionHost::applyBatch(Item& item) {
+  Journal* journal = journal_.open.get();
+  sim::BatchOutcome outcome;
+  if (journal_error_) {
+    outcome.sequence = item.batch.sequence;
+    outcome.field = "batch";
+    outcome.reason = *journal_error_;
+    outcome.version = session_.version();
+  } else if (journal) {
+    outcome = session_.apply(item.batch, [journal](const sim::SampleBatch& batch) {
+      return journal->append(sim::encodeBatchRecord(batch));
+    });
+  } else {
+    outcome = session_.apply(item.batch);
+  }
+  Metrics* metrics = options_.metrics;
+  if (metrics) metrics->count(outcome);
+  const bool applied = outcome.accepted && !outcome.duplicate;
+  if (journal && outcome.accepted) {
+    // A duplicate waits too: the record it repeats may still be on its way to the disk.
+    journal->whenDurable([done = std::move(item.done), outcome, metrics,
+                          arrival = item.arrival](const sim::Status& durable) {
+      sim::BatchOutcome o = outcome;
+      if (!durable) {
+        o.accepted = false;
+        o.duplicate = false;
+        o.field = "batch";
+        o.reason = "not durable: " + durable.error().message;
+      }
+      if (metrics) metrics->ack_seconds.observe(secondsSince(arrival));
+      if (done) done(o);
+    });
+  } else {
+    if (metrics) metrics->ack_seconds.observe(secondsSince(item.arrival));
+    if (item.done) item.done(outcome);
+  }
+  return applied;
+}
+
+void SessionHost::replayJournal() {
+  const auto t0 = Clock::now();
+  const std::string& path = journal_.path.string();
+  // The registry opened the header before it made this host.
+  auto reader = sim::RecordingReader::open(*journal_.recovered);
+  if (!reader) {
+    journal_error_ = path + ": " + reader.error().message + ": the session takes no batches";
+    spdlog::error("session {}: {}", id_, *journal_error_);
+    journal_.recovered.reset();
+    recovered_ = true;
+    return;
+  }
+  std::uint64_t samples = 0;
+  std::size_t refused = 0;
+  while (auto batch = reader->next()) {
+    if (stopped()) return;
+    const sim::BatchOutcome o = session_.apply(*batch);
+    samples += batch->trajectory.size();
+    // A journal holds only batches its session accepted, and the model is a function of them:
+    // a refusal here means the journal is not this build's or the engine changed.
+    if (!o.accepted && refused++ == 0) {
+      spdlog::error("session {}: {}: record {} is refused on replay ({}: {}); skipped", id_, path,
+                    reader->batchesRead(), o.field, o.reason);
+    }
+  }
+  if (!reader->droppedTail().empty()) {
+    spdlog::warn("session {}: {}: {}", id_, path, reader->droppedTail());
+  }
+  auto reopened =
+      Journal::reopen(journal_.path, reader->validBytes(), journal_.policy, options_.metrics);
+  if (reopened) {
+    journal_.open = std::move(reopened).value();
+  } else {
+    journal_error_ = reopened.error().message + ": the session takes no batches";
+    spdlog::error("session {}: {}", id_, *journal_error_);
+  }
+  const double seconds = secondsSince(t0);
+  spdlog::info(
+      "session {}: recovered {} batches ({} samples, {} bytes) from {} in {:.3f} s ({:.0f} "
+      "samples/s){}",
+      id_, reader->batchesRead(), samples, reader->validBytes(), path, seconds,
+      seconds > 0 ? static_cast<double>(samples) / seconds : 0.0,
+      refused ? ", " + std::to_string(refused) + " refused" : std::string());
+  journal_.recovered.reset();
+  recovered_ = true;
+}
+
 void SessionHost::run() {
   // What the renderer needs before the first frame: the patches of the scene's processes.
   if (auto analyses = sim::analyzeProcesses(scene_); analyses) {
@@ -139,10 +252,17 @@ void SessionHost::run() {
   } else {
     spdlog::warn("session {}: no micro-topography: {}", id_, analyses.error().message);
   }
-  publish({}, 0);
+  std::uint64_t last_sequence = 0;
+  if (journal_.recovered) {
+    replayJournal();
+    if (!recovered_) return;  // stopped meanwhile
+    for (const auto& [producer, sequence] : session_.producerSequences()) {
+      last_sequence = std::max(last_sequence, sequence);
+    }
+  }
+  publish({}, last_sequence);
   Clock::time_point last_mesh = Clock::now();
   Clock::time_point last_arrival{};
-  std::uint64_t last_sequence = 0;
   bool unpublished = false;
   for (;;) {
     Item item;
@@ -170,14 +290,11 @@ void SessionHost::run() {
       item.task(session_);
       continue;
     }
-    const sim::BatchOutcome outcome = session_.apply(item.batch);
-    if (options_.metrics) options_.metrics->count(outcome);
-    if (outcome.accepted && !outcome.duplicate) {
+    if (applyBatch(item)) {
       last_arrival = item.arrival;
       last_sequence = item.batch.sequence;
       unpublished = true;
     }
-    if (item.done) item.done(outcome);
     if (unpublished && Clock::now() - last_mesh >= options_.mesh_interval) {
       publish(last_arrival, last_sequence);
       last_mesh = Clock::now();

@@ -3,10 +3,17 @@
 // renderer and the HTTP/gRPC handlers. Internal to dextwin_server.
 //
 // Backpressure, not loss: submit() refuses a batch when the queue is full (the caller stops
-// reading from its producer and retries), and never drops one it accepted. Every callback runs on
-// the writer thread; callers post what they need back to their own executor.
+// reading from its producer and retries), and never drops one it accepted. With a journal a new
+// batch's record is written before the batch is applied, and its `done` runs once the record is
+// durable (journal.h); a duplicate's once everything before it is. Callbacks run on the writer or
+// the journal's sync thread; callers post what they need back to their own executor.
+//
+// A recovered session first replays its journal's records on the writer (recovered() is false
+// until then, and what is submitted meanwhile waits in the queue), cuts off a torn or corrupt
+// tail (logged with its byte offset) and appends after the last whole record.
 #pragma once
 
+#include "journal.h"
 #include "material_settings.h"
 #include "metrics.h"
 
@@ -14,6 +21,7 @@
 #include "dextwin/sim/process/figures.h"
 #include "dextwin/sim/process/session.h"
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -50,6 +58,15 @@ struct HostOptions {
   Metrics* metrics = nullptr;  // re-mesh durations go here when set
 };
 
+// A session's journal: none, a new one (made by the registry), or one to recover.
+struct HostJournal {
+  std::unique_ptr<Journal> open;  // a new session's journal
+  // A recovered session's: the journal's bytes (replayed first), its path and sync policy.
+  std::shared_ptr<const std::string> recovered;
+  std::filesystem::path path;
+  SyncPolicy policy;
+};
+
 class SessionHost {
  public:
   using Done = std::function<void(const sim::BatchOutcome&)>;
@@ -57,13 +74,18 @@ class SessionHost {
 
   // Starts the writer; it computes the scene's process analyses (for the renderer's patches),
   // meshes the stock and publishes the first state.
-  SessionHost(std::string id, sim::Scene scene, sim::Session session, const HostOptions& options);
+  SessionHost(std::string id, sim::Scene scene, sim::Session session, const HostOptions& options,
+              HostJournal journal = {});
   ~SessionHost();  // stop()
   // Finishes what is queued and joins the writer; later submits are refused (stopped() tells
   // why). The registry calls it when the session is deleted, so that the last reference, which
   // a callback on the writer may hold, never has to join the writer from the writer itself.
   void stop();
   bool stopped() const;
+  // stop(), then the journal closed and its file deleted (the session was deleted).
+  sim::Status deleteJournal();
+  // False while a recovered session still replays its journal.
+  bool recovered() const { return recovered_.load(); }
   SessionHost(const SessionHost&) = delete;
   SessionHost& operator=(const SessionHost&) = delete;
 
@@ -105,12 +127,20 @@ class SessionHost {
     Task task;  // set: a task, not a batch
   };
   void run();
+  // A recovered journal's records applied in order; the journal reopened after the last whole one.
+  void replayJournal();
+  // What the writer does with a batch: applied (its record written first) and acknowledged (once
+  // durable). True when it changed the model.
+  bool applyBatch(Item& item);
   void publish(Clock::time_point last_arrival, std::uint64_t last_sequence);
 
   const std::string id_;
   const sim::Scene scene_;
   const HostOptions options_;
-  sim::Session session_;  // the writer's alone
+  sim::Session session_;                      // the writer's alone
+  HostJournal journal_;                       // the writer's alone, then stop()'s
+  std::optional<std::string> journal_error_;  // a recovered journal that cannot be reopened
+  std::atomic<bool> recovered_{true};
   // The pristine lattice's chunk figures for the removed volume; figures() runs on the writer.
   mutable sim::PristineChunkCache pristine_chunks_;
 

@@ -39,6 +39,12 @@ struct ServerOptions {
   // PEM files: with both, HTTP and WebSockets are HTTPS and WSS only, and gRPC uses TLS.
   std::filesystem::path tls_cert;
   std::filesystem::path tls_key;
+  // The sessions' journals (one per session, DESIGN.md "Durability"); "": none, sessions live in
+  // memory only. At start every journal there becomes its session again before /readyz says so.
+  std::filesystem::path data_dir;
+  // When a journal's record counts as durable (and a batch is acknowledged): "batch" (after its
+  // fdatasync, group commit), "interval:MS" or "none" (when written; see journal.h).
+  std::string sync = "batch";
   std::shared_ptr<spdlog::logger> logger;  // null: spdlog's default logger
 };
 
