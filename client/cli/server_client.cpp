@@ -73,6 +73,9 @@ ClientError connectTo(net::io_context& io, beast::tcp_stream& stream, const Serv
     return {"cannot reach dextwin-server at " + url.host + ":" + url.port + ": " + ec.message(),
             true};
   }
+  // Without Nagle: a WebSocket message goes out in more than one write (header, payload), and a
+  // batch held back until the server's delayed ACK (40 ms on Linux) is a batch acknowledged late.
+  stream.socket().set_option(tcp::no_delay(true), ec);
   return {};
 }
 
