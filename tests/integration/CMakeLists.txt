@@ -46,14 +46,16 @@ add_dependencies(server_tls_tests dextwin-server dextwin)
 gtest_discover_tests(server_tls_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "integration;server" TIMEOUT 300)
 
-# --data: the journal through restarts, kill -9 while streaming, a damaged tail, a full disk.
+# --data: the journal through restarts, kill -9 while streaming, a damaged tail, a full disk;
+# every standard recording replayed at two speeds and recovered.
 add_executable(server_journal_tests server_journal_test.cpp)
 target_include_directories(server_journal_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(server_journal_tests PRIVATE dextwin_server_client dextwin_sim_scene
                       dextwin_sim_process GTest::gtest_main Boost::json dextwin_warnings)
 target_compile_definitions(server_journal_tests PRIVATE
   DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_CLI="$<TARGET_FILE:dextwin>"
   DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
-add_dependencies(server_journal_tests dextwin-server)
+add_dependencies(server_journal_tests dextwin-server dextwin)
 gtest_discover_tests(server_journal_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "integration;server" TIMEOUT 400)

@@ -293,6 +293,57 @@ TEST_F(ServerJournal, ARestartBringsBackEverySessionToTheLastBit) {
             (offlineFigures("scallops", scallops)));
 }
 
+TEST_F(ServerJournal, EveryStandardRecordingReplaysToOneModelAtAnySpeedAndAfterARestart) {
+  // `dextwin record` and `dextwin replay` as a user runs them: each standard scene with a
+  // recording (broaching has none: its teeth's strokes are not samples of one tool) replayed as
+  // fast as the server takes it and at 40 times machine speed, into two sessions of one server.
+  const std::vector<std::string> scenes{"pocket", "scallops", "turning", "grinding"};
+  start();
+  for (const std::string& name : scenes) {
+    const fs::path scene = dir_ / (name + ".json");
+    std::ofstream(scene) << sceneJson(name);
+    const fs::path recording = dir_ / (name + ".dxr");
+    ASSERT_EQ(std::system((std::string(DEXTWIN_CLI) + " record " + scene.string() + " --out " +
+                           recording.string() + " > /dev/null")
+                              .c_str()),
+              0);
+    for (const char* speed : {"max", "40"}) {
+      const std::string command = std::string(DEXTWIN_CLI) + " replay " + recording.string() +
+                                  " --server http://127.0.0.1:" + url_.port + " --session " +
+                                  name + "-" + speed + " --speed " + speed + " > /dev/null";
+      ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    }
+  }
+  const auto snapshot = [&](const std::string& id) {
+    const std::uint64_t version = info(id).at("version").to_number<std::uint64_t>();
+    const cli::HttpReply png = request("GET", "/api/v1/sessions/" + id +
+                                                  "/snapshot?width=320&height=180&min_version=" +
+                                                  std::to_string(version));
+    EXPECT_EQ(png.status, 200) << png.body;
+    return png.body;
+  };
+  std::map<std::string, std::string> figures_of, image_of;
+  for (const std::string& name : scenes) {
+    figures_of[name] = figures(name + "-max");
+    image_of[name] = snapshot(name + "-max");
+    EXPECT_EQ(figures(name + "-40"), figures_of[name]) << name;
+    EXPECT_EQ(snapshot(name + "-40"), image_of[name]) << name << ": the snapshot's bytes";
+    auto batches = sim::readRecording((dir_ / (name + ".dxr")).string());
+    ASSERT_TRUE(batches) << batches.error().message;
+    EXPECT_EQ(offlineFigures(name, batches->batches), figures_of[name]) << name;
+  }
+  ::kill(server_->pid(), SIGKILL);
+  server_->stop();
+  start();
+  for (const std::string& name : scenes) {
+    for (const char* speed : {"max", "40"}) {
+      const std::string id = name + "-" + speed;
+      EXPECT_EQ(figures(id), figures_of[name]) << id << " after kill -9";
+      EXPECT_EQ(snapshot(id), image_of[name]) << id << ": the snapshot's bytes after kill -9";
+    }
+  }
+}
+
 TEST_F(ServerJournal, KillNineWhileStreamingLosesAndDoublesNothingAcknowledged) {
   // The pocket at 2 kHz (16.8 s at machine speed), the server killed at random points at least 50
   // times on the way; after each restart the producer resumes after its last acknowledgement.
