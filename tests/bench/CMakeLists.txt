@@ -38,3 +38,14 @@ target_compile_definitions(bench_service PRIVATE
   DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
   DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 add_dependencies(bench_service dextwin-server)
+
+# Durability: acknowledgement latency and ingest with and without sync (a real dextwin-server with
+# --data), and recovery of a 10-minute pocket journal through the server's registry.
+add_executable(bench_journal bench_journal.cpp)
+target_link_libraries(bench_journal PRIVATE dextwin_server_client dextwin_server_internals
+                      dextwin_sim_scene benchmark::benchmark Boost::json dextwin_warnings)
+target_include_directories(bench_journal PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(bench_journal PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(bench_journal dextwin-server)
