@@ -206,7 +206,6 @@ void SessionHost::replayJournal() {
     journal_error_ = path + ": " + reader.error().message + ": the session takes no batches";
     spdlog::error("session {}: {}", id_, *journal_error_);
     journal_.recovered.reset();
-    recovered_ = true;
     return;
   }
   std::uint64_t samples = 0;
@@ -241,7 +240,6 @@ void SessionHost::replayJournal() {
       seconds > 0 ? static_cast<double>(samples) / seconds : 0.0,
       refused ? ", " + std::to_string(refused) + " refused" : std::string());
   journal_.recovered.reset();
-  recovered_ = true;
 }
 
 void SessionHost::run() {
@@ -255,12 +253,13 @@ void SessionHost::run() {
   std::uint64_t last_sequence = 0;
   if (journal_.recovered) {
     replayJournal();
-    if (!recovered_) return;  // stopped meanwhile
+    if (journal_.recovered) return;  // stopped meanwhile
     for (const auto& [producer, sequence] : session_.producerSequences()) {
       last_sequence = std::max(last_sequence, sequence);
     }
   }
   publish({}, last_sequence);
+  recovered_ = true;  // (after the publish: what /readyz promises is what readers see)
   Clock::time_point last_mesh = Clock::now();
   Clock::time_point last_arrival{};
   bool unpublished = false;

@@ -66,12 +66,19 @@ std::vector<sim::SampleBatch> recorded(const std::string& scene_name) {
 // text is equal bits. (Boost.JSON 1.81's parser rounds some numbers by an ulp, so the figures
 // are compared as text, not parsed.)
 std::string modelFigures(const std::string& text) {
-  static const std::vector<std::string> keys{
-      "removed_volume_mm3", "final_volume_mm3",     "dexel_mean_removed_mm3",
-      "removed_error_bound_mm3", "removed_volume_by_grid_mm3", "final_volume_by_grid_mm3",
-      "dexels",             "intervals",            "stored_intervals",
-      "cut",                "surface_area_mm2",     "trajectory_samples",
-      "version"};
+  static const std::vector<std::string> keys{"removed_volume_mm3",
+                                             "final_volume_mm3",
+                                             "dexel_mean_removed_mm3",
+                                             "removed_error_bound_mm3",
+                                             "removed_volume_by_grid_mm3",
+                                             "final_volume_by_grid_mm3",
+                                             "dexels",
+                                             "intervals",
+                                             "stored_intervals",
+                                             "cut",
+                                             "surface_area_mm2",
+                                             "trajectory_samples",
+                                             "version"};
   std::string out;
   for (const std::string& key : keys) {
     // The value after "key": a number, or an object or array without nesting of its own kind.
@@ -98,10 +105,9 @@ std::string offlineFigures(const std::string& scene_name,
   session->updateMesh();
   auto analyses = sim::analyzeProcesses(*scene);
   sim::PristineChunkCache cache;
-  boost::json::object f =
-      sim::figures(*scene, session->simulation(), nullptr,
-                   analyses ? *analyses : sim::ProcessAnalyses{}, 1, sim::FigureTimings{},
-                   session->snapshot().get(), &cache);
+  boost::json::object f = sim::figures(*scene, session->simulation(), nullptr,
+                                       analyses ? *analyses : sim::ProcessAnalyses{}, 1,
+                                       sim::FigureTimings{}, session->snapshot().get(), &cache);
   f["trajectory_samples"] = session->trajectorySamples();
   f["version"] = session->version();
   return modelFigures(boost::json::serialize(f));
@@ -147,10 +153,8 @@ class ServerJournal : public ::testing::Test {
     const std::string binary = args.front();
     args.erase(args.begin());
     server_.reset();
-    server_ = std::make_unique<test::ServerProcess>(binary, args,
-                                                    (dir_ / ("server-" + std::to_string(++starts_) +
-                                                             ".log"))
-                                                        .string());
+    server_ = std::make_unique<test::ServerProcess>(
+        binary, args, (dir_ / ("server-" + std::to_string(++starts_) + ".log")).string());
     url_.host = "127.0.0.1";
     url_.port = std::to_string(server_->httpPort());
     const auto deadline = Clock::now() + 60s;
@@ -204,7 +208,8 @@ class ServerJournal : public ::testing::Test {
     auto ingest = cli::IngestStream::open(url_, id, 5s);
     if (!ingest.ok()) return out;
     const Clock::time_point t0 = Clock::now();
-    const std::int64_t first_ns = from < batches.size() ? batches[from].trajectory.back().time_ns : 0;
+    const std::int64_t first_ns =
+        from < batches.size() ? batches[from].trajectory.back().time_ns : 0;
     for (std::size_t i = from; i < batches.size(); ++i) {
       if (paced) {
         std::this_thread::sleep_until(
@@ -269,8 +274,7 @@ TEST_F(ServerJournal, ARestartBringsBackEverySessionToTheLastBit) {
     }
     start();
     for (const std::string id : {"pocket", "scallops"}) {
-      EXPECT_EQ((figures(id)), before[id])
-          << id << " after restart " << restart;
+      EXPECT_EQ((figures(id)), before[id]) << id << " after restart " << restart;
       const std::uint64_t version = info(id).at("version").to_number<std::uint64_t>();
       const cli::HttpReply png =
           request("GET", "/api/v1/sessions/" + id + snapshot_query + std::to_string(version));
@@ -287,10 +291,8 @@ TEST_F(ServerJournal, ARestartBringsBackEverySessionToTheLastBit) {
   EXPECT_EQ(again.duplicates, pocket.size());
   EXPECT_EQ(again.accepted, 0u);
   // And the offline engine on the same batches gives the same figures, to the last bit.
-  EXPECT_EQ((figures("pocket")),
-            (offlineFigures("pocket", pocket)));
-  EXPECT_EQ((figures("scallops")),
-            (offlineFigures("scallops", scallops)));
+  EXPECT_EQ((figures("pocket")), (offlineFigures("pocket", pocket)));
+  EXPECT_EQ((figures("scallops")), (offlineFigures("scallops", scallops)));
 }
 
 TEST_F(ServerJournal, EveryStandardRecordingReplaysToOneModelAtAnySpeedAndAfterARestart) {
@@ -309,16 +311,16 @@ TEST_F(ServerJournal, EveryStandardRecordingReplaysToOneModelAtAnySpeedAndAfterA
               0);
     for (const char* speed : {"max", "40"}) {
       const std::string command = std::string(DEXTWIN_CLI) + " replay " + recording.string() +
-                                  " --server http://127.0.0.1:" + url_.port + " --session " +
-                                  name + "-" + speed + " --speed " + speed + " > /dev/null";
+                                  " --server http://127.0.0.1:" + url_.port + " --session " + name +
+                                  "-" + speed + " --speed " + speed + " > /dev/null";
       ASSERT_EQ(std::system(command.c_str()), 0) << command;
     }
   }
   const auto snapshot = [&](const std::string& id) {
     const std::uint64_t version = info(id).at("version").to_number<std::uint64_t>();
-    const cli::HttpReply png = request("GET", "/api/v1/sessions/" + id +
-                                                  "/snapshot?width=320&height=180&min_version=" +
-                                                  std::to_string(version));
+    const cli::HttpReply png =
+        request("GET", "/api/v1/sessions/" + id +
+                           "/snapshot?width=320&height=180&min_version=" + std::to_string(version));
     EXPECT_EQ(png.status, 200) << png.body;
     return png.body;
   };
@@ -402,8 +404,7 @@ TEST_F(ServerJournal, KillNineWhileStreamingLosesAndDoublesNothingAcknowledged) 
   std::cout << "[ kill -9 ] " << kills << " kills while streaming " << pocket.size()
             << " batches at 2 kHz; " << duplicates
             << " batches resent after a kill were acknowledged as held\n";
-  EXPECT_EQ((figures("pocket")),
-            (offlineFigures("pocket", pocket)));
+  EXPECT_EQ((figures("pocket")), (offlineFigures("pocket", pocket)));
 }
 
 TEST_F(ServerJournal, APowerLossKeepsExactlyTheWholeRecordsBeforeTheDamage) {
@@ -454,8 +455,7 @@ TEST_F(ServerJournal, APowerLossKeepsExactlyTheWholeRecordsBeforeTheDamage) {
         << "the resumed journal holds the same records";
   }
   start();
-  EXPECT_EQ((figures("pocket")),
-            (offlineFigures("pocket", pocket)));
+  EXPECT_EQ((figures("pocket")), (offlineFigures("pocket", pocket)));
 }
 
 TEST_F(ServerJournal, AFullDiskRefusesBatchesByNameAndTheSessionGoesOnServing) {
@@ -485,8 +485,7 @@ TEST_F(ServerJournal, AFullDiskRefusesBatchesByNameAndTheSessionGoesOnServing) {
   EXPECT_EQ(info("pocket").at("last_sequence").to_number<std::uint64_t>(), s.acked);
   const Streamed rest = stream("pocket", pocket, after(s.acked), false);
   EXPECT_EQ(rest.refused, 0u) << rest.first_refusal;
-  EXPECT_EQ((figures("pocket")),
-            (offlineFigures("pocket", pocket)));
+  EXPECT_EQ((figures("pocket")), (offlineFigures("pocket", pocket)));
 }
 
 TEST_F(ServerJournal, OneServerPerDirectoryAndADeletedSessionTakesItsJournal) {
