@@ -196,6 +196,10 @@ struct HttpServer::Impl {
   HttpServices services;
   net::io_context ioc{std::max(1, options.threads)};
   tcp::acceptor acceptor{ioc};
+  // After a failed accept (out of file descriptors: the connection stays queued, so accepting
+  // again at once would fail again at once), the next waits a little.
+  net::steady_timer accept_pause{ioc};
+  std::uint64_t accept_failures = 0;
   std::optional<net::ssl::context> tls;  // set: every connection speaks TLS (HTTPS, WSS)
   std::vector<std::thread> threads;
 
@@ -657,9 +661,20 @@ void TlsDetector::detected(beast::error_code ec, bool tls) {
 void HttpServer::Impl::accept() {
   acceptor.async_accept(net::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted) return;
-    if (!ec && tls) {
+    if (ec) {
+      if (accept_failures++ % 1000 == 0) {
+        services.logger->warn("accepting a connection failed ({} times so far): {}",
+                              accept_failures, ec.message());
+      }
+      accept_pause.expires_after(std::chrono::milliseconds(20));
+      accept_pause.async_wait([this](beast::error_code e) {
+        if (!e) accept();
+      });
+      return;
+    }
+    if (tls) {
       std::make_shared<TlsDetector>(std::move(socket), *this)->run();
-    } else if (!ec) {
+    } else {
       std::make_shared<HttpConnection<PlainStream>>(PlainStream(std::move(socket)),
                                                     beast::flat_buffer(), *this)
           ->run();
