@@ -16,7 +16,11 @@
 #include "dextwin/sim/scene/scene_load.h"
 #include "server_process.h"
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <boost/json/parse.hpp>
 #include <boost/json/serialize.hpp>
 
@@ -120,6 +124,47 @@ std::uint64_t samplesUpTo(const std::vector<sim::SampleBatch>& batches, std::uin
   }
   return n;
 }
+
+// A TCP connection of the test's own (the file descriptor closed when it goes).
+class RawConnection {
+ public:
+  explicit RawConnection(std::uint16_t port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(port);
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    connected_ =
+        fd_ >= 0 && ::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) == 0;
+  }
+  ~RawConnection() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+  bool connected() const { return connected_; }
+  bool send(const std::string& bytes) {
+    return ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) ==
+           static_cast<ssize_t>(bytes.size());
+  }
+  // What arrives within `timeout` (up to the first `\r\n\r\n` when `headers`).
+  std::string receive(std::chrono::milliseconds timeout) {
+    timeval tv{static_cast<time_t>(timeout.count() / 1000),
+               static_cast<suseconds_t>(timeout.count() % 1000 * 1000)};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    std::string out;
+    char buffer[4096];
+    while (out.find("\r\n\r\n") == std::string::npos) {
+      const ssize_t n = ::recv(fd_, buffer, sizeof buffer, 0);
+      if (n <= 0) break;
+      out.append(buffer, static_cast<std::size_t>(n));
+    }
+    return out;
+  }
+
+ private:
+  int fd_ = -1;
+  bool connected_ = false;
+};
 
 class ServerJournal : public ::testing::Test {
  protected:
@@ -486,6 +531,89 @@ TEST_F(ServerJournal, AFullDiskRefusesBatchesByNameAndTheSessionGoesOnServing) {
   const Streamed rest = stream("pocket", pocket, after(s.acked), false);
   EXPECT_EQ(rest.refused, 0u) << rest.first_refusal;
   EXPECT_EQ((figures("pocket")), (offlineFigures("pocket", pocket)));
+}
+
+TEST_F(ServerJournal, OtherSessionsGoOnThroughAbuse) {
+  // One machine streams the pocket at 2 kHz while others misbehave: a producer that disconnects
+  // in the middle of a batch, a client that opens 1 000 connections to a server that may hold 256
+  // file descriptors, a batch of the largest size allowed. The machine's every batch is
+  // acknowledged, and the server serves as before once the abuse ends.
+  rlimit files{};
+  getrlimit(RLIMIT_NOFILE, &files);
+  if (files.rlim_cur < 1200 && files.rlim_max >= 1200) {
+    files.rlim_cur = 1200;  // this test's own 1 000 connections
+    setrlimit(RLIMIT_NOFILE, &files);
+  }
+  ASSERT_GE(files.rlim_cur, 1200u) << "the test needs 1 200 file descriptors";
+  const auto pocket = recorded("pocket");
+  start({"/usr/bin/prlimit", "--nofile=256", "--"});
+  makeSession("steady", "pocket");
+  makeSession("big", "pocket");
+  std::vector<sim::SampleBatch> first(pocket.begin(), pocket.begin() + 100);  // 5 s
+  Streamed steady;
+  std::thread machine([&] { steady = stream("steady", first, 0, true); });
+
+  {  // A producer that sends half a batch and goes.
+    RawConnection c(server_->httpPort());
+    ASSERT_TRUE(c.connected());
+    ASSERT_TRUE(
+        c.send("GET /ws/ingest?session=big HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+               "Upgrade: websocket\r\nConnection: Upgrade\r\n"
+               "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+               "Sec-WebSocket-Version: 13\r\n\r\n"));
+    EXPECT_NE(c.receive(5s).find("101 Switching Protocols"), std::string::npos);
+    const std::string batch = sim::serializeSampleBatch(pocket[0]);
+    ASSERT_GT(batch.size(), 2000u);
+    std::string frame{'\x82',
+                      '\xFE',
+                      static_cast<char>(batch.size() >> 8),
+                      static_cast<char>(batch.size() & 0xFF),
+                      '\x01',
+                      '\x02',
+                      '\x03',
+                      '\x04'};
+    for (std::size_t i = 0; i < 1000; ++i)
+      frame += static_cast<char>(batch[i] ^ "\x01\x02\x03\x04"[i % 4]);
+    ASSERT_TRUE(c.send(frame));
+  }
+  {  // 1 000 connections at once, every other one sending garbage, held for a second.
+    std::vector<std::unique_ptr<RawConnection>> crowd;
+    for (int i = 0; i < 1000; ++i) {
+      crowd.push_back(std::make_unique<RawConnection>(server_->httpPort()));
+      if (i % 2 == 1 && crowd.back()->connected())
+        (void)crowd.back()->send("\x16\x03garbage\r\n\r\n");
+    }
+    std::this_thread::sleep_for(1s);
+  }
+  // The largest batch allowed: a million samples (of the air above the stock: nothing to cut).
+  sim::SampleBatch largest;
+  largest.producer_id = "big";
+  largest.sequence = 1;
+  for (std::size_t i = 0; i < sim::kMaxBatchTrajectorySamples; ++i) {
+    sim::TrajectorySample sample;
+    sample.time_ns = static_cast<std::int64_t>(i) * 500'000;
+    sample.tool_id = 1;
+    sample.position_mm = {50.0 + 40.0 * std::sin(1e-4 * static_cast<double>(i)), 50.0, 80.0};
+    largest.trajectory.push_back(sample);
+  }
+  const Streamed big = stream("big", {largest}, 0, false);
+  EXPECT_EQ(big.accepted, 1u) << big.first_refusal;
+  machine.join();
+  EXPECT_EQ(steady.acked, first.back().sequence) << steady.first_refusal;
+  EXPECT_EQ(steady.refused, 0u) << steady.first_refusal;
+  // It ran out of file descriptors on the way (and waited instead of spinning).
+  EXPECT_NE(server_->log().find("accepting a connection failed"), std::string::npos);
+  // Served as before: a request, a new session, the figures of the one that went on.
+  EXPECT_EQ(request("GET", "/healthz").status, 200);
+  makeSession("after", "pocket");
+  EXPECT_EQ(info("steady").at("last_sequence").to_number<std::uint64_t>(), first.back().sequence);
+  EXPECT_EQ(info("big").at("trajectory_samples").to_number<std::uint64_t>(),
+            sim::kMaxBatchTrajectorySamples);
+  // And the largest batch is in the journal: it comes back after a restart.
+  server_->stop();
+  start();
+  EXPECT_EQ(info("big").at("trajectory_samples").to_number<std::uint64_t>(),
+            sim::kMaxBatchTrajectorySamples);
 }
 
 TEST_F(ServerJournal, OneServerPerDirectoryAndADeletedSessionTakesItsJournal) {
