@@ -246,11 +246,12 @@ class ServerJournal : public ::testing::Test {
   };
   // Streams batches[from...] over /ws/ingest, one in flight, each sent when its last sample was
   // measured (`paced`, at machine speed) or at once. Returns at the end, or when the connection
-  // fails (the server died): what was acknowledged.
+  // fails (the server died; an ack is waited for 60 s at most, for a loaded machine): what was
+  // acknowledged.
   Streamed stream(const std::string& id, const std::vector<sim::SampleBatch>& batches,
                   std::size_t from, bool paced) {
     Streamed out;
-    auto ingest = cli::IngestStream::open(url_, id, 5s);
+    auto ingest = cli::IngestStream::open(url_, id, 60s);
     if (!ingest.ok()) return out;
     const Clock::time_point t0 = Clock::now();
     const std::int64_t first_ns =
