@@ -394,27 +394,13 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
     }
     const std::string text = beast::buffers_to_string(in_.data());
     in_.consume(in_.size());
-    boost::system::error_code jec;
-    const boost::json::value message = boost::json::parse(text, jec);
-    if (jec || !message.is_object()) {
-      sendText(errorBody(
-          {400, "bad_json",
-           "a viewer message must be a JSON object: " + (jec ? jec.message() : "not an object"),
-           ""}));
+    ViewerMessage message = readViewerMessage(text, viewer_->view());
+    if (message.params) setParams(*message.params);
+    if (message.error) {
+      sendText(errorBody(*message.error));
     } else {
-      boost::json::object camera = message.as_object();
-      if (const boost::json::value* params = camera.if_contains("params")) {
-        setParams(*params);
-        camera.erase("params");
-      }
-      ViewSettings view = viewer_->view();
-      if (auto s = applyJson(camera, view); !s) {
-        const std::string& m = s.error().message;
-        sendText(errorBody({400, "bad_view", m, m.substr(0, m.find(':'))}));
-      } else {
-        viewer_->setView(view);
-        server_.services.render.wake();
-      }
+      viewer_->setView(message.view);
+      server_.services.render.wake();
     }
     read();
   }

@@ -2,6 +2,8 @@
 
 #include "dextwin/sim/core/format.h"
 
+#include <boost/json/parse.hpp>
+
 #include <charconv>
 #include <cmath>
 #include <numbers>
@@ -119,6 +121,31 @@ render::Camera cameraFor(const ViewSettings& view, const sim::Aabb& bounds) {
   c.eye_mm = c.target_mm + o;
   c.up = sim::Vec3(0, 0, 1);
   return c;
+}
+
+ViewerMessage readViewerMessage(std::string_view text, const ViewSettings& current) {
+  ViewerMessage out{current, std::nullopt, std::nullopt};
+  boost::system::error_code ec;
+  const boost::json::value message = boost::json::parse(text, ec);
+  if (ec || !message.is_object()) {
+    out.error = ServiceError{
+        400, "bad_json",
+        "a viewer message must be a JSON object: " + (ec ? ec.message() : "not an object"), ""};
+    return out;
+  }
+  boost::json::object keys = message.as_object();
+  if (const boost::json::value* params = keys.if_contains("params")) {
+    out.params = *params;
+    keys.erase("params");
+  }
+  ViewSettings view = current;
+  if (auto s = applyJson(keys, view); !s) {
+    const std::string& m = s.error().message;
+    out.error = ServiceError{400, "bad_view", m, m.substr(0, m.find(':'))};
+    return out;
+  }
+  out.view = view;
+  return out;
 }
 
 }  // namespace dextwin::server

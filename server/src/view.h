@@ -3,6 +3,8 @@
 // camera it gives over the part's stock. Internal to dextwin_server.
 #pragma once
 
+#include "service_error.h"
+
 #include "dextwin/render/camera.h"
 #include "dextwin/render/frame_settings.h"
 #include "dextwin/sim/core/error.h"
@@ -11,7 +13,9 @@
 #include <boost/json/object.hpp>
 
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace dextwin::server {
 
@@ -35,6 +39,17 @@ struct ViewSettings {
 // `view`; errors name the key and the value ("width: 0 is outside 16 ... 4096").
 sim::Status applyQuery(const std::map<std::string, std::string>& query, ViewSettings& view);
 sim::Status applyJson(const boost::json::object& message, ViewSettings& view);
+
+// A viewer's text message on /ws: a JSON object of the keys applyJson takes, perhaps with
+// "params" (what PUT /params takes, for the whole session). What it asks for: the view it leaves
+// (`current` with its keys applied; unchanged on an error), the parameters to set, the error to
+// answer (bad_json: nothing else is taken; bad_view: the params still are).
+struct ViewerMessage {
+  ViewSettings view;
+  std::optional<boost::json::value> params;
+  std::optional<ServiceError> error;
+};
+ViewerMessage readViewerMessage(std::string_view text, const ViewSettings& current);
 
 // The camera of `view` over the part whose stock spans `bounds`: the preset framing, zoomed, then
 // orbited (the distance to the target kept).
