@@ -121,7 +121,7 @@ ClientError open(net::io_context& io, Stream& stream, const ServerUrl& url,
   }
   if constexpr (std::is_same_v<Stream, TlsStream>) {
     beast::error_code ec;
-    const auto address = net::ip::make_address(url.host, ec);
+    (void)net::ip::make_address(url.host, ec);
     if (ec) {  // a name: sent (SNI) and matched; an address is matched against the IP SANs
       // (SSL_set_tlsext_host_name, without its macro's C cast)
       SSL_ctrl(stream.native_handle(), SSL_CTRL_SET_TLSEXT_HOSTNAME, TLSEXT_NAMETYPE_host_name,

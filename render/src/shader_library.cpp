@@ -512,9 +512,9 @@ std::vector<ShaderParameter> introspect(GLuint program, const std::vector<Annota
                            static_cast<GLsizei>(values.size()), nullptr, values.data());
     const auto [type, array_size, block_index, location] = values;
     if (block_index != -1 || location < 0 || array_size != 1) continue;
-    const auto kind = std::find_if(kUniformKinds.begin(), kUniformKinds.end(), [&](const auto& k) {
-      return k.gl_type == static_cast<GLenum>(type);
-    });
+    const auto gl_type = static_cast<GLenum>(type);
+    const auto kind = std::find_if(kUniformKinds.begin(), kUniformKinds.end(),
+                                   [gl_type](const auto& k) { return k.gl_type == gl_type; });
     if (kind == kUniformKinds.end()) continue;  // samplers, images, matrices, ivec, uint...
     GLsizei length = 0;
     glGetProgramResourceName(program, GL_UNIFORM, static_cast<GLuint>(i),

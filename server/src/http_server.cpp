@@ -866,11 +866,10 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
       boost::json::object body = errorBody({400, "bad_batch", o.reason, o.field});
       return reply(jsonResponse(400, body, req));
     }
-    Metrics& metrics = services.metrics;
     const unsigned version = req.version();
     const bool keep_alive = req.keep_alive();
     submit(host, std::move(batch).value(), arrival, executor,
-           [reply, version, keep_alive, &metrics](const sim::BatchOutcome& outcome) {
+           [reply, version, keep_alive](const sim::BatchOutcome& outcome) {
              boost::system::error_code ec;
              boost::json::value ack =
                  boost::json::parse(sim::batchAckJson(outcome, durableOf(outcome)), ec);
