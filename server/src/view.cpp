@@ -88,7 +88,11 @@ sim::Status applyJson(const boost::json::object& message, ViewSettings& view) {
         if (v != std::floor(v)) {
           return sim::Error{k + ": " + sim::formatNumber(v) + " is not an integer"};
         }
-        query[k] = std::to_string(static_cast<long long>(v));
+        if (v < kMinViewPx || v > kMaxViewPx) {  // (before the conversion: 1e300 has no int)
+          return sim::Error{k + ": " + sim::formatNumber(v) + " is outside " +
+                            std::to_string(kMinViewPx) + " ... " + std::to_string(kMaxViewPx)};
+        }
+        query[k] = std::to_string(static_cast<int>(v));
       } else {
         query[k] = sim::formatNumber(v);
       }

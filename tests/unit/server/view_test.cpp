@@ -41,6 +41,11 @@ TEST(ViewerMessage, NamesWhatIsWrongAndKeepsTheView) {
   EXPECT_NE(bad.error->message.find("5"), std::string::npos) << bad.error->message;
   EXPECT_EQ(bad.view, current);
   EXPECT_TRUE(bad.params);
+  // Found by fuzz_viewer_message: a width beyond any integer type was converted (undefined).
+  const ViewerMessage huge = readViewerMessage(R"({"width": 3.3e66})", current);
+  ASSERT_TRUE(huge.error);
+  EXPECT_NE(huge.error->message.find("width: 3.3e+66 is outside 16 ... 4096"), std::string::npos)
+      << huge.error->message;
 }
 
 }  // namespace
