@@ -25,6 +25,7 @@
 #include <boost/json/serialize.hpp>
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -398,7 +399,10 @@ TEST_F(ServerJournal, KillNineWhileStreamingLosesAndDoublesNothingAcknowledged) 
   const auto pocket = recorded("pocket");
   ASSERT_GT(pocket.size(), 300u);
   const std::int64_t span_ns = pocket.back().trajectory.back().time_ns;
-  constexpr int kKills = 50;
+  // 50 in the suite; more by hand: DEXTWIN_KILL_TRIALS=500 server_journal_tests
+  // --gtest_filter=*Kill*
+  const int kKills =
+      std::getenv("DEXTWIN_KILL_TRIALS") ? std::atoi(std::getenv("DEXTWIN_KILL_TRIALS")) : 50;
   std::mt19937_64 random(0xD3C7);
   start();
   makeSession("pocket", "pocket");
