@@ -23,11 +23,18 @@ target_compile_options(dextwin_warnings INTERFACE
   $<$<BOOL:${DEXTWIN_WERROR}>:-Werror>)
 
 if(DEXTWIN_SANITIZE)
-  # GCC 12 reports maybe-uninitialized false positives through std::variant under the sanitizers'
-  # instrumentation; the release build keeps the warning.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
-                      -Wno-maybe-uninitialized)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC 12 reports maybe-uninitialized false positives through std::variant under the
+    # sanitizers' instrumentation; the release build keeps the warning.
+    add_compile_options(-Wno-maybe-uninitialized)
+  elseif(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    # libFuzzer's coverage in every library, so that the fuzz targets (tests/fuzz/) see inside
+    # them; only the fuzz targets link the fuzzer's main.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+    set(DEXTWIN_FUZZ ON)
+  endif()
 endif()
 
 # GLM vectors start at zero, never indeterminate.
