@@ -37,6 +37,19 @@ namespace fs = std::filesystem;
 
 constexpr double kH = 0.5;  // mm: the pocket's lattice here (coarse: a fast test on 2 cores)
 
+// Built with AddressSanitizer (GCC says so with a macro, clang with __has_feature).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
@@ -491,11 +504,7 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
   }
   // Bounded: the slow viewer holds at most one frame in the server. Under AddressSanitizer the
   // freed memory it quarantines (256 MiB by default) counts in the RSS too.
-#if defined(__SANITIZE_ADDRESS__)
-  constexpr long kAllowedKiB = (64 + 256) * 1024;
-#else
-  constexpr long kAllowedKiB = 64 * 1024;
-#endif
+  constexpr long kAllowedKiB = (64 + (kAddressSanitizer ? 256 : 0)) * 1024;
   EXPECT_LT(rss_after - rss_before, kAllowedKiB)
       << rss_before << " KiB before, " << rss_after << " KiB after";
 
