@@ -31,8 +31,12 @@ if(DEXTWIN_SANITIZE)
     add_compile_options(-Wno-maybe-uninitialized)
   elseif(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     # libFuzzer's coverage in every library, so that the fuzz targets (tests/fuzz/) see inside
-    # them; only the fuzz targets link the fuzzer's main.
-    add_compile_options(-fsanitize=fuzzer-no-link)
+    # them; only the fuzz targets link the fuzzer's main. Without UBSan's vptr check: it probes
+    # the object's memory through a pipe, so with every file descriptor in use (what the abuse
+    # test does to the server) it reports any virtual call (Boost.System's error categories
+    # first) as one on an invalid vptr.
+    add_compile_options(-fsanitize=fuzzer-no-link -fno-sanitize=vptr)
+    add_link_options(-fno-sanitize=vptr)
     set(DEXTWIN_FUZZ ON)
   endif()
 endif()

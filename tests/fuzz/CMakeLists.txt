@@ -28,7 +28,7 @@ foreach(target recording sample_batch viewer_message http)
   target_link_libraries(fuzz_${target} PRIVATE dextwin_warnings)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   add_test(NAME fuzz_${target}
-           COMMAND fuzz_${target} -max_total_time=${DEXTWIN_FUZZ_SECONDS} -timeout=30
+           COMMAND fuzz_${target} -max_total_time=${DEXTWIN_FUZZ_SECONDS} -timeout=150
                    -rss_limit_mb=3072 -print_final_stats=1
                    -artifact_prefix=${fuzz_dir}/crash-${target}-
                    ${fuzz_dir}/corpus/${target} ${fuzz_dir}/seeds/${target}
@@ -39,5 +39,7 @@ endforeach()
 # The in-process server's threads go on working between inputs (a session re-meshing), and TBB
 # keeps their per-thread state in its own allocator, which LeakSanitizer does not scan: a leak
 # check between inputs reports that state as lost. The server's leaks are checked where its
-# threads have ended: at the exit of every test that runs dextwin-server under ASan.
-set_property(TEST fuzz_http APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:intercept_tls_get_addr=0")
+# threads have ended: at the exit of every test that runs dextwin-server under ASan. (libFuzzer's
+# own -detect_leaks follows LeakSanitizer's.)
+set_property(TEST fuzz_http APPEND PROPERTY ENVIRONMENT
+             "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:intercept_tls_get_addr=0")

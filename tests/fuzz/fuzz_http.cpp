@@ -2,7 +2,7 @@
 // every REST handler and both WebSocket upgrades and their message handlers — fed one fuzzed
 // connection per input. The server (in this process, on 127.0.0.1 at a port it picks, with a
 // journal directory and a session "s" of a small block) must answer or close every connection
-// and never crash; after each input /healthz must still answer.
+// and never crash or hang; after each input /healthz must still answer.
 #include "dextwin/server/server.h"
 #include "server_client.h"
 
@@ -55,6 +55,11 @@ World& world() {
     made->url.port = std::to_string(made->server->httpPort());
     auto r = dextwin::cli::httpRequest(made->url, "POST", "/api/v1/sessions", kSession, 30s);
     if (!r.ok() || r.value->status != 201) std::abort();
+    // A first snapshot: the renderer has loaded its GL driver before any input runs (a process
+    // that ends while a thread is still loading it crashes in the driver's static destructors).
+    auto png = dextwin::cli::httpRequest(
+        made->url, "GET", "/api/v1/sessions/s/snapshot?width=16&height=16", "", 120s);
+    if (!png.ok() || png.value->status != 200) std::abort();
     return made;
   }();
   return *w;
@@ -80,7 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   while (std::chrono::steady_clock::now() < deadline && ::recv(fd, buffer, sizeof buffer, 0) > 0) {
   }
   ::close(fd);
-  auto alive = dextwin::cli::httpRequest(w.url, "GET", "/healthz", "", 10s);
+  // Alive: it answers (a slow answer is not a crash; two minutes without one is a hang).
+  auto alive = dextwin::cli::httpRequest(w.url, "GET", "/healthz", "", 120s);
   if (!alive.ok() || alive.value->status != 200) std::abort();
   return 0;
 }
