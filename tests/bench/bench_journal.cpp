@@ -24,6 +24,7 @@
 #include "dextwin/sim/scene/sample_load.h"
 #include "dextwin/sim/scene/scene_load.h"
 #include "exact_solid.h"
+#include "scene_json.h"
 #include "server_client.h"
 #include "server_process.h"
 
@@ -51,18 +52,8 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string pocketJson(double h) {
-  boost::json::value v =
-      boost::json::parse(readFile(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"));
-  v.as_object()["settings"].as_object()["resolutionMm"] = h;
-  return boost::json::serialize(v);
+  return test::standardSceneJson("pocket", h);
 }
 
 std::vector<sim::SampleBatch> recordPocket(double h, double feed_mm_per_min,

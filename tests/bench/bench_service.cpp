@@ -20,6 +20,7 @@
 #include "dextwin/v1/twin.grpc.pb.h"
 #include "exact_solid.h"
 #include "frame_header.h"
+#include "scene_json.h"
 #include "server_client.h"
 #include "server_process.h"
 
@@ -44,18 +45,8 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 namespace pb = dextwin::v1;
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string pocketJson(double h) {
-  boost::json::value v =
-      boost::json::parse(readFile(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"));
-  v.as_object()["settings"].as_object()["resolutionMm"] = h;
-  return boost::json::serialize(v);
+  return test::standardSceneJson("pocket", h);
 }
 
 std::vector<sim::SampleBatch> record(const std::string& scene_json, std::size_t batch_samples,

@@ -13,7 +13,9 @@
 #include "dextwin/sim/scene/sample_load.h"
 #include "dextwin/sim/scene/scene_load.h"
 #include "frame_header.h"
+#include "scene_json.h"
 #include "server_process.h"
+#include "server_requests.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -50,19 +52,11 @@ constexpr bool kAddressSanitizer = false;
 constexpr bool kAddressSanitizer = false;
 #endif
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::readFile;
 
 // The pocket scene with the test's lattice.
 std::string pocketJson() {
-  boost::json::value v =
-      boost::json::parse(readFile(std::string(DEXTWIN_SCENES_DIR) + "/pocket.json"));
-  v.as_object()["settings"].as_object()["resolutionMm"] = kH;
-  return boost::json::serialize(v);
+  return test::standardSceneJson("pocket", kH);
 }
 
 fs::path scratch(const std::string& name) {
@@ -99,16 +93,9 @@ class ServerHttp : public ::testing::Test {
 
   cli::HttpReply request(const std::string& method, const std::string& target,
                          const std::string& body = "") {
-    auto r = cli::httpRequest(url_, method, target, body, 30s);
-    EXPECT_TRUE(r.ok()) << method << " " << target << ": " << r.error.message;
-    return r.ok() ? *r.value : cli::HttpReply{};
+    return test::request(url_, method, target, body);
   }
-  boost::json::value json(const cli::HttpReply& r) {
-    boost::system::error_code ec;
-    boost::json::value v = boost::json::parse(r.body, ec);
-    EXPECT_FALSE(ec) << r.body;
-    return v;
-  }
+  boost::json::value json(const cli::HttpReply& r) { return test::json(r); }
   std::string serverUrl() const { return "http://127.0.0.1:" + url_.port; }
   std::string makeSession(const std::string& id) {
     const cli::HttpReply r = request("POST", "/api/v1/sessions",

@@ -14,7 +14,9 @@
 #include "dextwin/sim/scene/recording_file.h"
 #include "dextwin/sim/scene/sample_load.h"
 #include "dextwin/sim/scene/scene_load.h"
+#include "scene_json.h"
 #include "server_process.h"
+#include "server_requests.h"
 
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
@@ -43,17 +45,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kH = 0.5;  // mm: the lattice here (coarse: fast on 2 cores)
 
 std::string readFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return test::readFile(path.string());
 }
 
 std::string sceneJson(const std::string& name) {
-  boost::json::value v =
-      boost::json::parse(readFile(std::string(DEXTWIN_SCENES_DIR) + "/" + name + ".json"));
-  v.as_object()["settings"].as_object()["resolutionMm"] = kH;
-  return boost::json::serialize(v);
+  return test::standardSceneJson(name, kH);
 }
 
 std::vector<sim::SampleBatch> recorded(const std::string& scene_name) {
@@ -213,16 +209,9 @@ class ServerJournal : public ::testing::Test {
   }
   cli::HttpReply request(const std::string& method, const std::string& target,
                          const std::string& body = "") {
-    auto r = cli::httpRequest(url_, method, target, body, 30s);
-    EXPECT_TRUE(r.ok()) << method << " " << target << ": " << r.error.message;
-    return r.ok() ? *r.value : cli::HttpReply{};
+    return test::request(url_, method, target, body);
   }
-  boost::json::value json(const cli::HttpReply& r) {
-    boost::system::error_code ec;
-    boost::json::value v = boost::json::parse(r.body, ec);
-    EXPECT_FALSE(ec) << r.body;
-    return v;
-  }
+  boost::json::value json(const cli::HttpReply& r) { return test::json(r); }
   void makeSession(const std::string& id, const std::string& scene_name) {
     const cli::HttpReply r =
         request("POST", "/api/v1/sessions",
