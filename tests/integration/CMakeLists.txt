@@ -58,4 +58,4 @@ target_compile_definitions(server_journal_tests PRIVATE
   DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
 add_dependencies(server_journal_tests dextwin-server dextwin)
 gtest_discover_tests(server_journal_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES LABELS "integration;server" TIMEOUT 400)
+                     PROPERTIES LABELS "integration;server" TIMEOUT 900)

@@ -398,7 +398,8 @@ TEST_F(ServerJournal, KillNineWhileStreamingLosesAndDoublesNothingAcknowledged) 
   std::uint64_t acked = 0;
   int kills = 0;
   std::size_t duplicates = 0;
-  const auto deadline = Clock::now() + 240s;
+  // About 90 s under ASan on 2 cores (a restart there takes a second or two).
+  const auto deadline = Clock::now() + 240s + 6s * kKills;
   // Should the stream end before the 50th kill, the producer sends it all again (each batch
   // acknowledged as held) and the kills go on.
   while (acked < pocket.back().sequence || kills < kKills) {
