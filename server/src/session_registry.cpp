@@ -89,10 +89,7 @@ std::variant<std::shared_ptr<SessionHost>, ServiceError> SessionRegistry::create
   }
   auto host = std::make_shared<SessionHost>(id, scene, std::move(session).value(), options_.host,
                                             std::move(journal));
-  std::weak_ptr<SessionHost> weak = host;
-  host->setPublishListener([this, weak] {
-    if (auto h = weak.lock(); h && on_publish_) on_publish_(h);
-  });
+  listen(host);
   std::lock_guard lock(mutex_);
   making_.erase(id);
   sessions_.emplace(id, host);
@@ -140,10 +137,7 @@ std::size_t SessionRegistry::recover(DataDirectory data) {
     auto host = std::make_shared<SessionHost>(id, std::move(*reader).takeScene(),
                                               std::move(session).value(), options_.host,
                                               std::move(journal));
-    std::weak_ptr<SessionHost> weak = host;
-    host->setPublishListener([this, weak] {
-      if (auto h = weak.lock(); h && on_publish_) on_publish_(h);
-    });
+    listen(host);
     std::lock_guard lock(mutex_);
     sessions_.emplace(id, std::move(host));
     ++recovered;
@@ -161,6 +155,13 @@ bool SessionRegistry::recovering() const {
   std::lock_guard lock(mutex_);
   return std::any_of(sessions_.begin(), sessions_.end(),
                      [](const auto& entry) { return !entry.second->recovered(); });
+}
+
+void SessionRegistry::listen(const std::shared_ptr<SessionHost>& host) {
+  std::weak_ptr<SessionHost> weak = host;
+  host->setPublishListener([this, weak] {
+    if (auto h = weak.lock(); h && on_publish_) on_publish_(h);
+  });
 }
 
 std::shared_ptr<SessionHost> SessionRegistry::find(const std::string& id) const {

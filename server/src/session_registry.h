@@ -63,6 +63,9 @@ class SessionRegistry {
   std::size_t size() const;
 
  private:
+  // `on_publish_` runs after each of the host's publishes (the host held weakly).
+  void listen(const std::shared_ptr<SessionHost>& host);
+
   RegistryOptions options_;
   std::function<void(const std::shared_ptr<SessionHost>&)> on_publish_;
   std::function<void(const std::shared_ptr<SessionHost>&)> on_remove_;
