@@ -38,6 +38,7 @@ add_library(dextwin_render STATIC
   src/frame_plan.cpp
   src/frame_passes.cpp
   src/frame_renderer.cpp
+  src/legend_ranges.cpp
   src/scene_resources.cpp
   ${dextwin_builtin_shaders_cpp})
 # Public headers (include/) are free of GL and EGL, so a client (the server, the CLI) sees none;

@@ -292,10 +292,6 @@ Status HeightTexture::setRoughnessMap(const sim::RoughnessMap& map) {
       return Error{who + "ra_um[" + std::to_string(i) + "]: " + std::to_string(map.ra_um[i]) +
                    " must be finite and >= 0"};
   }
-  std::vector<float> sorted = map.ra_um;
-  const auto high =
-      sorted.begin() + static_cast<std::ptrdiff_t>(0.98 * static_cast<double>(cells - 1));
-  std::nth_element(sorted.begin(), high, sorted.end());
   const UnpackState unpack;
   const int levels =
       1 +
@@ -313,7 +309,6 @@ Status HeightTexture::setRoughnessMap(const sim::RoughnessMap& map) {
   ra_map_cols_ = map.cols;
   ra_map_u_range_mm_[0] = static_cast<float>(map.u0_mm);
   ra_map_u_range_mm_[1] = static_cast<float>(map.u1_mm);
-  ra_map_high_um_ = *high;
   return {};
 }
 

@@ -78,10 +78,6 @@ class HeightTexture {
   // its index.
   Status setRoughnessMap(const sim::RoughnessMap& map);
   bool hasRoughnessMap() const { return static_cast<bool>(ra_map_); }
-  // The 98th percentile of the map's values, um: what the roughness legend is scaled by (the
-  // largest values sit where the tool enters and leaves the pass).
-  float roughnessMapHighUm() const { return ra_map_high_um_; }
-
   // The display factor on every slope (and on slope variance, squared). Default 1.
   void setExaggeration(float factor) { exaggeration_ = factor; }
   float exaggeration() const { return exaggeration_; }
@@ -101,7 +97,6 @@ class HeightTexture {
   Texture ra_map_;
   int ra_map_rows_ = 0, ra_map_cols_ = 0;
   float ra_map_u_range_mm_[2] = {0, 0};
-  float ra_map_high_um_ = 0;
   int rows_ = 0, cols_ = 0, levels_ = 0;
   float exaggeration_ = 1.0f;
   // Uniform values (float, as the shader takes them).

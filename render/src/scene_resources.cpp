@@ -1,5 +1,7 @@
 #include "dextwin/render/scene_resources.h"
 
+#include "dextwin/render/legend_ranges.h"
+
 #include "dextwin/sim/core/stopwatch.h"
 #include "environment.h"
 #include "height_texture.h"
@@ -23,8 +25,7 @@ struct SceneResources::Impl {
   std::vector<const sim::HeightPatch*> sources;  // per texture
   std::optional<Environment> environment;
   std::vector<Light> lights;
-  glm::vec2 height_range_um{-3.0f, 3.0f};
-  glm::vec2 ra_range_um{0.0f, 2.0f};
+  LegendRanges legends;
   double environment_ms = 0;
 };
 
@@ -59,8 +60,6 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene,
   std::vector<float> ra_of_process(scene.processes.size(), 0.0f);
   std::vector<HeightTexture> textures;
   std::vector<const sim::HeightPatch*> sources;
-  float lo = 0.0f, hi = 0.0f, ra_max = 0.0f;
-  bool any = false;
   for (const sim::PatchSource& p : patches) {
     if (!p.patch || p.process >= scene.processes.size())
       return Error{"patch source for processes[" + std::to_string(p.process) +
@@ -74,18 +73,11 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene,
       if (Status s = texture->setRoughnessMap(*p.ra_map); !s)
         return Error{"processes[" + std::to_string(p.process) + "] patch \"" + p.patch->name +
                      "\": " + s.error().message};
-      ra_max = std::max(ra_max, texture->roughnessMapHighUm());
     }
     patch_of_process[p.process] = static_cast<int>(textures.size());
     ra_of_process[p.process] = p.ra_um;
-    ra_max = std::max(ra_max, p.ra_um);
     textures.push_back(std::move(texture).value());
     sources.push_back(p.patch);
-    for (float h : p.patch->offsets_um) {
-      lo = any ? std::min(lo, h) : h;
-      hi = any ? std::max(hi, h) : h;
-      any = true;
-    }
   }
   auto r = std::make_unique<Impl>(MaterialTable(stockMaterial(options.metal)),
                                   CutMaterials(patch_of_process, options.metal));
@@ -93,11 +85,7 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene,
   r->textures = std::move(textures);
   r->sources = std::move(sources);
   for (const HeightTexture& t : r->textures) r->texture_ptrs.push_back(&t);
-  if (any) {
-    const float pad = 0.02f * std::max(hi - lo, 1e-3f);
-    r->height_range_um = {lo - pad, hi + pad};
-  }
-  if (ra_max > 0.0f) r->ra_range_um = {0.0f, 1.25f * ra_max};
+  r->legends = legendRanges(patches);
   if (options.environment) {
     const auto t0 = std::chrono::steady_clock::now();
     auto env = Environment::studio(options.studio);
@@ -169,8 +157,8 @@ PatchCoordinatesFn SceneResources::patchCoordinates() const {
 }
 
 void SceneResources::applyLegends(FrameSettings& settings) const {
-  settings.height_range_um = impl_->height_range_um;
-  settings.ra_range_um = impl_->ra_range_um;
+  settings.height_range_um = impl_->legends.height_um;
+  settings.ra_range_um = impl_->legends.ra_um;
 }
 
 }  // namespace dextwin::render

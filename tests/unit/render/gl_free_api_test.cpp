@@ -13,6 +13,7 @@
 #include "dextwin/render/frame_plan.h"
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/frame_settings.h"
+#include "dextwin/render/legend_ranges.h"
 #include "dextwin/render/lod_select.h"
 #include "dextwin/render/material.h"
 #include "dextwin/render/offscreen_target.h"
