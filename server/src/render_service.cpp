@@ -219,7 +219,8 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
   render::FrameSettings settings;
   settings.mode = view.mode;
   graphics->resources.applyLegends(settings);
-  const render::Camera camera = cameraFor(view, host.scene().stock.bounds());
+  const render::Camera camera =
+      cameraFor(view, host.scene().stock.bounds(), spindleAxis(host.scene()));
   auto stats =
       graphics->renderer.render(*state.snapshot, graphics->resources.look(), camera, settings,
                                 target_it->second, graphics->resources.patchCoordinates());

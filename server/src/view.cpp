@@ -45,6 +45,7 @@ sim::Status setNumber(const std::string& key, const std::string& text, double lo
 }
 
 constexpr double kPi = std::numbers::pi;
+constexpr double kMaxPan = 20.0;  // half view heights
 
 }  // namespace
 
@@ -52,9 +53,12 @@ sim::Status applyQuery(const std::map<std::string, std::string>& query, ViewSett
   ViewSettings next = view;
   for (const auto& [key, value] : query) {
     if (key == "view") {
-      auto p = render::parseViewPreset(value);
-      if (!p) return sim::Error{"view: " + p.error().message};
-      next.preset = *p;
+      next.along_spindle = value == "spindle";
+      if (!next.along_spindle) {
+        auto p = render::parseViewPreset(value);
+        if (!p) return sim::Error{"view: " + p.error().message + " or spindle"};
+        next.preset = *p;
+      }
     } else if (key == "mode") {
       auto m = render::parseViewMode(value);
       if (!m) return sim::Error{"mode: " + m.error().message};
@@ -69,6 +73,10 @@ sim::Status applyQuery(const std::map<std::string, std::string>& query, ViewSett
       if (auto s = setNumber(key, value, -100 * kPi, 100 * kPi, next.azimuth_rad); !s) return s;
     } else if (key == "elevation_rad") {
       if (auto s = setNumber(key, value, -0.49 * kPi, 0.49 * kPi, next.elevation_rad); !s) return s;
+    } else if (key == "pan_x") {
+      if (auto s = setNumber(key, value, -kMaxPan, kMaxPan, next.pan_x); !s) return s;
+    } else if (key == "pan_y") {
+      if (auto s = setNumber(key, value, -kMaxPan, kMaxPan, next.pan_y); !s) return s;
     }
   }
   view = next;
@@ -97,7 +105,7 @@ sim::Status applyJson(const boost::json::object& message, ViewSettings& view) {
         query[k] = sim::formatNumber(v);
       }
     } else if (k == "view" || k == "mode" || k == "width" || k == "height" || k == "zoom" ||
-               k == "azimuth_rad" || k == "elevation_rad") {
+               k == "azimuth_rad" || k == "elevation_rad" || k == "pan_x" || k == "pan_y") {
       return sim::Error{k + ": must be a " +
                         std::string(k == "view" || k == "mode" ? "string" : "number")};
     }
@@ -107,23 +115,57 @@ sim::Status applyJson(const boost::json::object& message, ViewSettings& view) {
   return {};
 }
 
-render::Camera cameraFor(const ViewSettings& view, const sim::Aabb& bounds) {
-  render::Camera c = render::zoomed(
-      render::frameBox(bounds, view.preset, view.width_px, view.height_px), view.zoom);
-  if (view.azimuth_rad == 0.0 && view.elevation_rad == 0.0) return c;
-  const sim::Vec3 offset = c.eye_mm - c.target_mm;
-  // Azimuth about +z, then elevation about the camera's right axis (clamped short of the pole).
-  const double ca = std::cos(view.azimuth_rad), sa = std::sin(view.azimuth_rad);
-  sim::Vec3 o(ca * offset.x - sa * offset.y, sa * offset.x + ca * offset.y, offset.z);
-  const double r = glm::length(o);
-  const double horizontal = std::hypot(o.x, o.y);
-  double elevation = std::atan2(o.z, horizontal) + view.elevation_rad;
-  elevation = std::clamp(elevation, -0.49 * kPi, 0.49 * kPi);
-  const double heading = std::atan2(o.y, o.x);
-  o = r * sim::Vec3(std::cos(elevation) * std::cos(heading),
-                    std::cos(elevation) * std::sin(heading), std::sin(elevation));
-  c.eye_mm = c.target_mm + o;
-  c.up = sim::Vec3(0, 0, 1);
+sim::Vec3 spindleAxis(const sim::Scene& scene) {
+  for (const sim::Process& p : scene.processes) {
+    const sim::RevolvingPass* pass = p.turning    ? &p.turning->pass
+                                     : p.grinding ? &p.grinding->pass
+                                                  : nullptr;
+    if (pass && pass->axis >= 0 && pass->axis < 3) {
+      sim::Vec3 axis(0.0);
+      axis[pass->axis] = 1.0;
+      return axis;
+    }
+  }
+  return sim::Vec3(0, 0, 1);
+}
+
+render::Camera cameraFor(const ViewSettings& view, const sim::Aabb& bounds,
+                         const sim::Vec3& spindle_axis) {
+  render::Camera c = render::frameBox(bounds, view.preset, view.width_px, view.height_px);
+  if (view.along_spindle) {
+    const double distance = glm::length(c.eye_mm - c.target_mm);
+    const sim::Vec3 axis = glm::normalize(spindle_axis);
+    c.eye_mm = c.target_mm + distance * axis;
+    // Up: the world's z where the axis is not close to it, else +y.
+    c.up = std::abs(axis.z) < 0.9 ? sim::Vec3(0, 0, 1) : sim::Vec3(0, 1, 0);
+  }
+  c = render::zoomed(c, view.zoom);
+  if (view.azimuth_rad != 0.0 || view.elevation_rad != 0.0) {
+    const sim::Vec3 offset = c.eye_mm - c.target_mm;
+    // Azimuth about +z, then elevation about the camera's right axis (clamped short of the
+    // pole).
+    const double ca = std::cos(view.azimuth_rad), sa = std::sin(view.azimuth_rad);
+    sim::Vec3 o(ca * offset.x - sa * offset.y, sa * offset.x + ca * offset.y, offset.z);
+    const double r = glm::length(o);
+    const double horizontal = std::hypot(o.x, o.y);
+    double elevation = std::atan2(o.z, horizontal) + view.elevation_rad;
+    elevation = std::clamp(elevation, -0.49 * kPi, 0.49 * kPi);
+    const double heading = std::atan2(o.y, o.x);
+    o = r * sim::Vec3(std::cos(elevation) * std::cos(heading),
+                      std::cos(elevation) * std::sin(heading), std::sin(elevation));
+    c.eye_mm = c.target_mm + o;
+    c.up = sim::Vec3(0, 0, 1);
+  }
+  if (view.pan_x != 0.0 || view.pan_y != 0.0) {
+    const sim::Vec3 forward = c.viewDirection();
+    const sim::Vec3 right = glm::normalize(glm::cross(forward, c.up));
+    const sim::Vec3 up = glm::cross(right, forward);
+    const double half_height =
+        glm::length(c.target_mm - c.eye_mm) * std::tan(0.5 * c.vertical_fov_rad);
+    const sim::Vec3 shift = half_height * (view.pan_x * right + view.pan_y * up);
+    c.eye_mm += shift;
+    c.target_mm += shift;
+  }
   return c;
 }
 
