@@ -3,17 +3,56 @@
 # the gRPC service dextwin.v1.Twin (gRPC only in grpc_service.cpp) and the embedded demo;
 # dextwin-server: the binary. Knows no GL details (render's public API).
 
-# The browser page and the demo's scene, compiled in.
+# The browser monitor (client/web, and the npm packages it uses: installed at build time from
+# its package-lock.json, never fetched at run time) and the demo's scene, compiled in.
+set(web_dir ${PROJECT_SOURCE_DIR}/client/web)
+set(web_npm_dir ${CMAKE_CURRENT_BINARY_DIR}/web-npm)
+set(web_vendor_files
+    ${web_npm_dir}/node_modules/uplot/dist/uPlot.iife.min.js
+    ${web_npm_dir}/node_modules/uplot/dist/uPlot.min.css
+    ${web_npm_dir}/node_modules/uplot/LICENSE)
+find_program(DEXTWIN_NPM npm REQUIRED DOC "npm, which installs the browser monitor's packages")
+add_custom_command(
+  OUTPUT ${web_vendor_files}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${web_npm_dir}
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${web_dir}/package.json ${web_dir}/package-lock.json
+          ${web_npm_dir}
+  COMMAND ${DEXTWIN_NPM} ci --prefix ${web_npm_dir} --omit=dev --ignore-scripts --no-audit --no-fund
+          --loglevel=error
+  # npm keeps the packages' own file times; the outputs must be newer than the lock file
+  COMMAND ${CMAKE_COMMAND} -E touch ${web_vendor_files}
+  DEPENDS ${web_dir}/package.json ${web_dir}/package-lock.json
+  COMMENT "Installing the browser monitor's npm packages (npm ci)"
+  VERBATIM)
+file(GLOB web_files CONFIGURE_DEPENDS ${web_dir}/*.html ${web_dir}/*.js ${web_dir}/*.css)
+set(web_manifest "")
+foreach(file IN LISTS web_files)
+  get_filename_component(name ${file} NAME)
+  if(name STREQUAL "index.html")
+    string(APPEND web_manifest "/ ${file}\n")
+  else()
+    string(APPEND web_manifest "/${name} ${file}\n")
+  endif()
+endforeach()
+foreach(file IN LISTS web_vendor_files)
+  get_filename_component(name ${file} NAME)
+  if(name STREQUAL "LICENSE")
+    set(name "uPlot.LICENSE.txt")
+  endif()
+  string(APPEND web_manifest "/vendor/${name} ${file}\n")
+endforeach()
+set(web_manifest_file ${CMAKE_CURRENT_BINARY_DIR}/web_assets.txt)
+file(CONFIGURE OUTPUT ${web_manifest_file} CONTENT "${web_manifest}")
 set(dextwin_server_assets_cpp ${CMAKE_CURRENT_BINARY_DIR}/server_assets.cpp)
 add_custom_command(
   OUTPUT ${dextwin_server_assets_cpp}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${dextwin_server_assets_cpp}
-          -DINDEX=${CMAKE_CURRENT_SOURCE_DIR}/web/index.html
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${dextwin_server_assets_cpp} -DMANIFEST=${web_manifest_file}
           -DDEMO_SCENE=${CMAKE_CURRENT_SOURCE_DIR}/scenes/pocket.json
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html ${CMAKE_CURRENT_SOURCE_DIR}/scenes/pocket.json
+  DEPENDS ${web_files} ${web_vendor_files} ${web_manifest_file}
+          ${CMAKE_CURRENT_SOURCE_DIR}/scenes/pocket.json
           ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding the browser page and the demo scene into dextwin_server"
+  COMMENT "Embedding the browser monitor and the demo scene into dextwin_server"
   VERBATIM)
 
 find_package(Threads REQUIRED)
@@ -21,6 +60,7 @@ find_package(OpenSSL REQUIRED)  # Asio's TLS (HTTPS, WSS); gRPC brings its own
 
 add_library(dextwin_server STATIC
   src/access_tokens.cpp
+  src/assets.cpp
   src/data_directory.cpp
   src/demo.cpp
   src/frame_header.cpp
@@ -33,6 +73,7 @@ add_library(dextwin_server STATIC
   src/server.cpp
   src/session_host.cpp
   src/session_registry.cpp
+  src/surface_data.cpp
   src/tls_files.cpp
   src/view.cpp
   ${dextwin_server_assets_cpp})

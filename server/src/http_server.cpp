@@ -1,5 +1,9 @@
 #include "http_server.h"
 
+#include "assets.h"
+#include "surface_data.h"
+
+#include "dextwin/render/legend_ranges.h"
 #include "dextwin/sim/core/format.h"
 #include "dextwin/sim/process/figures.h"
 #include "dextwin/sim/scene/sample_load.h"
@@ -172,12 +176,15 @@ std::uint64_t durableOf(const sim::BatchOutcome& o) {
 
 boost::json::object sessionInfo(const SessionHost& host, const RenderService& render) {
   const auto state = host.state();
+  const render::LegendRanges legends = render::legendRanges(sim::patchSources(*host.analyses()));
+  const auto range = [](const glm::vec2& r) { return boost::json::array{r.x, r.y}; };
   return {{"id", host.id()},
           {"version", state->version},
           {"scene", host.scene().name},
           {"trajectory_samples", state->trajectory_samples},
           {"last_sequence", state->last_sequence},
-          {"viewers", render.viewersOf(host)}};
+          {"viewers", render.viewersOf(host)},
+          {"legends", {{"height_um", range(legends.height_um)}, {"ra_um", range(legends.ra_um)}}}};
 }
 
 std::optional<std::uint64_t> parseUnsigned(const std::string& text) {
@@ -770,10 +777,13 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
           std::string(req.method_string()) + " is not allowed on " + path, ""});
   };
 
-  if (path == "/" || path == "/index.html") {
+  // The browser monitor's files (no token: the page asks for one when the API wants it).
+  if (const WebAsset* asset = findWebAsset(path)) {
     if (method != http::verb::get) return wrongMethod();
-    return reply(textResponse(http::status::ok, services.index_html, "text/html; charset=utf-8",
-                              req.version(), req.keep_alive()));
+    auto res = textResponse(http::status::ok, std::string(asset->body), asset->content_type,
+                            req.version(), req.keep_alive());
+    res.set(http::field::cache_control, "no-cache");
+    return reply(std::move(res));
   }
   if (path == "/healthz") {
     return reply(jsonResponse(200, boost::json::object{{"status", "ok"}}, req));
@@ -854,6 +864,33 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
     return wrongMethod();
   }
   const std::string& what = parts[1];
+  if (what == "surfaces" && parts.size() <= 3) {
+    if (method != http::verb::get) return wrongMethod();
+    const std::shared_ptr<const sim::ProcessAnalyses> analyses = host->analyses();
+    if (parts.size() == 2) return reply(jsonResponse(200, surfaceList(*analyses), req));
+    const auto index = parseUnsigned(parts[2]);
+    if (!index) {
+      return fail({404, "no_surface", "surface \"" + parts[2] + "\" is not an index", "index"});
+    }
+    std::uint64_t limits[2] = {kDefaultProfilePoints, kDefaultHeightCells};
+    const std::pair<const char*, std::size_t> bounds[2] = {{"max_points", kMaxProfilePoints},
+                                                           {"max_cells", kMaxHeightCells}};
+    for (int i = 0; i < 2; ++i) {
+      const auto q = target.query.find(bounds[i].first);
+      if (q == target.query.end()) continue;
+      const auto n = parseUnsigned(q->second);
+      if (!n || *n < 2 || *n > bounds[i].second) {
+        return fail({400, std::string("bad_") + bounds[i].first,
+                     std::string(bounds[i].first) + ": \"" + q->second + "\" is not 2 ... " +
+                         std::to_string(bounds[i].second),
+                     bounds[i].first});
+      }
+      limits[i] = *n;
+    }
+    auto data = surfaceData(*analyses, *index, limits[0], limits[1]);
+    if (auto* e = std::get_if<ServiceError>(&data)) return fail(*e);
+    return reply(jsonResponse(200, std::get<boost::json::object>(data), req));
+  }
   if (parts.size() != 2) return fail({404, "not_found", "no resource at " + path, ""});
 
   if (what == "samples") {

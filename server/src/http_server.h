@@ -36,7 +36,6 @@ struct HttpServices {
   RenderService& render;
   Metrics& metrics;
   std::shared_ptr<spdlog::logger> logger;
-  std::string index_html;
   std::function<bool()> ready;           // /readyz
   const AccessTokens* tokens = nullptr;  // null or open: no token needed
 };

@@ -108,7 +108,6 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   http_options.tls = *tls;
   auto http = HttpServer::create(
       http_options, HttpServices{*impl->registry, *impl->render, impl->metrics, impl->logger,
-                                 std::string(indexHtml()),
                                  [registry] { return !registry->recovering(); }, &impl->tokens});
   if (!http) return http.error();
   impl->http = std::move(http).value();

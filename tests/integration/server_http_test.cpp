@@ -22,6 +22,7 @@
 #include <boost/json/parse.hpp>
 #include <boost/json/serialize.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -669,6 +670,109 @@ TEST_F(ServerHttp, TokensGuardIngestControlAndViewing) {
   const fs::path control_file = scratch("control.txt");
   std::ofstream(control_file) << "http-control-token-0001\n";
   EXPECT_EQ(run(replay + " --token-file " + control_file.string() + " > /dev/null"), 0);
+}
+
+}  // namespace
+}  // namespace dextwin
+
+namespace dextwin {
+namespace {
+
+// The browser monitor's files are served from the binary, each with its type, and every module
+// one of them imports is among them; the surface data the plots read and the legends of the
+// analysis views are served for a turning session.
+TEST_F(ServerHttp, ServesTheMonitorAndItsSurfaceData) {
+  const cli::HttpReply page = request("GET", "/");
+  ASSERT_EQ(page.status, 200);
+  EXPECT_EQ(page.content_type, "text/html; charset=utf-8");
+  EXPECT_NE(page.body.find(R"(<script type="module" src="/monitor.js">)"), std::string::npos);
+  EXPECT_EQ(request("GET", "/index.html").body, page.body);
+  EXPECT_EQ(request("POST", "/").status, 405);
+  EXPECT_EQ(request("GET", "/nothing.js").status, 404);
+  const cli::HttpReply uplot = request("GET", "/vendor/uPlot.iife.min.js");
+  ASSERT_EQ(uplot.status, 200);
+  EXPECT_EQ(uplot.content_type, "text/javascript; charset=utf-8");
+  EXPECT_NE(uplot.body.find("uPlot"), std::string::npos);
+  EXPECT_NE(request("GET", "/vendor/uPlot.LICENSE.txt").body.find("MIT"), std::string::npos);
+  EXPECT_EQ(request("GET", "/style.css").content_type, "text/css; charset=utf-8");
+  // Every `from "./x.js"` of every module, followed from monitor.js.
+  std::vector<std::string> pending{"/monitor.js"}, seen;
+  while (!pending.empty()) {
+    const std::string path = pending.back();
+    pending.pop_back();
+    if (std::find(seen.begin(), seen.end(), path) != seen.end()) continue;
+    seen.push_back(path);
+    const cli::HttpReply module = request("GET", path);
+    ASSERT_EQ(module.status, 200) << path;
+    EXPECT_EQ(module.content_type, "text/javascript; charset=utf-8") << path;
+    for (std::size_t at = module.body.find("from \"./"); at != std::string::npos;
+         at = module.body.find("from \"./", at + 1)) {
+      const std::size_t start = at + 8, end = module.body.find('"', start);
+      pending.push_back("/" + module.body.substr(start, end - start));
+    }
+  }
+  EXPECT_GE(seen.size(), 6u);  // monitor.js and the modules it imports
+
+  // The pocket has no analysed surface; turning has one.
+  makeSession("pocket");
+  ASSERT_EQ(
+      json(request("GET", "/api/v1/sessions/pocket/surfaces")).at("surfaces").as_array().size(),
+      0u);
+  ASSERT_EQ(request("POST", "/api/v1/sessions",
+                    "{\"id\":\"turning\",\"scene\":" + test::standardSceneJson("turning", kH) + "}")
+                .status,
+            201);
+  boost::json::value list;
+  const auto deadline = std::chrono::steady_clock::now() + 120s;
+  do {  // the writer analyses the scene's processes after the session is made
+    list = json(request("GET", "/api/v1/sessions/turning/surfaces"));
+    if (!list.at("surfaces").as_array().empty()) break;
+    std::this_thread::sleep_for(100ms);
+  } while (std::chrono::steady_clock::now() < deadline);
+  ASSERT_EQ(list.at("surfaces").as_array().size(), 1u);
+  const auto& surface = list.at("surfaces").as_array()[0].as_object();
+  EXPECT_EQ(surface.at("kind").as_string(), "turning");
+  const auto profiles = surface.at("profiles").to_number<std::size_t>();
+  ASSERT_GE(profiles, 2u);
+  // The figures report the same surface's Ra and profile count.
+  const boost::json::value figures = json(request("GET", "/api/v1/sessions/turning/figures"));
+  const auto& roughness = figures.at("roughness").as_array()[0].as_object();
+  EXPECT_EQ(roughness.at("profiles").to_number<std::size_t>(), profiles);
+  // (the surface's is the renderer's float)
+  EXPECT_NEAR(roughness.at("Ra_um").to_number<double>(), surface.at("ra_um").to_number<double>(),
+              1e-6 * roughness.at("Ra_um").to_number<double>());
+
+  const boost::json::value data =
+      json(request("GET", "/api/v1/sessions/turning/surfaces/0?max_points=100&max_cells=4096"));
+  const auto& series = data.at("profiles").at("series").as_array();
+  EXPECT_EQ(series.size(), profiles);
+  const std::size_t points = data.at("profiles").at("u_mm").as_array().size();
+  EXPECT_LE(points, 100u);
+  EXPECT_GE(points, 90u);
+  for (const auto& s : series) EXPECT_EQ(s.at("heights_um").as_array().size(), points);
+  const auto& heights = data.at("heights").as_object();
+  const auto cells =
+      heights.at("rows").to_number<std::size_t>() * heights.at("cols").to_number<std::size_t>();
+  EXPECT_LE(cells, 4096u);
+  EXPECT_EQ(heights.at("values_um").as_array().size(), cells);
+  EXPECT_LT(heights.at("min_um").to_number<double>(), heights.at("max_um").to_number<double>());
+
+  const cli::HttpReply few = request("GET", "/api/v1/sessions/turning/surfaces/0?max_points=1");
+  EXPECT_EQ(few.status, 400);
+  EXPECT_EQ(json(few).at("error").at("field").as_string(), "max_points");
+  EXPECT_EQ(request("GET", "/api/v1/sessions/turning/surfaces/1").status, 404);
+  EXPECT_EQ(request("GET", "/api/v1/sessions/turning/surfaces/x").status, 404);
+  EXPECT_EQ(request("PUT", "/api/v1/sessions/turning/surfaces").status, 405);
+
+  // The legends span the display patch's heights (2 % to spare) and 1.25 x its highest Ra.
+  const boost::json::value info = json(request("GET", "/api/v1/sessions/turning"));
+  const auto& legends = info.at("legends").as_object();
+  const auto& height = legends.at("height_um").as_array();
+  EXPECT_LT(height[0].to_number<double>(), heights.at("min_um").to_number<double>());
+  EXPECT_GT(height[1].to_number<double>(), heights.at("max_um").to_number<double>());
+  const auto& ra = legends.at("ra_um").as_array();
+  EXPECT_EQ(ra[0].to_number<double>(), 0.0);
+  EXPECT_GE(ra[1].to_number<double>(), 1.25 * surface.at("ra_um").to_number<double>() * (1 - 1e-6));
 }
 
 }  // namespace
