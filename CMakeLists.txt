@@ -14,6 +14,7 @@ option(DEXTWIN_WERROR "Treat compiler warnings as errors" OFF)
 option(DEXTWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEXTWIN_BUILD_TESTS "Build the unit and integration tests" ON)
 option(DEXTWIN_BUILD_BENCHMARKS "Build the Google Benchmark binaries under tests/bench" ON)
+option(DEXTWIN_E2E_TESTS "The browser monitor's end-to-end tests (Node.js and chromium)" ON)
 
 # Warnings for our own targets only (generated protobuf code gets a lighter set).
 add_library(dextwin_warnings INTERFACE)
