@@ -4,7 +4,7 @@
 add_library(dextwin_server_client STATIC cli/server_client.cpp)
 target_include_directories(dextwin_server_client PUBLIC cli)
 find_package(OpenSSL REQUIRED)  # Asio's TLS: https:// and wss:// servers
-target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers OpenSSL::SSL dextwin_warnings)
+target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers Boost::json OpenSSL::SSL dextwin_warnings)
 
 add_executable(dextwin
   cli/main.cpp

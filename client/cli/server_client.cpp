@@ -8,6 +8,7 @@
 #include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <boost/beast/websocket/ssl.hpp>
+#include <boost/json/parse.hpp>
 
 #include <cctype>
 #include <optional>
@@ -41,7 +42,10 @@ beast::error_code bounded(net::io_context& io, tcp::socket& socket,
     done = true;
   });
   io.restart();
-  io.run_for(timeout);
+  // Until this operation is done (another, such as a viewer's pending read, may go on).
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!done && io.run_one_until(deadline) > 0) {
+  }
   if (done) return result;
   beast::error_code ignored;
   socket.cancel(ignored);
@@ -217,6 +221,27 @@ sim::Result<ServerUrl> parseServerUrl(const std::string& url) {
   return out;
 }
 
+std::string describeErrorReply(const std::string& request, const HttpReply& reply) {
+  std::string out = request + ": HTTP " + std::to_string(reply.status);
+  boost::system::error_code ec;
+  const boost::json::value body = boost::json::parse(reply.body, ec);
+  const boost::json::object* error = nullptr;
+  if (!ec && body.is_object()) {
+    if (const boost::json::value* e = body.as_object().if_contains("error"); e && e->is_object()) {
+      error = &e->as_object();
+    }
+  }
+  if (error == nullptr) return reply.body.empty() ? out : out + " " + reply.body;
+  const auto text = [&](const char* key) -> std::string {
+    const boost::json::value* v = error->if_contains(key);
+    return v != nullptr && v->is_string() ? std::string(v->as_string()) : std::string();
+  };
+  if (const std::string code = text("code"); !code.empty()) out += " " + code;
+  if (const std::string message = text("message"); !message.empty()) out += ": " + message;
+  if (const std::string field = text("field"); !field.empty()) out += " (field " + field + ")";
+  return out;
+}
+
 ClientResult<HttpReply> httpRequest(const ServerUrl& url, const std::string& method,
                                     const std::string& target, const std::string& body,
                                     std::chrono::milliseconds timeout) {
@@ -244,6 +269,10 @@ struct WebSocketConnection {
   WebSocket<Stream> ws;
   beast::flat_buffer buffer;
   std::chrono::milliseconds timeout{30000};
+  // A read started and not yet completed (it goes on at the next wait), and how it ended.
+  bool read_pending = false;
+  bool read_done = false;
+  beast::error_code read_error;
   tcp::socket& socket() { return beast::get_lowest_layer(ws).socket(); }
 };
 
@@ -271,23 +300,59 @@ ClientError openWebSocket(WebSocketConnection<Stream>& c, const ServerUrl& url,
                          [handler](beast::error_code e) { handler(e, 0); });
   });
   if (ec) {
-    std::string why = ec.message();
-    if (response.result_int() != 0) {
-      why = "HTTP " + std::to_string(response.result_int()) + " " + response.body();
+    if (response.result_int() != 0) {  // refused: the server's reason
+      HttpReply refusal;
+      refusal.status = static_cast<int>(response.result_int());
+      refusal.body = response.body();
+      return {describeErrorReply(target, refusal), false};
     }
-    return {target + ": " + why, false};
+    return {target + ": " + ec.message(), false};
   }
   return {};
 }
 
+// Waits at most `wait` for the next message: `received` says whether it came. A read that has
+// not completed stays pending (the stream stays usable) and the next call waits on for it.
+template <typename Stream>
+ClientError waitForMessage(WebSocketConnection<Stream>& c, std::string& bytes,
+                           std::chrono::milliseconds wait, bool& received, const char* what) {
+  received = false;
+  if (!c.read_pending) {
+    c.buffer.clear();
+    c.read_pending = true;
+    c.read_done = false;
+    c.ws.async_read(c.buffer, [&c](beast::error_code ec, std::size_t) {
+      c.read_error = ec;
+      c.read_done = true;
+    });
+  }
+  c.io.restart();
+  c.io.run_for(wait);
+  if (!c.read_done) return {};
+  c.read_pending = false;
+  if (c.read_error)
+    return {std::string("waiting for ") + what + ": " + c.read_error.message(), true};
+  bytes = beast::buffers_to_string(c.buffer.data());
+  received = true;
+  return {};
+}
+
+// The next message within the stream's timeout; after a timeout the stream is unusable.
 template <typename Stream>
 ClientError readMessage(WebSocketConnection<Stream>& c, std::string& bytes, const char* what) {
-  c.buffer.clear();
-  const beast::error_code ec = bounded(c.io, c.socket(), c.timeout,
-                                       [&](auto handler) { c.ws.async_read(c.buffer, handler); });
-  if (ec) return {std::string("waiting for ") + what + ": " + ec.message(), true};
-  bytes = beast::buffers_to_string(c.buffer.data());
-  return {};
+  bool received = false;
+  if (ClientError e = waitForMessage(c, bytes, c.timeout, received, what); !e.message.empty()) {
+    return e;
+  }
+  if (received) return {};
+  beast::error_code ignored;
+  c.socket().cancel(ignored);
+  c.io.restart();
+  c.io.run();  // the cancelled read's handler
+  c.read_pending = false;
+  return {std::string("waiting for ") + what + ": " +
+              beast::error_code(beast::error::timeout).message(),
+          true};
 }
 
 template <typename Stream>
@@ -405,6 +470,12 @@ ClientResult<ViewerStream> ViewerStream::open(const ServerUrl& url, const std::s
 
 ClientError ViewerStream::receive(std::string& frame_bytes) {
   return impl_->visit([&](auto& c) { return readMessage(c, frame_bytes, "a frame"); });
+}
+
+ClientError ViewerStream::receiveFor(std::string& frame_bytes, std::chrono::milliseconds wait,
+                                     bool& received) {
+  return impl_->visit(
+      [&](auto& c) { return waitForMessage(c, frame_bytes, wait, received, "a frame"); });
 }
 
 ClientError ViewerStream::sendText(const std::string& json) {

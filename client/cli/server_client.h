@@ -32,6 +32,11 @@ struct HttpReply {
   std::map<std::string, std::string> headers;  // names in lower case
 };
 
+// What an error reply says, for a person: "GET /api/v1/sessions/x/figures: HTTP 404 no_session:
+// no session \"x\"" from the server's {"error": {"code", "message", "field"}}, the body as it is
+// otherwise.
+std::string describeErrorReply(const std::string& request, const HttpReply& reply);
+
 // A failure to talk to the server at all (refused, timed out, reset): exit code 3.
 struct ClientError {
   std::string message;
@@ -88,6 +93,10 @@ class ViewerStream {
 
   // The next frame message (header and image); an error after the timeout or at the end.
   ClientError receive(std::string& frame_bytes);
+  // The next frame message if one comes within `wait` (`received`); when none did the stream
+  // stays usable and the next receive or receiveFor waits on for the same message. An error
+  // when the stream fails or ends.
+  ClientError receiveFor(std::string& frame_bytes, std::chrono::milliseconds wait, bool& received);
   ClientError sendText(const std::string& json);
   void close();
 
