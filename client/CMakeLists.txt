@@ -6,6 +6,12 @@ target_include_directories(dextwin_server_client PUBLIC cli)
 find_package(OpenSSL REQUIRED)  # Asio's TLS: https:// and wss:// servers
 target_link_libraries(dextwin_server_client PUBLIC dextwin_sim_core PRIVATE Boost::headers Boost::json OpenSSL::SSL dextwin_warnings)
 
+# The CLI's parts that need neither a server nor the engine (unit-tested in tests/unit/cli/):
+# the terminal progress bar and the reader of /ws frame headers.
+add_library(dextwin_cli_parts STATIC cli/progress_bar.cpp cli/viewer_frame.cpp)
+target_include_directories(dextwin_cli_parts PUBLIC cli)
+target_link_libraries(dextwin_cli_parts PRIVATE dextwin_warnings)
+
 add_executable(dextwin
   cli/main.cpp
   cli/image_run.cpp
