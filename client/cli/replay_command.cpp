@@ -1,5 +1,6 @@
 #include "replay_command.h"
 
+#include "server_args.h"
 #include "server_client.h"
 
 #include "dextwin/sim/scene/recording_file.h"
@@ -103,14 +104,9 @@ int runReplay(const ReplayArgs& args) {
   if (!url) return fail(2, url.error().message);
   url->ca_file = args.ca_file;
   if (!args.token_file.empty()) {
-    std::ifstream in(args.token_file);
-    if (!in || !std::getline(in, url->token) || url->token.empty()) {
-      return fail(2,
-                  "--token-file " + args.token_file + ": cannot read a token from its first line");
-    }
-    while (!url->token.empty() && (url->token.back() == '\r' || url->token.back() == ' ')) {
-      url->token.pop_back();
-    }
+    auto token = readTokenFile(args.token_file);
+    if (!token) return fail(2, token.error().message);
+    url->token = std::move(token).value();
   } else if (const char* env = std::getenv("DEXTWIN_TOKEN"); env != nullptr) {
     url->token = env;
   }
