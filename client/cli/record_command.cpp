@@ -1,5 +1,7 @@
 #include "record_command.h"
 
+#include "progress_bar.h"
+
 #include "dextwin/sim/process/recording.h"
 #include "dextwin/sim/scene/recording_file.h"
 #include "dextwin/sim/scene/scene_load.h"
@@ -59,10 +61,31 @@ int runRecord(const RecordArgs& args) {
   const auto now = std::chrono::duration_cast<std::chrono::nanoseconds>(
                        std::chrono::system_clock::now().time_since_epoch())
                        .count();
-  if (const sim::Status written = sim::writeRecording(args.out_path, text.str(), now, *batches);
-      !written) {
-    std::cerr << "dextwin record: " << written.error().message << "\n";
-    return 1;
+  // sim::writeRecording's file, a record at a time under the progress bar.
+  auto start = sim::encodeRecordingStart(text.str(), now);
+  if (!start) {
+    std::cerr << "dextwin record: " << args.scene_path << ": " << start.error().message << "\n";
+    return 2;
+  }
+  {
+    std::ofstream out(args.out_path, std::ios::binary | std::ios::trunc);
+    if (!out) {
+      std::cerr << "dextwin record: " << args.out_path << ": cannot open for writing\n";
+      return 1;
+    }
+    ProgressBar bar =
+        ProgressBar::onStderr("record", static_cast<double>(batches->size()), "batches");
+    out << *start;
+    for (std::size_t i = 0; i < batches->size() && out; ++i) {
+      out << sim::encodeBatchRecord((*batches)[i]);
+      bar.update(static_cast<double>(i + 1));
+    }
+    out.close();
+    bar.finish();
+    if (!out) {
+      std::cerr << "dextwin record: " << args.out_path << ": writing failed (disk full?)\n";
+      return 1;
+    }
   }
   std::size_t samples = 0;
   std::size_t vibration_values = 0;

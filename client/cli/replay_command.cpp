@@ -1,5 +1,6 @@
 #include "replay_command.h"
 
+#include "progress_bar.h"
 #include "server_args.h"
 #include "server_client.h"
 
@@ -133,6 +134,12 @@ int runReplay(const ReplayArgs& args) {
            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   };
   const Clock::time_point start = Clock::now();
+  ProgressBar bar = ProgressBar::onStderr("replay", static_cast<double>(batches.size()), "batches");
+  // A message after the bar's line, not inside it.
+  const auto stop = [&bar](int code, const std::string& message) {
+    bar.finish();
+    return fail(code, message);
+  };
   std::size_t sent = 0, acked = 0, samples = 0, duplicates = 0;
   std::uint64_t version = 0;
   while (acked < batches.size()) {
@@ -141,30 +148,32 @@ int runReplay(const ReplayArgs& args) {
       if (sent == acked) std::this_thread::sleep_until(dueOf(batches[sent], start));
       if (ClientError e = stream.value->send(sim::serializeSampleBatch(batches[sent]));
           !e.message.empty()) {
-        return fail(3, e.message);
+        return stop(3, e.message);
       }
       samples += batches[sent].trajectory.size();
       ++sent;
       continue;
     }
     std::string bytes;
-    if (ClientError e = stream.value->receive(bytes); !e.message.empty()) return fail(3, e.message);
+    if (ClientError e = stream.value->receive(bytes); !e.message.empty()) return stop(3, e.message);
     auto ack = sim::parseBatchAck(bytes);
-    if (!ack) return fail(1, ack.error().message);
+    if (!ack) return stop(1, ack.error().message);
     const sim::SampleBatch& expected = batches[acked];
     if (ack->outcome.sequence != expected.sequence) {
-      return fail(1, "an acknowledgement of sequence " + std::to_string(ack->outcome.sequence) +
+      return stop(1, "an acknowledgement of sequence " + std::to_string(ack->outcome.sequence) +
                          " where " + std::to_string(expected.sequence) + " was due");
     }
     if (!ack->outcome.accepted) {
-      return fail(1, "batch " + std::to_string(expected.sequence) +
+      return stop(1, "batch " + std::to_string(expected.sequence) +
                          " refused: " + ack->outcome.field + ": " + ack->outcome.reason);
     }
     if (ack->outcome.duplicate) ++duplicates;
     version = ack->outcome.version;
     ++acked;
+    bar.update(static_cast<double>(acked));
   }
   stream.value->close();
+  bar.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::cout << "dextwin replay: session " << session.id << ": " << acked << " batches ("
             << duplicates << " already held), " << samples << " samples in " << seconds << " s ("

@@ -1,6 +1,7 @@
 #include "simulate_command.h"
 
 #include "patch_output.h"
+#include "progress_bar.h"
 
 #include "dextwin/sim/surface/mesh_export.h"
 
@@ -125,10 +126,25 @@ int runSimulate(const SimulateArgs& args) {
       return 2;
     }
   }
+  // The run's stages on a terminal, redrawn as the time passes.
+  const bool want_mesh =
+      !args.mesh_path.empty() || args.mesh_report || args.lod_error_mm || !args.image.path.empty();
+  const int stages = 3 + (args.patches_dir.empty() ? 0 : 1) + (want_mesh ? 1 : 0) +
+                     (args.mesh_path.empty() ? 0 : 1) + (args.image.path.empty() ? 0 : 1);
+  ProgressBar bar = ProgressBar::onStderr("simulate", stages, "");
+  bar.tick();
+  int stage = 0;
+  const auto next = [&](std::string_view what) { bar.update(stage++, what); };
+  // A message after the bar's line, not inside it.
+  const auto failed = [&bar](int code, const std::string& message) {
+    bar.finish();
+    std::cerr << "dextwin simulate: " << message << "\n";
+    return code;
+  };
+  next("loading the scene");
   auto scene = sim::loadSceneFile(args.scene_path);
   if (!scene) {
-    std::cerr << "dextwin simulate: " << scene.error().message << "\n";
-    return 2;
+    return failed(2, scene.error().message);
   }
   const double load_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
@@ -141,58 +157,57 @@ int runSimulate(const SimulateArgs& args) {
   options.mesher = meshSettings(args.lod_error_mm, args.cluster_chunks);
   auto session = sim::Session::create(*scene, options);
   if (!session) {
-    std::cerr << "dextwin simulate: " << args.scene_path << ": " << session.error().message << "\n";
-    return 2;
+    return failed(2, args.scene_path + ": " + session.error().message);
   }
+  next("cutting");
   if (auto cut = session->runProcesses(); !cut) {
-    std::cerr << "dextwin simulate: " << args.scene_path << ": " << cut.error().message << "\n";
-    return 2;
+    return failed(2, args.scene_path + ": " + cut.error().message);
   }
   const sim::Simulation* run = &session->simulation();
   sim::FigureTimings timings;
   timings.load_ms = load_ms;
+  next("analysing");
   auto analyzed = sim::analyzeProcesses(*scene);
   if (!analyzed) {
-    std::cerr << "dextwin simulate: " << args.scene_path << ": " << analyzed.error().message
-              << "\n";
-    return 2;
+    return failed(2, args.scene_path + ": " + analyzed.error().message);
   }
   const sim::ProcessAnalyses analyses = std::move(analyzed).value();
   std::vector<PatchFiles> patch_files;
   double patches_ms = 0;
   if (!args.patches_dir.empty()) {
+    next("writing the patches");
     const auto tp = Clock::now();
     const std::vector<sim::PatchSource> sources = sim::patchSources(analyses);
     const sim::PatchImageFormat format =
         args.patch_format == "tiff" ? sim::PatchImageFormat::Tiff : sim::PatchImageFormat::Exr;
     auto files = writePatchFiles(sources, args.patches_dir, format);
     if (!files) {
-      std::cerr << "dextwin simulate: --patches: " << files.error().message << "\n";
-      return 1;
+      return failed(1, "--patches: " + files.error().message);
     }
     patch_files = std::move(files).value();
     patches_ms = std::chrono::duration<double, std::milli>(Clock::now() - tp).count();
   }
   // The surface only where something asks for it.
-  const bool want_mesh =
-      !args.mesh_path.empty() || args.mesh_report || args.lod_error_mm || !args.image.path.empty();
   std::optional<sim::MeshFigures> mesh;
-  if (want_mesh) mesh.emplace(sim::measureMesh(*session, args.lod_error_mm));
+  if (want_mesh) {
+    next("meshing");
+    mesh.emplace(sim::measureMesh(*session, args.lod_error_mm));
+  }
   if (!args.mesh_path.empty()) {
+    next("writing the mesh");
     const auto te = Clock::now();
     const sim::TriangleMesh& out = mesh->lod ? mesh->lod->mesh : mesh->full.mesh;
     if (auto written = sim::writeMeshFile(out, args.mesh_path); !written) {
-      std::cerr << "dextwin simulate: --mesh: " << written.error().message << "\n";
-      return 1;
+      return failed(1, "--mesh: " + written.error().message);
     }
     timings.export_ms = std::chrono::duration<double, std::milli>(Clock::now() - te).count();
   }
   std::optional<ImageRun> image;
   if (!args.image.path.empty()) {
+    next("rendering");
     auto rendered = renderImage(args.image, *scene, run->model, *mesh->snapshot, analyses);
     if (!rendered) {
-      std::cerr << "dextwin simulate: --image: " << rendered.error().message << "\n";
-      return 1;
+      return failed(1, "--image: " + rendered.error().message);
     }
     image = std::move(rendered).value();
   }
@@ -213,6 +228,8 @@ int runSimulate(const SimulateArgs& args) {
   if (image) report["render"] = imageReport(args.image, *image);
   const std::string text = boost::json::serialize(report);
 
+  bar.update(stages);
+  bar.finish();
   if (args.report_path == "-") {
     std::cout << text << "\n";
   } else if (!args.report_path.empty()) {
