@@ -59,3 +59,17 @@ target_compile_definitions(server_journal_tests PRIVATE
 add_dependencies(server_journal_tests dextwin-server dextwin)
 gtest_discover_tests(server_journal_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "integration;server" TIMEOUT 900)
+
+# `dextwin snapshot`, `watch` and `figures` (and every subcommand's --help, exit codes and
+# progress bar) run as programs against the real dextwin-server fed by `dextwin replay`.
+add_executable(cli_server_tests cli_server_test.cpp)
+target_include_directories(cli_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(cli_server_tests PRIVATE dextwin_server_client PkgConfig::OpenImageIO
+                      GTest::gtest_main Boost::json dextwin_warnings)
+target_compile_definitions(cli_server_tests PRIVATE
+  DEXTWIN_SERVER="$<TARGET_FILE:dextwin-server>"
+  DEXTWIN_CLI="$<TARGET_FILE:dextwin>"
+  DEXTWIN_SCENES_DIR="${PROJECT_SOURCE_DIR}/server/scenes")
+add_dependencies(cli_server_tests dextwin-server dextwin)
+gtest_discover_tests(cli_server_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS "integration;server" TIMEOUT 600)
