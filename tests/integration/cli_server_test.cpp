@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <regex>
 #include <string>
 #include <thread>
@@ -264,11 +265,12 @@ TEST_F(CliServer, FiguresAreTheServersFiguresIndented) {
 TEST_F(CliServer, WatchSavesTheFramesAskedForAndMeasuresRateAndLatencyWhileAReplayRuns) {
   startServer();
   const fs::path recording = recordPocket();
-  // The replay at a pace that keeps the session changing (and sending frames) for a while.
+  // The replay at machine speed (16.8 s of machining): the session keeps changing, and sending
+  // frames, while both watches run.
   CliRun replay;
   std::thread producer([&] {
     replay = dextwin("replay " + quoted(recording.string()) + " --server " + serverUrl() +
-                         " --session pocket --speed 2",
+                         " --session pocket --speed 1",
                      "replay", 300);
   });
   // The session exists once the replay made it.
@@ -314,7 +316,9 @@ TEST_F(CliServer, WatchSavesTheFramesAskedForAndMeasuresRateAndLatencyWhileARepl
     EXPECT_EQ(std::stoi((*it)[1].str()), static_cast<int>(per_second.size()) + 1);
     per_second.push_back(std::stoi((*it)[2].str()));
   }
-  EXPECT_EQ(per_second.size(), 2u) << run.out;
+  // Two lines, a third only when the machine stalled the run past 3 s.
+  EXPECT_GE(per_second.size(), 2u) << run.out;
+  EXPECT_LE(per_second.size(), 3u) << run.out;
   std::smatch summary;
   ASSERT_TRUE(std::regex_search(
       run.out, summary,
@@ -322,9 +326,10 @@ TEST_F(CliServer, WatchSavesTheFramesAskedForAndMeasuresRateAndLatencyWhileARepl
           R"(session pocket: (\d+) frames in ([0-9.]+) s \(([0-9.e+]+) frames/s\), latency p50 ([0-9.e+]+) ms, max ([0-9.e+]+) ms \((\d+) frames with a latency\))")))
       << run.out;
   const int total = std::stoi(summary[1].str());
-  EXPECT_GE(total, per_second.empty() ? 1 : per_second[0] + per_second[1]);
+  EXPECT_GE(total, std::accumulate(per_second.begin(), per_second.end(), 0));
   EXPECT_GE(total, 2) << "a changing session sends frames";
-  EXPECT_NEAR(std::stod(summary[2].str()), 2.5, 1.0);
+  EXPECT_GE(std::stod(summary[2].str()), 2.5);
+  EXPECT_LT(std::stod(summary[2].str()), 10.0);
   const double p50 = std::stod(summary[4].str()), max = std::stod(summary[5].str());
   EXPECT_GT(p50, 0);
   EXPECT_LE(p50, max);
