@@ -1,5 +1,7 @@
 #include "server_args.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 
@@ -17,6 +19,15 @@ void addServerOptions(CLI::App& cmd, ServerArgs& args, const std::string& timeou
   cmd.add_option("--timeout", args.timeout_s, timeout_help)
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
+}
+
+sim::Status checkSessionId(const std::string& id) {
+  const bool valid =
+      !id.empty() && id.size() <= 64 && std::all_of(id.begin(), id.end(), [](unsigned char c) {
+        return std::isalnum(c) || c == '_' || c == '-';
+      });
+  if (valid) return {};
+  return sim::Error{"--session \"" + id + "\": an id is 1 to 64 letters, digits, '_' or '-'"};
 }
 
 sim::Result<std::string> readTokenFile(const std::string& path) {

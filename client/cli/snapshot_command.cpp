@@ -52,6 +52,9 @@ int runSnapshot(const SnapshotArgs& args) {
   if (!query) return fail(kExitRefused, query.error().message);
   auto url = serverUrlOf(args.server);
   if (!url) return fail(kExitRefused, url.error().message);
+  if (auto id = checkSessionId(args.session_id); !id) {
+    return fail(kExitRefused, id.error().message);
+  }
 
   const auto wait = timeoutOf(args.server);
   std::string target =
