@@ -1,5 +1,7 @@
 #include "replay_command.h"
 
+#include "progress_bar.h"
+#include "server_args.h"
 #include "server_client.h"
 
 #include "dextwin/sim/scene/recording_file.h"
@@ -103,14 +105,9 @@ int runReplay(const ReplayArgs& args) {
   if (!url) return fail(2, url.error().message);
   url->ca_file = args.ca_file;
   if (!args.token_file.empty()) {
-    std::ifstream in(args.token_file);
-    if (!in || !std::getline(in, url->token) || url->token.empty()) {
-      return fail(2,
-                  "--token-file " + args.token_file + ": cannot read a token from its first line");
-    }
-    while (!url->token.empty() && (url->token.back() == '\r' || url->token.back() == ' ')) {
-      url->token.pop_back();
-    }
+    auto token = readTokenFile(args.token_file);
+    if (!token) return fail(2, token.error().message);
+    url->token = std::move(token).value();
   } else if (const char* env = std::getenv("DEXTWIN_TOKEN"); env != nullptr) {
     url->token = env;
   }
@@ -137,6 +134,12 @@ int runReplay(const ReplayArgs& args) {
            std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
   };
   const Clock::time_point start = Clock::now();
+  ProgressBar bar = ProgressBar::onStderr("replay", static_cast<double>(batches.size()), "batches");
+  // A message after the bar's line, not inside it.
+  const auto stop = [&bar](int code, const std::string& message) {
+    bar.finish();
+    return fail(code, message);
+  };
   std::size_t sent = 0, acked = 0, samples = 0, duplicates = 0;
   std::uint64_t version = 0;
   while (acked < batches.size()) {
@@ -145,30 +148,32 @@ int runReplay(const ReplayArgs& args) {
       if (sent == acked) std::this_thread::sleep_until(dueOf(batches[sent], start));
       if (ClientError e = stream.value->send(sim::serializeSampleBatch(batches[sent]));
           !e.message.empty()) {
-        return fail(3, e.message);
+        return stop(3, e.message);
       }
       samples += batches[sent].trajectory.size();
       ++sent;
       continue;
     }
     std::string bytes;
-    if (ClientError e = stream.value->receive(bytes); !e.message.empty()) return fail(3, e.message);
+    if (ClientError e = stream.value->receive(bytes); !e.message.empty()) return stop(3, e.message);
     auto ack = sim::parseBatchAck(bytes);
-    if (!ack) return fail(1, ack.error().message);
+    if (!ack) return stop(1, ack.error().message);
     const sim::SampleBatch& expected = batches[acked];
     if (ack->outcome.sequence != expected.sequence) {
-      return fail(1, "an acknowledgement of sequence " + std::to_string(ack->outcome.sequence) +
+      return stop(1, "an acknowledgement of sequence " + std::to_string(ack->outcome.sequence) +
                          " where " + std::to_string(expected.sequence) + " was due");
     }
     if (!ack->outcome.accepted) {
-      return fail(1, "batch " + std::to_string(expected.sequence) +
+      return stop(1, "batch " + std::to_string(expected.sequence) +
                          " refused: " + ack->outcome.field + ": " + ack->outcome.reason);
     }
     if (ack->outcome.duplicate) ++duplicates;
     version = ack->outcome.version;
     ++acked;
+    bar.update(static_cast<double>(acked));
   }
   stream.value->close();
+  bar.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::cout << "dextwin replay: session " << session.id << ": " << acked << " batches ("
             << duplicates << " already held), " << samples << " samples in " << seconds << " s ("
