@@ -14,7 +14,8 @@ void addViewOptions(CLI::App& cmd, ViewArgs& args) {
   cmd.add_option("--width", args.width_px, "Image width in pixels, " + range + " (default 1280)");
   cmd.add_option("--height", args.height_px, "Image height in pixels, " + range + " (default 720)");
   cmd.add_option("--view", args.view,
-                 "Framing: iso, front, back, left, right, top, bottom (default iso)");
+                 "Framing: iso, front, back, left, right, top, bottom, or spindle (along the "
+                 "first turning or grinding spindle, else down z; default iso)");
   cmd.add_option("--mode", args.mode,
                  "Look: metal, tool, pbr, height, normals, roughness (default metal)");
   cmd.add_option("--zoom", args.zoom, "Magnification over the whole-part framing, >= 1");
@@ -36,8 +37,8 @@ sim::Result<std::string> viewQuery(const ViewArgs& args) {
     query += std::string("&") + key + "=" + std::to_string(*value);
   }
   if (!args.view.empty()) {
-    if (auto p = render::parseViewPreset(args.view); !p) {
-      return sim::Error{"--view: " + p.error().message};
+    if (auto p = render::parseViewPreset(args.view); !p && args.view != "spindle") {
+      return sim::Error{"--view: " + p.error().message + " or spindle"};
     }
     query += "&view=" + args.view;
   }
