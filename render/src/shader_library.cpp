@@ -40,11 +40,15 @@ struct FileStamp {
 
 struct Annotation {
   std::string uniform;
+  std::string glsl_type;    // as declared: "float", "vec3", "sampler2D", ...
+  bool array = false;       // declared with an array size
+  std::string initializer;  // the text after '=', trimmed; empty: none
   std::string file;
   int line = 0;
   std::optional<float> min, max;
   std::string label;
   bool color = false;
+  bool frame = false;                // @frame
   std::vector<float> default_value;  // empty: none
 };
 
@@ -194,15 +198,18 @@ void parseAnnotations(const std::string& file, int line_no, std::string_view lin
     return;
   static const std::regex declaration(
       R"(^\s*(?:layout\s*\([^)]*\)\s*)?uniform\s+(?:(?:lowp|mediump|highp)\s+)?(\w+)\s+(\w+)\s*)"
-      R"((?:\[[^\]]*\]\s*)?(?:=[^;]*)?;\s*//(.*)$)");
+      R"((\[[^\]]*\]\s*)?(?:=([^;]*))?;\s*//(.*)$)");
   std::match_results<std::string_view::const_iterator> m;
   if (!std::regex_match(line.begin(), line.end(), m, declaration)) return;
   const std::string where = file + ":" + std::to_string(line_no) + ": ";
   Annotation a;
   a.uniform = m[2].str();
+  a.glsl_type = m[1].str();
+  a.array = m[3].matched;
+  a.initializer = std::string(trim(std::string_view(m[4].first, m[4].second)));
   a.file = file;
   a.line = line_no;
-  const std::string comment = m[3].str();
+  const std::string comment = m[5].str();
   std::string_view rest(comment);
   bool any = false;
   while (true) {
@@ -274,6 +281,13 @@ void parseAnnotations(const std::string& file, int line_no, std::string_view lin
         a.color = true;
         any = true;
       }
+    } else if (key == "frame") {
+      if (args) {
+        bad("@frame takes no arguments");
+      } else {
+        a.frame = true;
+        any = true;
+      }
     } else if (key == "default") {
       const std::optional<std::vector<float>> v = args ? parseFloats(*args) : std::nullopt;
       if (!v) {
@@ -283,7 +297,7 @@ void parseAnnotations(const std::string& file, int line_no, std::string_view lin
         any = true;
       }
     } else {
-      bad("unknown annotation (known: @range, @min, @max, @label, @color, @default)");
+      bad("unknown annotation (known: @range, @min, @max, @label, @color, @default, @frame)");
     }
   }
   if (a.min && a.max && *a.min > *a.max) {
@@ -522,7 +536,10 @@ std::vector<ShaderParameter> introspect(GLuint program, const std::vector<Annota
     std::string name(name_buffer.data(), static_cast<std::size_t>(length));
     if (name.rfind("gl_", 0) == 0 || name.find('[') != std::string::npos) continue;
 
-    ShaderParameter p{name, kind->type, kind->glsl, {}, std::nullopt, std::nullopt, {}};
+    ShaderParameter p;
+    p.name = name;
+    p.type = kind->type;
+    p.glsl_type = kind->glsl;
     std::array<float, 4> f{};
     std::array<GLint, 4> n{};
     if (kind->type == ParameterType::Int || kind->type == ParameterType::Bool) {
@@ -540,6 +557,8 @@ std::vector<ShaderParameter> introspect(GLuint program, const std::vector<Annota
       p.min = a->min;
       p.max = a->max;
       p.label = a->label;
+      p.annotated = true;
+      if (a->frame) p.scope = ParameterScope::Frame;
       if (a->color) {
         if (kind->type == ParameterType::Vec3)
           p.type = ParameterType::Color3;
@@ -563,6 +582,102 @@ std::vector<ShaderParameter> introspect(GLuint program, const std::vector<Annota
             [](const ShaderParameter& x, const ShaderParameter& y) { return x.name < y.name; });
   return out;
 }
+
+// The value of an initializer that is a literal or a constructor of literals ("0.5", "-3",
+// "true", "1.0f", "vec3(0.5)", "vec2(-3.0, 3.0)"), one number per component; nullopt otherwise.
+std::optional<std::vector<float>> literalValue(std::string_view text, const UniformKind& kind) {
+  text = trim(text);
+  if (text == "true") return std::vector<float>{1.0f};
+  if (text == "false") return std::vector<float>{0.0f};
+  std::string_view args = text;
+  bool constructor = false;
+  const std::string_view glsl(kind.glsl);
+  if (text.substr(0, glsl.size()) == glsl) {
+    const std::string_view rest = trim(text.substr(glsl.size()));
+    if (rest.size() < 2 || rest.front() != '(' || rest.back() != ')') return std::nullopt;
+    args = rest.substr(1, rest.size() - 2);
+    constructor = true;
+  }
+  std::vector<float> values;
+  while (true) {
+    const std::size_t comma = args.find(',');
+    std::string_view item = trim(args.substr(0, comma));
+    if (!item.empty() && (item.back() == 'f' || item.back() == 'F')) item.remove_suffix(1);
+    const std::optional<float> v = parseFloat(item);
+    if (!v) return std::nullopt;
+    values.push_back(*v);
+    if (comma == std::string_view::npos) break;
+    args.remove_prefix(comma + 1);
+  }
+  const auto n = static_cast<std::size_t>(kind.components);
+  if (constructor && values.size() == 1 && n > 1) values.assign(n, values[0]);
+  if (values.size() != n) return std::nullopt;
+  return values;
+}
+
+// The annotated uniforms of a program's expanded stages (declaredParameters()); the first
+// declaration of a name wins.
+std::vector<ShaderParameter> declaredOf(const std::vector<std::pair<GLenum, Expanded>>& stages,
+                                        spdlog::logger& logger, const std::string& program) {
+  std::vector<ShaderParameter> out;
+  std::set<std::string> seen;
+  for (const auto& [stage, expanded] : stages) {
+    for (const Annotation& a : expanded.annotations) {
+      if (!seen.insert(a.uniform).second) continue;
+      const std::string where =
+          "program '" + program + "': " + a.file + ":" + std::to_string(a.line) + ": " + a.uniform;
+      const auto kind = std::find_if(kUniformKinds.begin(), kUniformKinds.end(),
+                                     [&](const UniformKind& k) { return a.glsl_type == k.glsl; });
+      if (kind == kUniformKinds.end() || a.array) {
+        logger.warn(
+            "{}: {}{} is not a parameter (float, vec2-4, int or bool, not an array); its "
+            "annotations are ignored",
+            where, a.glsl_type, a.array ? " array" : "");
+        continue;
+      }
+      ShaderParameter p;
+      p.name = a.uniform;
+      p.type = kind->type;
+      p.glsl_type = kind->glsl;
+      p.min = a.min;
+      p.max = a.max;
+      p.label = a.label;
+      p.scope = a.frame ? ParameterScope::Frame : ParameterScope::Material;
+      p.annotated = true;
+      if (a.color) {
+        if (kind->type == ParameterType::Vec3)
+          p.type = ParameterType::Color3;
+        else if (kind->type == ParameterType::Vec4)
+          p.type = ParameterType::Color4;
+      }
+      const auto n = static_cast<std::size_t>(kind->components);
+      if (a.default_value.size() == n) {
+        p.default_value = a.default_value;
+      } else if (a.initializer.empty()) {
+        p.default_value.assign(n, 0.0f);
+      } else if (std::optional<std::vector<float>> v = literalValue(a.initializer, *kind)) {
+        p.default_value = std::move(*v);
+      } else {
+        logger.warn(
+            "{}: the initializer '{}' is not a literal; its default is taken as 0 (give "
+            "@default)",
+            where, a.initializer);
+        p.default_value.assign(n, 0.0f);
+      }
+      out.push_back(std::move(p));
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const ShaderParameter& x, const ShaderParameter& y) { return x.name < y.name; });
+  return out;
+}
+
+// A program's declared parameters and what reading them read.
+struct Declared {
+  ReadSet read;
+  std::optional<Error> error;
+  std::vector<ShaderParameter> parameters;
+};
 
 struct VariantKey {
   ProgramSpec spec;
@@ -652,7 +767,22 @@ struct ShaderLibrary::Impl {
   ShaderLibraryOptions options;
   std::shared_ptr<spdlog::logger> logger;
   std::map<VariantKey, Variant, VariantLess> variants;
+  std::map<ProgramSpec, Declared> declared;     // declaredParameters(), by program
   std::map<std::string, Origin> logged_origin;  // per file: the origin last logged
+
+  // Reads the program's files and its declared parameters into `d`.
+  void declare(const ProgramSpec& spec, Declared& d) {
+    ProgramSources sources = expandProgram(options.directory, spec, {});
+    noteOrigins(sources.read);
+    d.read = std::move(sources.read);
+    d.error = sources.error;
+    d.parameters.clear();
+    if (sources.error) return;
+    for (const auto& [stage, expanded] : sources.stages)
+      for (const std::string& w : expanded.warnings)
+        logger->warn("program '{}': {}", spec.label, w);
+    d.parameters = declaredOf(sources.stages, *logger, spec.label);
+  }
 
   void noteOrigins(const ReadSet& read) {
     for (const auto& [name, stamp] : read) {
@@ -787,6 +917,24 @@ ReloadReport ShaderLibrary::reloadChanged() {
     }
     if (rebuilt) ++report.programs_rebuilt;
   }
+  for (auto& [spec, d] : impl_->declared) {
+    bool dirty = false;
+    for (const auto& [name, stamp] : d.read) {
+      auto it = now.find(name);
+      if (it == now.end()) it = now.emplace(name, stampOf(impl_->options.directory, name)).first;
+      if (it->second != stamp) {
+        changed.insert(name);
+        dirty = true;
+      }
+    }
+    if (!dirty) continue;
+    const std::vector<ShaderParameter> before = d.parameters;
+    const bool failed_before = d.error.has_value();
+    impl_->declare(spec, d);
+    if (d.parameters != before || d.error.has_value() != failed_before)
+      report.parameters_changed.push_back(spec.label);
+  }
+  std::sort(report.parameters_changed.begin(), report.parameters_changed.end());
   report.changed_files.assign(changed.begin(), changed.end());
   if (!changed.empty())
     impl_->logger->info("shader reload: {} file(s) changed, {} program(s) rebuilt, {} error(s)",
@@ -802,6 +950,17 @@ Result<std::vector<ShaderParameter>> ShaderLibrary::parameters(const ProgramSpec
   if (!variant.parameters)
     variant.parameters = introspect(variant.program.get(), variant.annotations, *impl_->logger);
   return *variant.parameters;
+}
+
+Result<std::vector<ShaderParameter>> ShaderLibrary::declaredParameters(const ProgramSpec& spec) {
+  auto it = impl_->declared.find(spec);
+  if (it == impl_->declared.end()) {
+    if (Status valid = validateRequest(spec, {}); !valid.ok()) return valid.error();
+    it = impl_->declared.try_emplace(spec).first;
+    impl_->declare(spec, it->second);
+  }
+  if (it->second.error) return *it->second.error;
+  return it->second.parameters;
 }
 
 Result<std::string> ShaderLibrary::expandedSource(const std::string& file,

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -485,6 +486,120 @@ void main() {
   EXPECT_TRUE(plain.label.empty());
   EXPECT_EQ(parameterTypeName(ParameterType::Color3), std::string("color3"));
   EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
+// The declared list: every annotated uniform of every file the program reads (an inactive #if
+// branch too), with the declared type and the initializer's value, without a GL context.
+TEST_F(ShaderLibraryGl, DeclaredParametersAreTheAnnotatedUniformsOfEveryFile) {
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
+  dir_.write("look.glsl", R"glsl(uniform vec3 u_tint = vec3(0.25);  // @color @label("Tint")
+uniform float u_exposure = 1.5f;  // @range(0.05, 8) @frame
+uniform int u_mode = 2;  // @range(0, 3)
+)glsl");
+  dir_.write("material.frag", R"glsl(#version 430 core
+#include "look.glsl"
+uniform vec2 u_legend = vec2(-3.0, 3.0);  // @label("Legend") @frame
+uniform vec4 u_rgba = vec4(1.0, 0.5, 0.25, 0.75);  // @color
+uniform bool u_flag = true;  // @label("Flag")
+uniform vec2 u_scale = vec2(1.0);  // @default(2, 3)
+uniform float u_computed = 2.0 * 3.0;  // @range(0, 10)
+uniform float u_plain = 4.0;
+uniform sampler2D u_map;  // @label("Map")
+uniform float u_weights[4];  // @range(0, 1)
+#ifdef NEVER
+uniform float u_grain = 0.125;  // @range(0, 1) @label("Grain")
+#endif
+out vec4 colour;
+void main() { colour = vec4(u_tint, 1.0) * u_rgba * u_exposure + float(u_mode) + u_plain; }
+)glsl");
+  ShaderLibrary library({dir_.path()}, log().logger());
+  const ProgramSpec spec{"material", "fill.vert", "material.frag", ""};
+  Result<std::vector<ShaderParameter>> declared = library.declaredParameters(spec);
+  ASSERT_TRUE(declared.ok()) << declared.error().message;
+  std::vector<std::string> names;
+  for (const ShaderParameter& p : *declared) names.push_back(p.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"u_computed", "u_exposure", "u_flag", "u_grain",
+                                             "u_legend", "u_mode", "u_rgba", "u_scale", "u_tint"}));
+  const auto find = [&](const std::string& name) -> const ShaderParameter& {
+    return *std::find_if(declared->begin(), declared->end(),
+                         [&](const ShaderParameter& p) { return p.name == name; });
+  };
+  using F = std::vector<float>;
+  EXPECT_EQ(find("u_tint").type, ParameterType::Color3);
+  EXPECT_EQ(find("u_tint").default_value, (F{0.25f, 0.25f, 0.25f}));  // vec3(x): every component
+  EXPECT_EQ(find("u_tint").label, "Tint");
+  EXPECT_EQ(find("u_tint").scope, ParameterScope::Material);
+  EXPECT_EQ(find("u_exposure").scope, ParameterScope::Frame);
+  EXPECT_EQ(find("u_exposure").default_value, F{1.5f});
+  EXPECT_EQ(find("u_exposure").min, 0.05f);
+  EXPECT_EQ(find("u_exposure").max, 8.0f);
+  EXPECT_EQ(find("u_mode").type, ParameterType::Int);
+  EXPECT_EQ(find("u_mode").default_value, F{2.0f});
+  EXPECT_EQ(find("u_legend").type, ParameterType::Vec2);
+  EXPECT_EQ(find("u_legend").default_value, (F{-3.0f, 3.0f}));
+  EXPECT_EQ(find("u_legend").scope, ParameterScope::Frame);
+  EXPECT_EQ(find("u_rgba").type, ParameterType::Color4);
+  EXPECT_EQ(find("u_rgba").default_value, (F{1.0f, 0.5f, 0.25f, 0.75f}));
+  EXPECT_EQ(find("u_flag").type, ParameterType::Bool);
+  EXPECT_EQ(find("u_flag").default_value, F{1.0f});
+  EXPECT_EQ(find("u_scale").default_value, (F{2.0f, 3.0f}));  // @default wins
+  EXPECT_EQ(find("u_grain").default_value, F{0.125f});        // compiled out, still declared
+  EXPECT_EQ(find("u_computed").default_value, F{0.0f});
+  EXPECT_TRUE(log().contains("u_computed: the initializer '2.0 * 3.0' is not a literal"))
+      << log().text();
+  EXPECT_TRUE(log().contains("material.frag:9: u_map: sampler2D is not a parameter"));
+  EXPECT_TRUE(log().contains("material.frag:10: u_weights: float array is not a parameter"));
+  for (const ShaderParameter& p : *declared) EXPECT_TRUE(p.annotated) << p.name;
+
+  // The same as GL reports for the uniforms the program keeps (types, initializer values),
+  // but for the initializer that is no literal: GL evaluates it (6), the list says 0 and warns.
+  Result<std::vector<ShaderParameter>> active = library.parameters(spec, {});
+  ASSERT_TRUE(active.ok()) << active.error().message;
+  for (const ShaderParameter& a : *active) {
+    if (a.name == "u_plain") {
+      EXPECT_FALSE(a.annotated);
+      continue;
+    }
+    if (a.name == "u_computed") continue;
+    const ShaderParameter& d = find(a.name);
+    EXPECT_EQ(a.type, d.type) << a.name;
+    EXPECT_EQ(a.default_value, d.default_value) << a.name;
+    EXPECT_EQ(a.scope, d.scope) << a.name;
+  }
+  EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+}
+
+// A uniform annotated in a file on disk joins the list at the next reload; a change elsewhere
+// in the file rebuilds without changing it.
+TEST_F(ShaderLibraryGl, AReloadReadsANewlyAnnotatedUniformIntoTheDeclaredList) {
+  dir_.write("fill.vert", test::kFullScreenTriangleVertex);
+  const std::string head = "#version 430 core\nuniform float u_gain = 1.0;  // @range(0, 2)\n";
+  const std::string body = "out vec4 colour;\nvoid main() { colour = vec4(u_gain); }\n";
+  dir_.write("fill.frag", head + body);
+  ShaderLibrary library({dir_.path()}, log().logger());
+  const ProgramSpec spec{"fill", "fill.vert", "fill.frag", ""};
+  ASSERT_TRUE(library.program(spec, {}).ok());
+  ASSERT_EQ(library.declaredParameters(spec)->size(), 1u);
+
+  dir_.write("fill.frag",
+             head + "uniform float u_grain = 0.0;  // @range(0, 1) @label(\"Grain\")\n" + body);
+  ReloadReport report = library.reloadChanged();
+  EXPECT_EQ(report.changed_files, std::vector<std::string>{"fill.frag"});
+  EXPECT_EQ(report.parameters_changed, std::vector<std::string>{"fill"});
+  Result<std::vector<ShaderParameter>> declared = library.declaredParameters(spec);
+  ASSERT_TRUE(declared.ok());
+  ASSERT_EQ(declared->size(), 2u);
+  EXPECT_EQ((*declared)[1].name, "u_grain");
+  EXPECT_EQ((*declared)[1].label, "Grain");
+  EXPECT_EQ((*declared)[1].max, 1.0f);
+
+  dir_.write("fill.frag", head +
+                              "uniform float u_grain = 0.0;  // @range(0, 1) @label(\"Grain\")\n" +
+                              "out vec4 colour;\nvoid main() { colour = vec4(0.5 * u_gain); }\n");
+  report = library.reloadChanged();
+  EXPECT_EQ(report.programs_rebuilt, 1);
+  EXPECT_TRUE(report.parameters_changed.empty());
+  EXPECT_TRUE(library.reloadChanged().changed_files.empty());
 }
 
 TEST(ShaderLog, MapsSourceStringNumbersToFileNames) {

@@ -41,6 +41,8 @@
 //   @label("text")    the human name for an editor
 //   @color            a vec3 or vec4 that is a colour (ParameterType::Color3 / Color4)
 //   @default(a, ...)  overrides the initializer: one number per component
+//   @frame            the uniform is the frame's, set once per frame (ParameterScope::Frame);
+//                     without it an annotated uniform is the material's, set per material
 // A malformed or unknown annotation, or @color on another type, is logged as a warning naming
 // the file and line, and ignored (a bad comment does not stop rendering).
 //
@@ -87,6 +89,9 @@ enum class ParameterType {
   Color4,  // a vec4 annotated @color (linear RGBA)
 };
 
+// Whose value a parameter is: each material's (set per material drawn), or the frame's (@frame).
+enum class ParameterScope { Material, Frame };
+
 // A driver's compile log with its source-string references rewritten to file names (the Line
 // mapping above): `files[i]` is source string i; references to unknown numbers and other lines
 // stay as they are. Every line ends in '\n'.
@@ -100,12 +105,15 @@ const char* parameterTypeName(ParameterType type);
 // unsigned and integer-vector uniforms are the renderer's own and are left out.
 struct ShaderParameter {
   std::string name;  // the uniform's name, "u_roughness"
-  ParameterType type;
+  ParameterType type = ParameterType::Float;
   std::string glsl_type;             // "float", "vec3", ...
   std::vector<float> default_value;  // from the annotation, else the initializer GL reports, else 0
                                      // (one value per component; bool: 0 or 1)
   std::optional<float> min, max;     // from the annotation (same unit as the uniform)
   std::string label;                 // human text from the annotation, "Roughness"; else empty
+  ParameterScope scope = ParameterScope::Material;  // Frame: annotated @frame
+  bool annotated = false;  // its declaration carries at least one valid annotation
+  bool operator==(const ShaderParameter&) const = default;
 };
 
 struct ShaderLibraryOptions {
@@ -116,6 +124,9 @@ struct ReloadReport {
   std::vector<std::string> changed_files;  // since the last call (sorted names)
   int programs_rebuilt = 0;                // rebuilt and linked; failed rebuilds are in errors
   std::vector<Error> errors;               // compile/link errors (last good programs kept)
+  // The labels of the programs whose declaredParameters() came out different (re-read because
+  // one of their files changed), sorted.
+  std::vector<std::string> parameters_changed;
 };
 
 class ShaderLibrary {
@@ -155,6 +166,18 @@ class ShaderLibrary {
   // the list is that of the last good program.
   Result<std::vector<ShaderParameter>> parameters(const ProgramSpec& spec,
                                                   const FeatureSet& features);
+
+  // The annotated uniforms that the files of the program declare, as its variants see them:
+  // annotations are read from every line an expansion inlines (inactive #if branches too), so
+  // the list is the same for every feature set, including uniforms a variant compiles out. Each
+  // has the declared type (float, vec2-4, int, bool; @color vec3/vec4 as Color3/Color4), the
+  // default (@default, else the initializer where it is a literal or a constructor of literals,
+  // "vec3(0.5)", else 0 with a warning), the annotation's range, label and scope; sorted by name.
+  // An annotated declaration of another type (sampler, matrix, uint, ivec) or an array is left
+  // out with a warning naming file and line. Needs no GL context: it reads the files (cached;
+  // reloadChanged() reads them again when one changes). Errors: a stage file is missing or does
+  // not expand (the same as program()'s expansion errors).
+  Result<std::vector<ShaderParameter>> declaredParameters(const ProgramSpec& spec);
 
   // The source as compiled (after includes and features) for debugging/tests. Reads the files
   // now; needs no GL context.
