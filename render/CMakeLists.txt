@@ -30,7 +30,8 @@ add_library(dextwin_render STATIC
   src/environment.cpp
   src/camera.cpp
   src/material.cpp
-  src/material_params.cpp
+  src/parameter_schema.cpp
+  src/parameter_values.cpp
   src/lod_select.cpp
   src/chunk_buffers.cpp
   src/gbuffer.cpp

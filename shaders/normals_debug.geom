@@ -9,7 +9,7 @@ in vec3 g_normal[];
 out vec3 f_color;
 
 uniform mat4 u_clip_from_chunk;
-uniform float u_normal_length_mm = 0.5;  // @range(0.01, 20) @label("Normal length mm")
+uniform float u_normal_length_mm = 0.5;  // @range(0.01, 20) @label("Normal length, mm") @frame
 
 void emitLine(vec3 a, vec3 b, vec3 color) {
   f_color = color;

@@ -47,30 +47,32 @@ struct SurfaceSample {
 // Frame.
 uniform vec3 u_target_mm;    // the camera target, world
 uniform vec3 u_eye_rel_mm;   // the eye, relative to the target
-uniform float u_exposure = 1.0;  // @range(0.05, 8) @label("Exposure")
+uniform float u_exposure = 1.0;  // @range(0.05, 8) @label("Exposure") @frame
 const int kMaxLights = 4;
 uniform int u_light_count = 0;
 uniform vec3 u_light_dir[kMaxLights];    // towards the light, unit, world
 uniform vec3 u_light_color[kMaxLights];  // linear radiance
 
-// Material (material.h).
-uniform vec3 u_base_color = vec3(0.5);       // @color @label("Base colour")
-uniform vec3 u_tag_color = vec3(0.5);        // @color @label("Tool colour")
-uniform float u_ambient = 0.12;              // @range(0, 1) @label("Ambient")
-uniform float u_diffuse = 0.55;              // @range(0, 1) @label("Diffuse")
-uniform float u_specular = 0.6;              // @range(0, 2) @label("Specular")
-uniform float u_shininess = 60.0;            // @range(1, 1000) @label("Shininess")
-uniform float u_reflection = 0.35;           // @range(0, 1) @label("Reflection blend")
-uniform vec3 u_f0 = vec3(0.56, 0.57, 0.58);  // @color @label("Metal F0")
-uniform float u_roughness = 0.3;             // @range(0.02, 1) @label("Roughness")
-uniform vec3 u_noise_wavelength_mm = vec3(0.5);  // @range(0.005, 10) @label("Noise wavelength mm")
-uniform float u_noise_amplitude = 0.0;       // @range(0, 1) @label("Noise amplitude")
-uniform int u_noise_octaves = 2;             // @range(1, 6) @label("Noise octaves")
+// Material (material.h). Every annotated uniform without @frame is a material parameter: the
+// service lists and sets it per material (its name without "u_"); the renderer sets it from the
+// Material field of that name where there is one, else from what was set, else this default.
+uniform vec3 u_base_color = vec3(0.5);  // @color @label("Base colour (Phong diffuse, tool view), linear RGB")
+uniform vec3 u_tag_color = vec3(0.5);   // @color @label("Colour in the by-tool view, linear RGB")
+uniform float u_ambient = 0.12;         // @range(0, 1) @label("Ambient factor (metal view)")
+uniform float u_diffuse = 0.55;         // @range(0, 1) @label("Diffuse factor (metal view)")
+uniform float u_specular = 0.6;         // @range(0, 4) @label("Specular factor (metal view)")
+uniform float u_shininess = 60.0;       // @range(1, 2000) @label("Blinn-Phong exponent (metal view)")
+uniform float u_reflection = 0.35;      // @range(0, 1) @label("Environment reflection blended in (metal view)")
+uniform vec3 u_f0 = vec3(0.56, 0.57, 0.58);  // @color @label("Reflectance at normal incidence F0 (pbr view), linear RGB")
+uniform float u_roughness = 0.3;        // @range(0.02, 1) @label("GGX roughness (pbr view; alpha = r^2)")
+uniform vec3 u_noise_wavelength_mm = vec3(0.5);  // @range(0.001, 100) @label("Noise wavelength along x, y, z, mm (first octave)")
+uniform float u_noise_amplitude = 0.0;  // @range(0, 2) @label("Noise normal slope amplitude (0: none)")
+uniform int u_noise_octaves = 2;        // @range(0, 8) @label("Noise octaves")
 uniform int u_noise_seed = 0;
 // Analysis views.
-uniform vec2 u_height_range_um = vec2(-3.0, 3.0);  // @label("Height legend um")
+uniform vec2 u_height_range_um = vec2(-3.0, 3.0);  // @label("Height legend, um") @frame
 uniform float u_ra_um = 0.0;                        // Ra of this material's surface
-uniform vec2 u_ra_range_um = vec2(0.0, 2.0);        // @label("Ra legend um")
+uniform vec2 u_ra_range_um = vec2(0.0, 2.0);        // @label("Ra legend, um") @frame
 
 // GGX alpha^2 from a Blinn-Phong exponent and back (alpha^2 = 2 / (s + 2)).
 float alpha2FromShininess(float s) { return 2.0 / (s + 2.0); }

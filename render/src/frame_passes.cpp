@@ -1,5 +1,7 @@
 #include "frame_passes.h"
 
+#include "dextwin/render/parameter_schema.h"
+#include "dextwin/render/parameter_values.h"
 #include "environment.h"
 #include "height_texture.h"
 
@@ -7,6 +9,9 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
 
 namespace dextwin::render {
 
@@ -31,7 +36,74 @@ void drawElements(const sim::TagRange& g) {
                                                sizeof(std::uint32_t)));
 }
 
+GLenum glTypeOf(ParameterType type) {
+  switch (type) {
+    case ParameterType::Float:
+      return GL_FLOAT;
+    case ParameterType::Vec2:
+      return GL_FLOAT_VEC2;
+    case ParameterType::Vec3:
+    case ParameterType::Color3:
+      return GL_FLOAT_VEC3;
+    case ParameterType::Vec4:
+    case ParameterType::Color4:
+      return GL_FLOAT_VEC4;
+    case ParameterType::Int:
+      return GL_INT;
+    case ParameterType::Bool:
+      return GL_BOOL;
+  }
+  return GL_FLOAT;
+}
+
+// Sets `u` from `values` (its uniform_values), else to its default.
+void setNamedUniform(GLuint p, const NamedUniform& u,
+                     const std::map<std::string, std::vector<float>>& values) {
+  const auto it = values.find(u.name);
+  const std::vector<float>& v = it != values.end() && it->second.size() == u.default_value.size()
+                                    ? it->second
+                                    : u.default_value;
+  switch (u.type) {
+    case ParameterType::Float:
+      glProgramUniform1f(p, u.location, v[0]);
+      break;
+    case ParameterType::Vec2:
+      glProgramUniform2fv(p, u.location, 1, v.data());
+      break;
+    case ParameterType::Vec3:
+    case ParameterType::Color3:
+      glProgramUniform3fv(p, u.location, 1, v.data());
+      break;
+    case ParameterType::Vec4:
+    case ParameterType::Color4:
+      glProgramUniform4fv(p, u.location, 1, v.data());
+      break;
+    case ParameterType::Int:
+    case ParameterType::Bool:
+      glProgramUniform1i(p, u.location, static_cast<GLint>(std::lround(v[0])));
+      break;
+  }
+}
+
 }  // namespace
+
+GLint UniformCache::parameterLocation(GLuint program, const ShaderParameter& parameter) {
+  auto& cache = typed_[program];
+  auto it = cache.find(parameter.name);
+  if (it != cache.end()) return it->second;
+  GLint location = -1;
+  const GLuint index = glGetProgramResourceIndex(program, GL_UNIFORM, parameter.name.c_str());
+  if (index != GL_INVALID_INDEX) {
+    constexpr std::array<GLenum, 3> props{GL_TYPE, GL_LOCATION, GL_ARRAY_SIZE};
+    std::array<GLint, 3> values{};
+    glGetProgramResourceiv(program, GL_UNIFORM, index, static_cast<GLsizei>(props.size()),
+                           props.data(), static_cast<GLsizei>(values.size()), nullptr,
+                           values.data());
+    if (static_cast<GLenum>(values[0]) == glTypeOf(parameter.type) && values[2] == 1)
+      location = values[1];
+  }
+  return cache.emplace(parameter.name, location).first->second;
+}
 
 GLint UniformCache::location(GLuint program, const char* name) {
   auto& cache = cache_[program];
@@ -67,6 +139,23 @@ const ChunkGeometry::Level& FramePasses::levelOf(std::size_t i) const {
   return chunks_[i]->levels[static_cast<std::size_t>(plan_.visible[i].level)];
 }
 
+void FramePasses::findNamedUniforms(const ProgramSpec& spec, GLuint p) {
+  material_uniforms_.clear();
+  frame_uniforms_.clear();
+  // The declarations were read when the program was; an error here left the list empty.
+  Result<std::vector<ShaderParameter>> declared = shaders_.declaredParameters(spec);
+  if (!declared) return;
+  for (const ShaderParameter& d : *declared) {
+    const std::string name = paramName(d.name);
+    const bool frame = d.scope == ParameterScope::Frame;
+    if (frame ? isFrameField(name) : isMaterialField(name)) continue;  // set from the field
+    const GLint location = uniforms_.parameterLocation(p, d);
+    if (location < 0) continue;
+    (frame ? frame_uniforms_ : material_uniforms_)
+        .push_back({name, d.type, location, d.default_value});
+  }
+}
+
 void FramePasses::setFrameUniforms(GLuint p, const FeatureSet& features) {
   const auto u = [&](const char* name) { return uniforms_.location(p, name); };
   glProgramUniform3fv(p, u("u_target_mm"), 1, glm::value_ptr(glm::vec3(camera_.target_mm)));
@@ -80,6 +169,8 @@ void FramePasses::setFrameUniforms(GLuint p, const FeatureSet& features) {
   glProgramUniform2fv(p, u("u_height_range_um"), 1, glm::value_ptr(settings_.height_range_um));
   glProgramUniform2fv(p, u("u_ra_range_um"), 1, glm::value_ptr(settings_.ra_range_um));
   if (look_.environment && features.count("ENVIRONMENT")) look_.environment->bind(p);
+  for (const NamedUniform& named : frame_uniforms_)
+    setNamedUniform(p, named, settings_.uniform_values);
 }
 
 void FramePasses::setMaterialUniforms(GLuint p, const FeatureSet& features, std::uint32_t m) {
@@ -100,6 +191,8 @@ void FramePasses::setMaterialUniforms(GLuint p, const FeatureSet& features, std:
   glProgramUniform1i(p, u("u_noise_seed"), static_cast<GLint>(m));
   glProgramUniform1f(p, u("u_ra_um"), mat.ra_um);
   if (features.count("HEIGHT_FIELD")) look_.patches[static_cast<std::size_t>(mat.patch)]->bind(p);
+  for (const NamedUniform& named : material_uniforms_)
+    setNamedUniform(p, named, mat.uniform_values);
 }
 
 void FramePasses::setChunk(GLuint p, const GpuChunk& c) {
@@ -123,6 +216,7 @@ Result<GLuint> FramePasses::useVariant(const ProgramSpec& spec, const FeatureSet
   if (!program) return program.error();
   stats_.variants.push_back(features);
   glUseProgram(*program);
+  findNamedUniforms(spec, *program);
   setFrameUniforms(*program, features);
   return *program;
 }
@@ -176,6 +270,10 @@ Status FramePasses::drawSurfaceBuffers(GBuffer& gbuffer) {
   glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
   const GLuint sp = *surfaces;
   glUseProgram(sp);
+  // The surface buffers hold no look: only an annotated frame uniform there gets a value.
+  findNamedUniforms(FrameRenderer::surfaceBuffersProgram(), sp);
+  for (const NamedUniform& named : frame_uniforms_)
+    setNamedUniform(sp, named, settings_.uniform_values);
   GLint stencil_ref = -1;
   for (std::size_t i = 0; i < chunks_.size(); ++i) {
     bool chunk_set = false;
@@ -238,6 +336,9 @@ Status FramePasses::drawNormals() {
   const GLuint p = *program;
   glUseProgram(p);
   glProgramUniform1f(p, uniforms_.location(p, "u_normal_length_mm"), settings_.normal_length_mm);
+  findNamedUniforms(FrameRenderer::normalsProgram(), p);
+  for (const NamedUniform& named : frame_uniforms_)
+    setNamedUniform(p, named, settings_.uniform_values);
   for (std::size_t i = 0; i < chunks_.size(); ++i) {
     setChunk(p, *chunks_[i]);
     for (const sim::TagRange& g : levelOf(i).groups) {

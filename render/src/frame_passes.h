@@ -27,10 +27,27 @@ namespace dextwin::render {
 class UniformCache {
  public:
   GLint location(GLuint program, const char* name);
-  void clear() { cache_.clear(); }
+  // The location of an annotated uniform where the program has it active with the parameter's
+  // type, else -1 (compiled out, or a declaration that changed in a reload that failed, so the
+  // last good program still has the old type).
+  GLint parameterLocation(GLuint program, const ShaderParameter& parameter);
+  void clear() {
+    cache_.clear();
+    typed_.clear();
+  }
 
  private:
   std::unordered_map<GLuint, std::unordered_map<std::string, GLint>> cache_;
+  std::unordered_map<GLuint, std::unordered_map<std::string, GLint>> typed_;
+};
+
+// An annotated uniform that no Material or FrameSettings field stands for, in one program: set
+// from the uniform_values of its name, else to its shader default.
+struct NamedUniform {
+  std::string name;  // the parameter's: the uniform's without "u_"
+  ParameterType type = ParameterType::Float;
+  GLint location = -1;
+  std::vector<float> default_value;
 };
 
 // The passes of one frame. Every pointer and reference given must outlive it; the passes add
@@ -62,6 +79,9 @@ class FramePasses {
   const ChunkGeometry::Level& levelOf(std::size_t i) const;
   // Binds a variant of `spec` with the frame's uniforms, and counts it.
   Result<GLuint> useVariant(const ProgramSpec& spec, const FeatureSet& features);
+  // The program's annotated uniforms without a field, material and frame ones, into
+  // material_uniforms_ and frame_uniforms_.
+  void findNamedUniforms(const ProgramSpec& spec, GLuint p);
   void setFrameUniforms(GLuint p, const FeatureSet& features);
   void setMaterialUniforms(GLuint p, const FeatureSet& features, std::uint32_t m);
   // Sets a chunk's transform in `p` and binds its vertices.
@@ -82,6 +102,8 @@ class FramePasses {
   glm::vec3 eye_rel_;
   int light_count_ = 0;
   std::vector<glm::vec3> light_dirs_, light_colors_;
+  // The program in use's (findNamedUniforms).
+  std::vector<NamedUniform> material_uniforms_, frame_uniforms_;
 };
 
 }  // namespace dextwin::render

@@ -6,6 +6,7 @@
 #include "gbuffer.h"
 #include "height_texture.h"
 
+#include <array>
 #include <chrono>
 #include <optional>
 #include <utility>
@@ -79,6 +80,20 @@ ReloadReport FrameRenderer::reloadShaders() {
   ReloadReport report = impl_->shaders->reloadChanged();
   if (report.programs_rebuilt > 0) impl_->uniforms.clear();
   return report;
+}
+
+void FrameRenderer::shadersReloaded() {
+  impl_->uniforms.clear();
+}
+
+std::span<const ProgramSpec> FrameRenderer::programs() {
+  static const std::array<ProgramSpec, 4> all{surfaceProgram(), deferredProgram(),
+                                              surfaceBuffersProgram(), normalsProgram()};
+  return all;
+}
+
+Result<ParameterSchema> FrameRenderer::parameterSchema(ShaderLibrary& shaders) {
+  return ParameterSchema::of(shaders, programs());
 }
 
 void FrameRenderer::finish() const {

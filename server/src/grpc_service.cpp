@@ -716,7 +716,8 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
       return reactor;
     }
     if (auto host = backend.services.registry.find(request->session_id())) {
-      response->set_json(boost::json::serialize(host->params()));
+      response->set_json(
+          boost::json::serialize(host->params(*backend.services.render.parameters())));
       reactor->Finish(grpc::Status::OK);
     } else {
       reactor->Finish(refusal(context, noSession(request->session_id(), "session_id")));
@@ -744,12 +745,12 @@ struct GrpcServer::Impl final : public pb::Twin::CallbackService {
           refusal(context, {400, "bad_json", "json: not JSON: " + ec.message(), "json"}));
       return reactor;
     }
-    if (auto refused = host->setParams(body)) {
+    if (auto refused = host->setParams(body, *backend.services.render.parameters())) {
       reactor->Finish(refusal(context, *refused));
       return reactor;
     }
     backend.services.render.wake();
-    response->set_json(boost::json::serialize(host->params()));
+    response->set_json(boost::json::serialize(host->params(*backend.services.render.parameters())));
     reactor->Finish(grpc::Status::OK);
     return reactor;
   }

@@ -413,7 +413,7 @@ class ViewerConnection : public std::enable_shared_from_this<ViewerConnection<St
       return;
     }
     const std::shared_ptr<SessionHost>& host = viewer_->host();
-    if (auto refused = host->setParams(params)) {
+    if (auto refused = host->setParams(params, *server_.services.render.parameters())) {
       refused->field = "params." + refused->field;
       sendText(errorBody(*refused));
       return;
@@ -976,14 +976,14 @@ void HttpServer::Impl::route(const Request& req, const Reply& reply,
       boost::system::error_code ec;
       const boost::json::value body = boost::json::parse(req.body(), ec);
       if (ec) return fail({400, "bad_json", "the body is not JSON: " + ec.message(), ""});
-      if (auto refused = host->setParams(body)) {
+      if (auto refused = host->setParams(body, *services.render.parameters())) {
         return fail(*refused);
       }
       services.render.wake();
     } else if (method != http::verb::get) {
       return wrongMethod();
     }
-    return reply(jsonResponse(200, host->params(), req));
+    return reply(jsonResponse(200, host->params(*services.render.parameters()), req));
   }
   fail({404, "not_found", "no resource at " + path, ""});
 }

@@ -44,19 +44,32 @@ void Viewer::setView(const ViewSettings& view) {
 
 struct RenderService::GlState {
   render::EglContext context;
-  render::ShaderLibrary shaders;
 };
 
 struct RenderService::Graphics {
   std::shared_ptr<const sim::ProcessAnalyses> analyses;  // the patches' source, kept alive
   render::SceneResources resources;
   render::FrameRenderer renderer;
+  // The materials as made, before any setting: each draw starts from them, so that a value a
+  // reload dropped goes back to the made one.
+  std::vector<render::Material> made;
   std::map<std::pair<int, int>, render::OffscreenTarget> targets;  // by size
 };
 
 RenderService::RenderService(const RenderOptions& options, Metrics& metrics,
                              std::shared_ptr<spdlog::logger> logger)
     : options_(options), metrics_(metrics), logger_(std::move(logger)) {
+  shaders_ = std::make_unique<render::ShaderLibrary>(
+      render::ShaderLibraryOptions{shaderDirectory(options_.shaders)}, logger_);
+  auto first = std::make_shared<ShaderParameters>();
+  if (auto schema = render::FrameRenderer::parameterSchema(*shaders_)) {
+    first->schema = std::move(schema).value();
+  } else {
+    logger_->error("shader parameters not read: {} (none settable until a reload reads them)",
+                   schema.error().message);
+  }
+  logger_->info("shader parameters: {} (revision 1)", first->schema.params().size());
+  parameters_ = std::move(first);
   render_thread_ = std::thread([this] { renderLoop(); });
   for (int i = 0; i < std::max(1, options_.encode_threads); ++i) {
     encoders_.emplace_back([this] { encodeLoop(); });
@@ -139,6 +152,37 @@ void RenderService::forget(const std::shared_ptr<SessionHost>& host) {
   for (const auto& v : gone) v->sink_(nullptr);
 }
 
+std::shared_ptr<const ShaderParameters> RenderService::parameters() const {
+  std::lock_guard lock(mutex_);
+  return parameters_;
+}
+
+void RenderService::republishParameters() {
+  const std::shared_ptr<const ShaderParameters> current = parameters();
+  auto schema = render::FrameRenderer::parameterSchema(*shaders_);
+  if (!schema) {
+    logger_->error("shader parameters not re-read: {} (the list of revision {} stays)",
+                   schema.error().message, current->revision);
+    return;
+  }
+  if (*schema == current->schema) return;
+  std::string added, removed;
+  const auto listed = [](const render::ParameterSchema& in, const render::ParamInfo& p) {
+    const render::ParamInfo* same = in.find(p.scope, p.name);
+    return same && *same == p;
+  };
+  for (const render::ParamInfo& p : schema->params())
+    if (!listed(current->schema, p)) added += (added.empty() ? "" : ", ") + p.name;
+  for (const render::ParamInfo& p : current->schema.params())
+    if (!listed(*schema, p)) removed += (removed.empty() ? "" : ", ") + p.name;
+  auto next = std::make_shared<ShaderParameters>(
+      ShaderParameters{std::move(schema).value(), current->revision + 1});
+  logger_->info("shader parameters: revision {}: new or changed: {}; gone or changed: {}",
+                next->revision, added.empty() ? "none" : added, removed.empty() ? "none" : removed);
+  std::lock_guard lock(mutex_);
+  parameters_ = std::move(next);
+}
+
 void RenderService::renderLoop() {
   render::ContextOptions context_options;
   context_options.device = options_.device;
@@ -150,11 +194,11 @@ void RenderService::renderLoop() {
   } else {
     render::keepGlDriversLoaded();
     logger_->info("rendering with {} ({})", context->gl().renderer, context->gl().version);
-    gl_ = std::make_unique<GlState>(
-        GlState{std::move(context).value(),
-                render::ShaderLibrary({shaderDirectory(options_.shaders)}, logger_)});
+    gl_ = std::make_unique<GlState>(GlState{std::move(context).value()});
   }
-  Clock::time_point next_wake = Clock::time_point::max();
+  const bool poll_shaders = !shaderDirectory(options_.shaders).empty();
+  Clock::time_point next_wake =
+      poll_shaders ? Clock::now() + options_.shader_poll : Clock::time_point::max();
   for (;;) {
     std::vector<std::shared_ptr<SessionHost>> forgotten;
     {
@@ -172,7 +216,13 @@ void RenderService::renderLoop() {
     for (const auto& host : forgotten) graphics_.erase(host.get());
     const Clock::time_point now = Clock::now();
     next_wake = Clock::time_point::max();
-    if (gl_) gl_->shaders.reloadChanged();
+    const render::ReloadReport reload = shaders_->reloadChanged();
+    if (reload.programs_rebuilt > 0) {
+      for (auto& [host, graphics] : graphics_) graphics->renderer.shadersReloaded();
+    }
+    if (!reload.parameters_changed.empty()) republishParameters();
+    if (reload.programs_rebuilt > 0 || !reload.parameters_changed.empty()) ++shader_generation_;
+    if (poll_shaders) next_wake = now + options_.shader_poll;
     frameViewers(now, next_wake);
     serveSnapshots(now, next_wake);
   }
@@ -184,6 +234,7 @@ void RenderService::renderLoop() {
   }
   for (Pending& p : left) p.done(sim::Error{"the server is stopping"});
   graphics_.clear();
+  shaders_.reset();  // its programs, while the context is current
   gl_.reset();
 }
 
@@ -199,11 +250,16 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
     if (!resources) return sim::Error{"session " + host.id() + ": " + resources.error().message};
     graphics = std::make_unique<Graphics>(Graphics{std::move(analyses),
                                                    std::move(resources).value(),
-                                                   render::FrameRenderer(gl_->shaders),
+                                                   render::FrameRenderer(*shaders_),
+                                                   {},
                                                    {}});
   }
   graphics->resources.addCutRecords(host.scene(), *state.records);
-  host.materials().apply(graphics->resources.materials());
+  render::MaterialTable& table = graphics->resources.materials();
+  for (std::size_t i = graphics->made.size(); i < table.materials().size(); ++i)
+    graphics->made.push_back(table.material(static_cast<std::uint32_t>(i)));
+  for (std::size_t i = 0; i < graphics->made.size(); ++i)
+    table.material(static_cast<std::uint32_t>(i)) = graphics->made[i];
   auto target_it = graphics->targets.find({view.width_px, view.height_px});
   if (target_it == graphics->targets.end()) {
     render::TargetSettings ts;
@@ -219,6 +275,7 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
   render::FrameSettings settings;
   settings.mode = view.mode;
   graphics->resources.applyLegends(settings);
+  host.materials().apply(*parameters(), table, settings);
   const render::Camera camera = cameraFor(view, host.scene().stock.bounds());
   auto stats =
       graphics->renderer.render(*state.snapshot, graphics->resources.look(), camera, settings,
@@ -264,8 +321,9 @@ void RenderService::frameViewers(Clock::time_point now, Clock::time_point& next_
     }
     bool still = false;
     const std::uint64_t params = v->host()->materials().generation();
-    if (params != v->drawn_params_) {
+    if (params != v->drawn_params_ || shader_generation_ != v->drawn_shaders_) {
       v->drawn_params_ = params;
+      v->drawn_shaders_ = shader_generation_;
       changed = true;
     }
     if (changed || !v->drawn_any_ || v->drawn_version_ != state->version) {

@@ -10,7 +10,12 @@
 // frame (the HTTP layer's job), so a slow viewer never slows the others.
 //
 // Snapshots (PNG, JPEG or EXR at full quality) are drawn on request, once the session reaches a
-// version. Internal to dextwin_server.
+// version.
+//
+// Shaders: the render thread checks the shader files every `shader_poll` (and on every wake);
+// a change rebuilds the programs that read it and redraws every viewer, and a change of the
+// annotated uniforms publishes a new parameter list (parameters(), its revision one higher).
+// Internal to dextwin_server.
 #pragma once
 
 #include "frame_header.h"
@@ -19,6 +24,7 @@
 #include "view.h"
 
 #include "dextwin/render/frame_encode.h"
+#include "dextwin/render/shader_library.h"
 #include "dextwin/sim/core/error.h"
 
 #include <spdlog/logger.h>
@@ -75,7 +81,8 @@ class Viewer {
   Sink sink_;
   // The render thread's own: what was last drawn for this viewer, and when.
   std::uint64_t drawn_version_ = 0;
-  std::uint64_t drawn_params_ = 0;  // the session's MaterialSettings generation
+  std::uint64_t drawn_params_ = 0;   // the session's MaterialSettings generation
+  std::uint64_t drawn_shaders_ = 0;  // the service's shader generation
   bool drawn_any_ = false;
   bool still_sent_ = false;
   Clock::time_point last_change_{};
@@ -107,6 +114,8 @@ struct RenderOptions {
   int interactive_quality = 60;
   int still_quality = 90;
   std::chrono::milliseconds rest{150};  // a view this long unchanged gets its still frame
+  // How often the shader files are checked for changes (also at every wake).
+  std::chrono::milliseconds shader_poll{250};
 };
 
 class RenderService {
@@ -130,6 +139,9 @@ class RenderService {
   void wake();
   // A session is gone: its viewers get a null frame, its GL resources are freed.
   void forget(const std::shared_ptr<SessionHost>& host);
+  // The shader parameters frames are drawn with now (any thread): read from the shader files at
+  // construction, replaced when a reload changed them. Never null.
+  std::shared_ptr<const ShaderParameters> parameters() const;
 
  private:
   struct Graphics;  // a session's GL resources, on the render thread only
@@ -158,12 +170,18 @@ class RenderService {
   sim::Result<render::Frame> draw(SessionHost& host, const SessionState& state,
                                   const ViewSettings& view, std::uint32_t& render_us);
   void queueEncode(EncodeJob job);
+  // The render thread, after a reload that changed the annotated uniforms: a new list.
+  void republishParameters();
 
   RenderOptions options_;
   Metrics& metrics_;
   // The render thread's own.
   struct GlState;
   std::unique_ptr<GlState> gl_;
+  // Made before the render thread starts (the first parameter list needs no GL), then its own;
+  // destroyed on it while the context is current.
+  std::unique_ptr<render::ShaderLibrary> shaders_;
+  std::uint64_t shader_generation_ = 0;  // rises when a reload rebuilt programs
   std::map<const SessionHost*, std::unique_ptr<Graphics>> graphics_;
   std::uint64_t renders_ = 0;
   std::shared_ptr<spdlog::logger> logger_;
@@ -176,6 +194,7 @@ class RenderService {
   std::vector<std::shared_ptr<Viewer>> viewers_;
   std::vector<std::shared_ptr<SessionHost>> forgotten_;
   std::deque<Pending> snapshots_;
+  std::shared_ptr<const ShaderParameters> parameters_;  // under mutex_
 
   std::mutex encode_mutex_;
   std::condition_variable encode_wake_;

@@ -75,6 +75,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   registry_options.threads = options.session_threads;
   registry_options.lod_errors_mm = options.lod_errors_mm;
   registry_options.host.metrics = &impl->metrics;
+  registry_options.host.logger = impl->logger;
   registry_options.host.queue_batches = options.session_queue;
   auto sync = parseSyncPolicy(options.sync);
   if (!sync) return sync.error();

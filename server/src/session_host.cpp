@@ -32,7 +32,8 @@ SessionHost::SessionHost(std::string id, sim::Scene scene, sim::Session session,
                        std::make_shared<const sim::MeshSnapshot>(),
                        std::make_shared<const std::vector<sim::CutRecord>>(),
                        0})),
-      analyses_(std::make_shared<const sim::ProcessAnalyses>()) {
+      analyses_(std::make_shared<const sim::ProcessAnalyses>()),
+      materials_(options.logger, id_) {
   writer_ = std::thread([this] { run(); });
 }
 

@@ -56,6 +56,8 @@ struct HostOptions {
   // empty: a burst of batches is meshed once.
   std::chrono::milliseconds mesh_interval{40};
   Metrics* metrics = nullptr;  // re-mesh durations go here when set
+  // Hears what a shader reload did to the parameters set (MaterialSettings); null: nobody.
+  std::shared_ptr<spdlog::logger> logger;
 };
 
 // A session's journal: none, a new one (made by the registry), or one to recover.
@@ -110,11 +112,15 @@ class SessionHost {
   bool waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const;
   // The shader parameters its viewers set (any thread; the renderer applies them).
   const MaterialSettings& materials() const { return materials_; }
-  // What /params answers: the published surfaces' materials with their parameters (any thread).
-  boost::json::object params() const { return materials_.list(scene_, *state()->records); }
+  // What /params answers: the published surfaces' materials with their parameters, and the
+  // frame's, from the renderer's parameter list (RenderService::parameters(); any thread).
+  boost::json::object params(const ShaderParameters& list) const {
+    return materials_.list(list, scene_, *state()->records);
+  }
   // PUT /params's body, all of it or nothing (MaterialSettings::update; any thread).
-  std::optional<ServiceError> setParams(const boost::json::value& body) {
-    return materials_.update(body, scene_, *state()->records);
+  std::optional<ServiceError> setParams(const boost::json::value& body,
+                                        const ShaderParameters& list) {
+    return materials_.update(body, list, scene_, *state()->records);
   }
   // Called on the writer after each publish (the renderer wakes up).
   void setPublishListener(std::function<void()> listener);

@@ -5,6 +5,7 @@
 #include "chunk_buffers.h"
 #include "dextwin/render/builtin_shaders.h"
 #include "dextwin/render/lod_select.h"
+#include "dextwin/render/parameter_values.h"
 #include "gl_test.h"
 
 #include <unistd.h>
@@ -13,12 +14,16 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <memory>
+#include <set>
+#include <string>
 #include <vector>
 
 namespace dextwin::render {
@@ -581,13 +586,246 @@ TEST_F(FrameRendererGl, PublishesTheSurfaceParametersWithRangesForAMaterialEdito
   EXPECT_EQ(shininess->type, ParameterType::Float);
   ASSERT_TRUE(shininess->min && shininess->max);
   EXPECT_FLOAT_EQ(*shininess->min, 1.0f);
-  EXPECT_FLOAT_EQ(*shininess->max, 1000.0f);
+  EXPECT_FLOAT_EQ(*shininess->max, 2000.0f);
   ASSERT_EQ(shininess->default_value.size(), 1u);
   EXPECT_FLOAT_EQ(shininess->default_value[0], 60.0f);
   const ShaderParameter* base = find("u_base_color");
   ASSERT_NE(base, nullptr);
   EXPECT_EQ(base->type, ParameterType::Color3);
-  EXPECT_EQ(base->label, "Base colour");
+  EXPECT_EQ(base->label, "Base colour (Phong diffuse, tool view), linear RGB");
+}
+
+// The parameter list of the shipped shaders is their annotations: every annotated uniform, by
+// its name without "u_", with the annotation's range and label and the initializer as default;
+// and GL, compiling each view, reports the same types and initializers for those it keeps.
+TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) {
+  ShaderLibrary shaders({}, log().logger());
+  Result<ParameterSchema> schema = FrameRenderer::parameterSchema(shaders);
+  ASSERT_TRUE(schema.ok()) << schema.error().message;
+  std::vector<std::string> material, frame;
+  for (const ParamInfo* p : schema->inScope(ParameterScope::Material)) {
+    material.push_back(p->name);
+    EXPECT_TRUE(isMaterialField(p->name)) << p->name << ": a shipped parameter has its field";
+  }
+  for (const ParamInfo* p : schema->inScope(ParameterScope::Frame)) {
+    frame.push_back(p->name);
+    EXPECT_TRUE(isFrameField(p->name)) << p->name;
+  }
+  EXPECT_EQ(material,
+            (std::vector<std::string>{"ambient", "base_color", "diffuse", "f0", "noise_amplitude",
+                                      "noise_octaves", "noise_wavelength_mm", "reflection",
+                                      "roughness", "shininess", "specular", "tag_color"}));
+  EXPECT_EQ(frame, (std::vector<std::string>{"exposure", "height_range_um", "normal_length_mm",
+                                             "ra_range_um"}));
+  struct Expected {
+    ParameterScope scope;
+    const char* name;
+    ParameterType type;
+    std::optional<double> min, max;
+    const char* label;
+    std::vector<double> default_value;
+  };
+  const auto M = ParameterScope::Material;
+  const auto F = ParameterScope::Frame;
+  const std::vector<Expected> expected{
+      {M,
+       "roughness",
+       ParameterType::Float,
+       0.02,
+       1,
+       "GGX roughness (pbr view; alpha = r^2)",
+       {0.3}},
+      {M, "shininess", ParameterType::Float, 1, 2000, "Blinn-Phong exponent (metal view)", {60}},
+      {M,
+       "base_color",
+       ParameterType::Color3,
+       0,
+       1,
+       "Base colour (Phong diffuse, tool view), linear RGB",
+       {0.5, 0.5, 0.5}},
+      {M,
+       "f0",
+       ParameterType::Color3,
+       0,
+       1,
+       "Reflectance at normal incidence F0 (pbr view), linear RGB",
+       {0.56, 0.57, 0.58}},
+      {M, "noise_octaves", ParameterType::Int, 0, 8, "Noise octaves", {2}},
+      {M,
+       "noise_wavelength_mm",
+       ParameterType::Vec3,
+       0.001,
+       100,
+       "Noise wavelength along x, y, z, mm (first octave)",
+       {0.5, 0.5, 0.5}},
+      {F, "exposure", ParameterType::Float, 0.05, 8, "Exposure", {1}},
+      {F,
+       "height_range_um",
+       ParameterType::Vec2,
+       std::nullopt,
+       std::nullopt,
+       "Height legend, um",
+       {-3, 3}},
+      {F, "normal_length_mm", ParameterType::Float, 0.01, 20, "Normal length, mm", {0.5}},
+  };
+  for (const Expected& e : expected) {
+    const ParamInfo* p = schema->find(e.scope, e.name);
+    ASSERT_NE(p, nullptr) << e.name;
+    EXPECT_EQ(p->uniform, std::string("u_") + e.name);
+    EXPECT_EQ(p->type, e.type) << e.name;
+    EXPECT_EQ(p->min, e.min) << e.name;  // exact: the annotation's decimal, as written
+    EXPECT_EQ(p->max, e.max) << e.name;
+    EXPECT_EQ(p->label, e.label);
+    EXPECT_EQ(p->default_value, e.default_value) << e.name;
+  }
+
+  // GL's view of every look: each annotated uniform a variant keeps is listed, with its type and
+  // (the program fresh, nothing set yet) its initializer, to the float.
+  std::set<std::string> seen;
+  const std::vector<std::pair<const ProgramSpec*, FeatureSet>> variants{
+      {&FrameRenderer::surfaceProgram(), {"VIEW_METAL", "NOISE"}},
+      {&FrameRenderer::surfaceProgram(), {"VIEW_PBR"}},
+      {&FrameRenderer::surfaceProgram(), {"VIEW_TOOL"}},
+      {&FrameRenderer::surfaceProgram(), {"VIEW_HEIGHT"}},
+      {&FrameRenderer::surfaceProgram(), {"VIEW_ROUGHNESS"}},
+      {&FrameRenderer::deferredProgram(), {"VIEW_METAL"}},
+      {&FrameRenderer::normalsProgram(), {}},
+  };
+  for (const auto& [spec, features] : variants) {
+    Result<std::vector<ShaderParameter>> active = shaders.parameters(*spec, features);
+    ASSERT_TRUE(active.ok()) << spec->label << ": " << active.error().message;
+    for (const ShaderParameter& a : *active) {
+      if (!a.annotated) continue;
+      const ParamInfo* p = schema->find(a.scope, paramName(a.name));
+      ASSERT_NE(p, nullptr) << a.name << " in " << spec->label;
+      EXPECT_EQ(p->type, a.type) << a.name;
+      ASSERT_EQ(p->default_value.size(), a.default_value.size()) << a.name;
+      for (std::size_t i = 0; i < a.default_value.size(); ++i)
+        EXPECT_EQ(static_cast<float>(p->default_value[i]), a.default_value[i]) << a.name;
+      seen.insert(a.name);
+    }
+  }
+  EXPECT_EQ(seen.size(), schema->params().size()) << "a listed parameter no view uses";
+}
+
+// A uniform annotated in a shader file on disk, that no Material field stands for, joins the
+// list at the hot reload and is set by name: per material (only where that material is drawn)
+// and per frame; a value set survives the next reload.
+TEST_F(FrameRendererGl, AnAnnotatedUniformAddedOnDiskIsSetPerMaterialAndPerFrame) {
+  ShaderCopy copy;
+  ShaderLibrary shaders({copy.dir()}, log().logger());
+  FrameRenderer renderer(shaders);
+  sim::MeshSnapshot s;
+  s.chunks = {square({0, 0, 0}, {-10, 0, 0}, 20, sim::kFirstCutTag),
+              square({1, 0, 0}, {10, 0, 0}, 20, sim::kFirstCutTag + 1)};
+  Material a, b;
+  a.tag_color = {1, 0, 0};
+  b.tag_color = {0, 0, 1};
+  MaterialTable materials(a);
+  const std::uint32_t mb = materials.add(b);
+  materials.assign(sim::kFirstCutTag + 1, mb);
+  const std::vector<Light> lights{{glm::vec3(0, 0, 1), glm::vec3(1.0f)}};
+  SceneLook look{&materials, {}, nullptr, lights};
+  Camera cam;
+  cam.eye_mm = {0, 0, 60};
+  cam.up = {0, 1, 0};
+  cam.width_px = 64;
+  cam.height_px = 32;
+  auto target = OffscreenTarget::create({64, 32, 1, ColorFormat::Rgba8});
+  ASSERT_TRUE(target.ok());
+  FrameSettings settings;
+  settings.mode = ViewMode::Tool;
+  const auto draw = [&](ShadingPath path) {
+    settings.shading = path;
+    auto stats = renderer.render(s, look, cam, settings, *target);
+    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message);
+    std::vector<std::uint8_t> px;
+    target->readRgba8(px);
+    return px;
+  };
+  using Px = std::array<int, 3>;
+  const auto at = [](const std::vector<std::uint8_t>& px, int x, int y) {
+    const std::size_t i = (static_cast<std::size_t>(y) * 64 + static_cast<std::size_t>(x)) * 4;
+    return Px{px[i], px[i + 1], px[i + 2]};
+  };
+  const std::vector<std::uint8_t> before = draw(ShadingPath::Forward);
+  const std::vector<std::uint8_t> before_deferred = draw(ShadingPath::Deferred);
+  ASSERT_EQ(at(before, 48, 16)[0], 0);  // the blue square
+  Result<ParameterSchema> schema = FrameRenderer::parameterSchema(shaders);
+  ASSERT_TRUE(schema.ok());
+  EXPECT_EQ(schema->find(ParameterScope::Material, "grain"), nullptr);
+
+  // The shader author adds a material uniform (towards white) and a frame one (towards black).
+  const std::filesystem::path file = copy.dir() / "surface_shading.glsl";
+  std::string text;
+  {
+    std::ifstream in(file);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string declare = "// Analysis views.";
+  const std::string finish = "  return vec4(displayColor(color, u_exposure), 1.0);\n}";
+  ASSERT_NE(text.find(declare), std::string::npos);
+  ASSERT_NE(text.rfind(finish), std::string::npos);
+  text.replace(text.rfind(finish), finish.size(),
+               "  color = mix(color, vec3(1.0), u_grain);\n  color *= 1.0 - u_veil;\n" + finish);
+  text.replace(text.find(declare), declare.size(),
+               "uniform float u_grain = 0.0;  // @range(0, 1) @label(\"Grain\")\n"
+               "uniform float u_veil = 0.0;  // @range(0, 1) @label(\"Veil\") @frame\n" +
+                   declare);
+  const auto write = [&](const std::string& content, int seconds) {
+    std::ofstream(file) << content;
+    std::filesystem::last_write_time(
+        file, std::filesystem::last_write_time(file) + std::chrono::seconds(seconds));
+  };
+  write(text, 2);
+  ReloadReport report = renderer.reloadShaders();
+  EXPECT_TRUE(report.errors.empty()) << report.errors[0].message;
+  EXPECT_EQ(report.parameters_changed, (std::vector<std::string>{"surface", "surface_deferred"}));
+  schema = FrameRenderer::parameterSchema(shaders);
+  ASSERT_TRUE(schema.ok()) << schema.error().message;
+  const ParamInfo* grain = schema->find(ParameterScope::Material, "grain");
+  ASSERT_NE(grain, nullptr);
+  EXPECT_EQ(grain->type, ParameterType::Float);
+  EXPECT_EQ(grain->min, 0.0);
+  EXPECT_EQ(grain->max, 1.0);
+  EXPECT_EQ(grain->label, "Grain");
+  EXPECT_EQ(grain->default_value, std::vector<double>{0.0});
+  ASSERT_NE(schema->find(ParameterScope::Frame, "veil"), nullptr);
+
+  // Nothing set: the defaults, the frame as before (bit for bit).
+  EXPECT_EQ(draw(ShadingPath::Forward), before);
+
+  // Grain 1 on b: its square turns white (each channel >= 150, grey within 2 levels, from blue
+  // R = 0), a's square and the background keep every bit; forward and deferred alike.
+  setMaterialParam(materials.material(mb), *grain, std::vector<double>{1.0});
+  EXPECT_EQ(materials.material(mb).uniform_values.at("grain"), std::vector<float>{1.0f});
+  std::vector<std::uint8_t> grained;
+  for (const ShadingPath path : {ShadingPath::Forward, ShadingPath::Deferred}) {
+    const std::vector<std::uint8_t> px = draw(path);
+    const std::vector<std::uint8_t>& was = path == ShadingPath::Forward ? before : before_deferred;
+    const Px right = at(px, 48, 16);
+    EXPECT_GE(right[0], 150) << shadingPathName(path);
+    EXPECT_GE(right[1], 150);
+    EXPECT_GE(right[2], 150);
+    EXPECT_LE(std::abs(right[0] - right[2]), 2);
+    for (int x = 0; x < 30; ++x)  // the left half: a's square (and any background)
+      for (int y = 0; y < 32; ++y) ASSERT_EQ(at(px, x, y), at(was, x, y)) << x << ", " << y;
+    if (path == ShadingPath::Forward) grained = px;
+  }
+
+  // Veil 1 for the frame: every surface pixel black.
+  settings.uniform_values["veil"] = {1.0f};
+  const std::vector<std::uint8_t> veiled = draw(ShadingPath::Forward);
+  EXPECT_EQ(at(veiled, 16, 16), (Px{0, 0, 0}));
+  EXPECT_EQ(at(veiled, 48, 16), (Px{0, 0, 0}));
+  settings.uniform_values.clear();
+
+  // Another edit of the file (a comment): rebuilt, the list unchanged, the value still drawn.
+  write(text + "// edited again\n", 4);
+  report = renderer.reloadShaders();
+  EXPECT_GE(report.programs_rebuilt, 1);
+  EXPECT_TRUE(report.parameters_changed.empty());
+  EXPECT_EQ(draw(ShadingPath::Forward), grained);
 }
 
 }  // namespace

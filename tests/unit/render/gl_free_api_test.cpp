@@ -16,6 +16,8 @@
 #include "dextwin/render/lod_select.h"
 #include "dextwin/render/material.h"
 #include "dextwin/render/offscreen_target.h"
+#include "dextwin/render/parameter_schema.h"
+#include "dextwin/render/parameter_values.h"
 #include "dextwin/render/readback_pool.h"
 #include "dextwin/render/scene_resources.h"
 #include "dextwin/render/shader_library.h"

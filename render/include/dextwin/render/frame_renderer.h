@@ -16,6 +16,7 @@
 #include "dextwin/render/frame_settings.h"
 #include "dextwin/render/material.h"
 #include "dextwin/render/offscreen_target.h"
+#include "dextwin/render/parameter_schema.h"
 #include "dextwin/render/shader_library.h"
 #include "dextwin/sim/surface/chunk_mesh.h"
 
@@ -72,6 +73,19 @@ class FrameRenderer {
   // Hot reload: the shader library's reloadChanged(), forgetting the uniform locations of rebuilt
   // programs. Call it between frames (the server does once per frame, or on a timer).
   ReloadReport reloadShaders();
+  // Forgets what it knows of the programs (uniform locations): call it when the library it
+  // draws with was reloaded by someone else (reloadChanged() rebuilt programs), as a server
+  // whose renderers share one library does.
+  void shadersReloaded();
+
+  // What a client may set on its frames: every annotated uniform of programs() (parameter
+  // names, types, ranges, labels, defaults; per material or @frame). A Material (FrameSettings)
+  // field of a parameter's name holds its value; for the others, Material::uniform_values
+  // (FrameSettings::uniform_values) do, and a uniform without a value gets its shader default
+  // on every draw. Reads the shader files, no GL (ShaderLibrary::declaredParameters).
+  static Result<ParameterSchema> parameterSchema(ShaderLibrary& shaders);
+  // The programs it draws with: surface, deferred shading, surface buffers, normals.
+  static std::span<const ProgramSpec> programs();
 
   static const ProgramSpec& surfaceProgram();
   static const ProgramSpec& normalsProgram();

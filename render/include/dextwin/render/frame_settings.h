@@ -10,6 +10,8 @@
 #include <glm/vec3.hpp>
 
 #include <cstddef>
+#include <map>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -58,6 +60,9 @@ struct FrameSettings {
   bool show_normals = false;               // overlay the geometry-shader normal lines
   float normal_length_mm = 0.5f;
   ShadingPath shading = ShadingPath::Auto;
+  // Values set for annotated @frame uniforms that no field above stands for, by parameter name
+  // (the uniform's without "u_"; parameter_values.h); the others get their shader defaults.
+  std::map<std::string, std::vector<float>> uniform_values;
 };
 
 // What bringing the GPU copy of the chunks up to a snapshot did.

@@ -46,6 +46,10 @@ struct Material {
   // Ra of the surface this material covers (µm, from the roughness analysis; 0: not measured),
   // for the roughness view.
   float ra_um = 0.0f;
+  // Values set for annotated material uniforms that no field above stands for, by parameter
+  // name (the uniform's without "u_"; parameter_values.h). A uniform not here gets its shader
+  // default on this material's triangles.
+  std::map<std::string, std::vector<float>> uniform_values;
 
   bool noisy() const { return noise_amplitude > 0.0f && noise_octaves > 0; }
 };
