@@ -795,8 +795,9 @@ TEST_F(FrameRendererGl, AnAnnotatedUniformAddedOnDiskIsSetPerMaterialAndPerFrame
   // Nothing set: the defaults, the frame as before (bit for bit).
   EXPECT_EQ(draw(ShadingPath::Forward), before);
 
-  // Grain 1 on b: its square turns white (each channel >= 150, grey within 2 levels, from blue
-  // R = 0), a's square and the background keep every bit; forward and deferred alike.
+  // Grain 1 on b: its square turns white (each channel >= 200, grey within 2 levels, from blue
+  // (0, 0, 230); llvmpipe draws (232, 232, 232)), a's square and the background keep every bit;
+  // forward and deferred alike.
   setMaterialParam(materials.material(mb), *grain, std::vector<double>{1.0});
   EXPECT_EQ(materials.material(mb).uniform_values.at("grain"), std::vector<float>{1.0f});
   std::vector<std::uint8_t> grained;
@@ -804,9 +805,9 @@ TEST_F(FrameRendererGl, AnAnnotatedUniformAddedOnDiskIsSetPerMaterialAndPerFrame
     const std::vector<std::uint8_t> px = draw(path);
     const std::vector<std::uint8_t>& was = path == ShadingPath::Forward ? before : before_deferred;
     const Px right = at(px, 48, 16);
-    EXPECT_GE(right[0], 150) << shadingPathName(path);
-    EXPECT_GE(right[1], 150);
-    EXPECT_GE(right[2], 150);
+    EXPECT_GE(right[0], 200) << shadingPathName(path);
+    EXPECT_GE(right[1], 200);
+    EXPECT_GE(right[2], 200);
     EXPECT_LE(std::abs(right[0] - right[2]), 2);
     for (int x = 0; x < 30; ++x)  // the left half: a's square (and any background)
       for (int y = 0; y < 32; ++y) ASSERT_EQ(at(px, x, y), at(was, x, y)) << x << ", " << y;
