@@ -2,9 +2,12 @@
 // scene recorded at 2 kHz (`dextwin record`) and streamed over /ws/ingest (`dextwin replay`) ends
 // with the figures of the same batches applied in-process; a viewer's frames rise in sequence and
 // change where the tool passed; a snapshot with min_version shows the finished pocket; every class
-// of bad input is refused with the field named, and the session goes on.
+// of bad input is refused with the field named, and the session goes on; a shader uniform
+// annotated in a file of --shaders DIR while the server runs is listed, set and drawn.
 #include "server_client.h"
 
+#include "dextwin/render/builtin_shaders.h"
+#include "dextwin/render/frame_encode.h"
 #include "dextwin/sim/process/analyses.h"
 #include "dextwin/sim/process/figures.h"
 #include "dextwin/sim/process/recording.h"
@@ -22,6 +25,7 @@
 #include <boost/json/parse.hpp>
 #include <boost/json/serialize.hpp>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -422,6 +426,134 @@ TEST_F(ServerHttp, ParamsAreListedSetAndDrawn) {
   }
   EXPECT_EQ(shininess, 300.0);
   viewer.value->close();
+}
+
+// A shader file edited on disk while the server runs (--shaders DIR, a copy of the shipped
+// shaders): a uniform annotated there joins /params at the hot reload (shader_revision rises),
+// PUT sets it on the stock and the next snapshot shows it where the stock is and nowhere else;
+// a narrowed range clamps the value set (logged). Every wait is bounded.
+TEST_F(ServerHttp, AShaderUniformAddedOnDiskIsListedSetAndDrawn) {
+  const fs::path dir = scratch("shaders");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const render::BuiltinShader& s : render::builtinShaders())
+    std::ofstream(dir / std::string(s.name)) << s.source;
+  start({"--shaders", dir.string()});
+  makeSession("grain");
+  const std::string params = "/api/v1/sessions/grain/params";
+  const std::string snapshot = "/api/v1/sessions/grain/snapshot?width=160&height=90&mode=metal";
+  const auto paramsOf = [](const boost::json::value& list) -> const boost::json::array& {
+    return list.at("materials").as_array()[0].at("params").as_array();  // the stock's
+  };
+  const auto find = [](const boost::json::array& list, std::string_view name) {
+    const boost::json::object* found = nullptr;
+    for (const auto& p : list)
+      if (p.at("name").as_string() == name) found = &p.as_object();
+    return found;
+  };
+  const boost::json::value first = json(request("GET", params));
+  const std::uint64_t revision = first.at("shader_revision").to_number<std::uint64_t>();
+  EXPECT_EQ(find(paramsOf(first), "grain"), nullptr);
+  EXPECT_NE(find(first.at("frame").at("params").as_array(), "exposure"), nullptr);
+  cli::HttpReply refused = request("PUT", params, R"({"materials": {"stock": {"grain": 1}}})");
+  EXPECT_EQ(refused.status, 400) << refused.body;
+  const auto decoded = [&](const cli::HttpReply& r) {
+    EXPECT_EQ(r.status, 200) << r.body.substr(0, 200);
+    const std::vector<std::uint8_t> bytes(r.body.begin(), r.body.end());
+    auto frame = render::decodeImage(bytes);
+    EXPECT_TRUE(frame) << frame.error().message;
+    return frame ? frame->rgba8 : std::vector<std::uint8_t>{};
+  };
+  const std::vector<std::uint8_t> before = decoded(request("GET", snapshot));
+  ASSERT_EQ(before.size(), 160u * 90u * 4u);
+
+  // The shader author's edit: a material uniform that blends the look towards white.
+  const fs::path file = dir / "surface_shading.glsl";
+  const std::string shipped = readFile(file.string());
+  const auto edited = [&](const std::string& range) {
+    std::string text = shipped;
+    const std::string declare = "// Analysis views.";
+    const std::string finish = "  return vec4(displayColor(color, u_exposure), 1.0);\n}";
+    text.replace(text.rfind(finish), finish.size(),
+                 "  color = mix(color, vec3(1.0), u_grain);\n" + finish);
+    text.replace(
+        text.find(declare), declare.size(),
+        "uniform float u_grain = 0.0;  // @range(" + range + ") @label(\"Grain\")\n" + declare);
+    return text;
+  };
+  int bump_s = 0;
+  const auto write = [&](const std::string& text) {
+    std::ofstream(file, std::ios::trunc) << text;
+    bump_s += 2;  // a later mtime however coarse the file system's clock
+    fs::last_write_time(file, fs::last_write_time(file) + std::chrono::seconds(bump_s));
+  };
+  // The list as soon as its revision reaches `want` (the server checks every 250 ms; 30 s bound).
+  const auto listedAt = [&](std::uint64_t want) {
+    const auto deadline = std::chrono::steady_clock::now() + 30s;
+    boost::json::value list = json(request("GET", params));
+    while (list.at("shader_revision").to_number<std::uint64_t>() < want &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(50ms);
+      list = json(request("GET", params));
+    }
+    return list;
+  };
+  write(edited("0, 1"));
+  const boost::json::value grown = listedAt(revision + 1);
+  ASSERT_EQ(grown.at("shader_revision").to_number<std::uint64_t>(), revision + 1)
+      << "the edit was not picked up in 30 s";
+  const boost::json::object* grain = find(paramsOf(grown), "grain");
+  ASSERT_NE(grain, nullptr) << boost::json::serialize(grown);
+  EXPECT_EQ(paramsOf(grown).size(), paramsOf(first).size() + 1);
+  EXPECT_EQ(grain->at("type").as_string(), "float");
+  EXPECT_EQ(grain->at("min").to_number<double>(), 0.0);
+  EXPECT_EQ(grain->at("max").to_number<double>(), 1.0);
+  EXPECT_EQ(grain->at("label").as_string(), "Grain");
+  EXPECT_EQ(grain->at("value").to_number<double>(), 0.0);
+  // Its default (0) draws what was drawn before (within a level).
+  const std::vector<std::uint8_t> reloaded = decoded(request("GET", snapshot));
+  ASSERT_EQ(reloaded.size(), before.size());
+  for (std::size_t i = 0; i < before.size(); ++i)
+    ASSERT_LE(std::abs(int(reloaded[i]) - int(before[i])), 1) << "byte " << i;
+
+  // Out of range: refused by field; in range: set, listed and drawn.
+  refused = request("PUT", params, R"({"materials": {"stock": {"grain": 1.5}}})");
+  EXPECT_EQ(refused.status, 400) << refused.body;
+  EXPECT_EQ(json(refused).at("error").at("message").as_string(),
+            "materials.stock.grain: 1.5 is outside 0 ... 1");
+  const cli::HttpReply set = request("PUT", params, R"({"materials": {"stock": {"grain": 1}}})");
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_EQ(find(paramsOf(json(set)), "grain")->at("value").to_number<double>(), 1.0);
+  const std::vector<std::uint8_t> after = decoded(request("GET", snapshot));
+  ASSERT_EQ(after.size(), before.size());
+  // The background is the corner's colour; the stock is everything else.
+  const std::array<std::uint8_t, 3> background{before[0], before[1], before[2]};
+  std::size_t stock = 0, changed = 0, background_changed = 0;
+  for (std::size_t i = 0; i < before.size(); i += 4) {
+    const bool is_background = before[i] == background[0] && before[i + 1] == background[1] &&
+                               before[i + 2] == background[2];
+    int most = 0;
+    for (std::size_t c = 0; c < 3; ++c)
+      most = std::max(most, std::abs(int(after[i + c]) - int(before[i + c])));
+    if (is_background) {
+      background_changed += most > 0 ? 1 : 0;
+    } else {
+      ++stock;
+      changed += most > 40 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(stock, 160u * 90u / 10) << "the stock covers at least a tenth of the frame";
+  // (llvmpipe: 2970 of the stock's 3180 pixels, 93 %, the rest already near white.)
+  EXPECT_GE(changed, stock * 85 / 100) << "grain 1 moves 85 % of the stock's pixels by > 40 levels";
+  EXPECT_EQ(background_changed, 0u);
+
+  // The range narrows to 0 ... 0.5: the value set is clamped to 0.5 and logged.
+  write(edited("0, 0.5"));
+  const boost::json::value narrowed = listedAt(revision + 2);
+  ASSERT_EQ(narrowed.at("shader_revision").to_number<std::uint64_t>(), revision + 2);
+  EXPECT_EQ(find(paramsOf(narrowed), "grain")->at("value").to_number<double>(), 0.5);
+  EXPECT_NE(server_->log().find("materials.stock.grain clamped from 1 to 0.5"), std::string::npos)
+      << server_->log();
 }
 
 TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
