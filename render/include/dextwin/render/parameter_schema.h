@@ -50,7 +50,8 @@ class ParameterSchema {
   ParameterSchema() = default;
   // The annotated uniforms of `programs`, merged by uniform name (the same uniform in several
   // programs is one parameter). Errors: a program's files do not read or expand, or two
-  // programs declare a uniform with different types, scopes, ranges or defaults (naming both).
+  // programs declare a uniform with different types, scopes, ranges, labels or defaults (naming
+  // both).
   static Result<ParameterSchema> of(ShaderLibrary& shaders, std::span<const ProgramSpec> programs);
   explicit ParameterSchema(std::vector<ParamInfo> params);
 
