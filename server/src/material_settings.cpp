@@ -151,9 +151,9 @@ void MaterialSettings::reconcileLocked(const ShaderParameters& params) const {
 }
 
 boost::json::object MaterialSettings::list(const ShaderParameters& params, const sim::Scene& scene,
-                                           std::span<const sim::CutRecord> records) const {
+                                           std::span<const sim::CutRecord> records,
+                                           render::FrameSettings frame) const {
   render::MaterialTable table = defaults(scene, records);
-  render::FrameSettings frame;
   apply(params, table, frame);
   const std::vector<const ParamInfo*> material_params =
       params.schema.inScope(ParameterScope::Material);

@@ -49,8 +49,10 @@ class MaterialSettings {
   // "min", "max", "label", "default", "value"}]}], "frame": {"params": [...]}}: every material
   // the session's surfaces have now (the stock, and one per process, tool and tooth that has
   // cut), each material parameter with its current value; the frame's parameters once.
+  // `frame`: the frame's settings before anything set (the scene's legend ranges).
   boost::json::object list(const ShaderParameters& params, const sim::Scene& scene,
-                           std::span<const sim::CutRecord> records) const;
+                           std::span<const sim::CutRecord> records,
+                           render::FrameSettings frame = {}) const;
   // Body {"materials": {"NAME": {"PARAM": number | [x, y, ...] | bool}}, "frame": {"PARAM":
   // ...}} (either part may be left out): all of it applied, or none (an error naming the field:
   // "materials.stock.roughness: 1.5 is outside 0.02 ... 1").

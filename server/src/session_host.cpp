@@ -1,5 +1,7 @@
 #include "session_host.h"
 
+#include "dextwin/render/legend_ranges.h"
+
 #include "dextwin/sim/scene/recording_file.h"
 
 #include <spdlog/spdlog.h>
@@ -113,6 +115,14 @@ std::size_t SessionHost::queued() const {
 std::shared_ptr<const SessionState> SessionHost::state() const {
   std::lock_guard lock(mutex_);
   return state_;
+}
+
+boost::json::object SessionHost::params(const ShaderParameters& list) const {
+  render::FrameSettings frame;
+  const render::LegendRanges legends = render::legendRanges(sim::patchSources(*analyses()));
+  frame.height_range_um = legends.height_um;
+  frame.ra_range_um = legends.ra_um;
+  return materials_.list(list, scene_, *state()->records, frame);
 }
 
 std::shared_ptr<const sim::ProcessAnalyses> SessionHost::analyses() const {

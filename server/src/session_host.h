@@ -114,9 +114,8 @@ class SessionHost {
   const MaterialSettings& materials() const { return materials_; }
   // What /params answers: the published surfaces' materials with their parameters, and the
   // frame's, from the renderer's parameter list (RenderService::parameters(); any thread).
-  boost::json::object params(const ShaderParameters& list) const {
-    return materials_.list(list, scene_, *state()->records);
-  }
+  // The frame's legend ranges, unless set, are the scene's patches' (what the frames show).
+  boost::json::object params(const ShaderParameters& list) const;
   // PUT /params's body, all of it or nothing (MaterialSettings::update; any thread).
   std::optional<ServiceError> setParams(const boost::json::value& body,
                                         const ShaderParameters& list) {
