@@ -1,6 +1,7 @@
-// ParamsPanel: the paper's automatic parameter UI — a control per shader parameter of every
-// material the session's surfaces have, built from GET /params (name, type, range, label, value):
-// sliders for ranges, colour pickers for colours, three fields for vectors. A change is PUT at
+// ParamsPanel: the paper's automatic parameter UI — a control per shader parameter, for the frame
+// and for every material the session's surfaces have, built from GET /params (name, type, range,
+// label, default, value): sliders for ranges, colour pickers for colours, a box for a switch,
+// fields for vectors and unbounded numbers. A change is PUT at
 // once (coalesced to one request per kPutMs); the list is read again every kRefreshMs, and the
 // controls are rebuilt when it changed (a shader reloaded with other parameters, a new tool cut).
 
@@ -20,13 +21,24 @@ export function hexToLinear(hex) {
   return [1, 3, 5].map((i) => Number(toLinear(parseInt(hex.slice(i, i + 2), 16) / 255).toFixed(5)));
 }
 
+// The groups of parameters a list has: the frame's (PUT as "frame"), then each material's.
+function groups(list) {
+  const out = [];
+  if (list.frame && (list.frame.params || []).length) {
+    out.push({ key: "frame", title: "frame", params: list.frame.params });
+  }
+  for (const m of list.materials || []) out.push({ key: `materials/${m.name}`, title: m.name, params: m.params || [] });
+  return out;
+}
+
 function shape(list) {
   return JSON.stringify({
     revision: list.shader_revision ?? null,
-    materials: (list.materials || []).map((m) => [m.name,
-      (m.params || []).map((p) => [p.name, p.type, p.min, p.max, p.label])]),
+    groups: groups(list).map((g) => [g.key, g.params.map((p) => [p.name, p.type, p.min, p.max, p.label])]),
   });
 }
+
+const kComponents = { vec2: 2, vec3: 3, vec4: 4 };
 
 export class ParamsPanel {
   constructor(root, note) {
@@ -35,8 +47,8 @@ export class ParamsPanel {
     this.session = null;
     this.list = null;
     this.shape = "";
-    this.controls = new Map();  // "material/param" -> {set(value), busy()}
-    this.pending = {};          // material -> {param: value}
+    this.controls = new Map();  // "group/param" -> {set(value)}
+    this.pending = {};          // the PUT body being gathered
     this.putTimer = null;
     this.timer = setInterval(() => this.refresh(), kRefreshMs);
   }
@@ -65,62 +77,83 @@ export class ParamsPanel {
       this.shape = s;
       this.build(list);
     } else {
-      for (const m of list.materials || []) {
-        for (const p of m.params || []) this.controls.get(`${m.name}/${p.name}`)?.set(p.value);
+      for (const g of groups(list)) {
+        for (const p of g.params) this.controls.get(`${g.key}/${p.name}`)?.set(p.value);
       }
     }
-    this.note.textContent = `${(list.materials || []).length} materials · changes apply to every viewer`;
+    this.note.textContent = `${(list.materials || []).length} materials · shader revision ` +
+      `${list.shader_revision ?? 0} · changes apply to every viewer`;
   }
 
   build(list) {
     this.root.textContent = "";
     this.controls.clear();
-    for (const m of list.materials || []) {
+    const all = groups(list);
+    for (const g of all) {
       const box = document.createElement("details");
       box.className = "material";
-      box.dataset.material = m.name;
-      box.open = (list.materials || []).length <= 3;
+      if (g.key === "frame") box.dataset.frame = "";
+      else box.dataset.material = g.title;
+      box.open = all.length <= 4;
       const title = document.createElement("summary");
-      title.textContent = m.name;
+      title.textContent = g.title;
       box.appendChild(title);
-      for (const p of m.params || []) box.appendChild(this.control(m.name, p));
+      for (const p of g.params) box.appendChild(this.control(g.key, p));
       this.root.appendChild(box);
     }
   }
 
-  control(material, p) {
+  control(group, p) {
     const row = document.createElement("div");
     row.className = "param";
     row.dataset.param = p.name;
     const label = document.createElement("label");
     label.textContent = p.label || p.name;
-    label.title = `${p.name} (${p.type}${p.type === "color" ? "" : `, ${p.min} … ${p.max}`})`;
+    const bounded = typeof p.min === "number" && typeof p.max === "number";
+    label.title = `${p.name} (${p.type}${bounded ? `, ${p.min} … ${p.max}` : ""}` +
+      `${p.default === undefined ? "" : `, default ${JSON.stringify(p.default)}`})`;
     row.appendChild(label);
     const shown = document.createElement("span");
     let busy = false;
     let set;
-    const change = (value) => this.put(material, p.name, value, row);
-    if (p.type === "color") {
+    const change = (value) => this.put(group, p.name, value, row);
+    if (p.type === "color" || p.type === "color4") {
+      // A colour picker for the colour; a colour4's alpha is kept as it is.
       const input = document.createElement("input");
       input.type = "color";
-      input.addEventListener("input", () => change(hexToLinear(input.value)));
-      set = (v) => { if (!busy) { input.value = linearToHex(v); shown.textContent = input.value; } };
+      let alpha = [];
+      input.addEventListener("input", () => change([...hexToLinear(input.value), ...alpha]));
+      set = (v) => {
+        if (busy) return;
+        input.value = linearToHex(v.slice(0, 3));
+        alpha = v.slice(3);
+        shown.textContent = input.value;
+      };
       input.addEventListener("focus", () => { busy = true; });
       input.addEventListener("blur", () => { busy = false; });
       row.appendChild(input);
-    } else if (p.type === "vec3") {
+    } else if (p.type === "bool") {
+      const input = document.createElement("input");
+      input.type = "checkbox";
+      input.addEventListener("change", () => change(input.checked));
+      set = (v) => { input.checked = Boolean(v); };
+      row.appendChild(input);
+    } else if (kComponents[p.type] || !bounded) {
+      const n = kComponents[p.type] || 1;
       const box = document.createElement("span");
       box.className = "vec3";
-      const inputs = [0, 1, 2].map(() => {
+      const read = () => (n === 1 ? Number(inputs[0].value) : inputs.map((x) => Number(x.value)));
+      const inputs = [...Array(n).keys()].map(() => {
         const i = document.createElement("input");
-        i.type = "number"; i.min = p.min; i.max = p.max; i.step = "any";
-        i.addEventListener("change", () => change(inputs.map((x) => Number(x.value))));
+        i.type = "number"; i.step = p.type === "int" ? 1 : "any";
+        if (bounded) { i.min = p.min; i.max = p.max; }
+        i.addEventListener("change", () => change(read()));
         i.addEventListener("focus", () => { busy = true; });
         i.addEventListener("blur", () => { busy = false; });
         box.appendChild(i);
         return i;
       });
-      set = (v) => { if (!busy) v.forEach((x, k) => { inputs[k].value = x; }); };
+      set = (v) => { if (!busy) [v].flat().forEach((x, k) => { inputs[k].value = x; }); };
       row.appendChild(box);
     } else {
       const input = document.createElement("input");
@@ -138,21 +171,22 @@ export class ParamsPanel {
     }
     row.appendChild(shown);
     set(p.value);
-    this.controls.set(`${material}/${p.name}`, { set });
+    this.controls.set(`${group}/${p.name}`, { set });
     return row;
   }
 
-  put(material, name, value, row) {
-    (this.pending[material] ||= {})[name] = value;
+  put(group, name, value, row) {
+    if (group === "frame") (this.pending.frame ||= {})[name] = value;
+    else ((this.pending.materials ||= {})[group.slice("materials/".length)] ||= {})[name] = value;
     row.classList.remove("error");
     row.title = "";
     if (this.putTimer) return;
     this.putTimer = setTimeout(async () => {
       this.putTimer = null;
-      const materials = this.pending;
+      const body = this.pending;
       this.pending = {};
       try {
-        await api(sessionPath(this.session, "/params"), { method: "PUT", body: { materials } });
+        await api(sessionPath(this.session, "/params"), { method: "PUT", body });
       } catch (e) {
         row.classList.add("error");
         row.title = e.message;

@@ -4,12 +4,13 @@
 // playwright-core. Each step's screenshot is kept in DEXTWIN_E2E_ARTIFACTS.
 //
 // Environment (set by tests/e2e/CMakeLists.txt): DEXTWIN_SERVER, DEXTWIN_CLI (binaries),
-// DEXTWIN_SCENES (server/scenes), DEXTWIN_E2E_ARTIFACTS (a folder), PLAYWRIGHT_CORE (its
-// index.mjs), CHROMIUM (the browser).
+// DEXTWIN_SCENES (server/scenes), DEXTWIN_SHADERS (shaders/: copied, and the copy edited while
+// the server runs), DEXTWIN_E2E_ARTIFACTS (a folder), PLAYWRIGHT_CORE (its index.mjs), CHROMIUM
+// (the browser).
 
 import assert from "node:assert/strict";
 import { spawn, spawnSync } from "node:child_process";
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
+import { cpSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import net from "node:net";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
@@ -30,6 +31,7 @@ const kResolutionMm = 0.5;    // the lattice: coarse, so that the replay takes s
 
 const work = mkdtempSync(join(tmpdir(), "dextwin-e2e-"));
 const dataDir = join(work, "data");
+const shaderDir = join(work, "shaders");
 const external = [];  // requests to anywhere but the server
 let server = null, port = 0, base = "", browser = null, page = null, profiles = 0;
 
@@ -53,7 +55,7 @@ async function waitFor(what, fn, timeoutMs) {
 
 async function startServer() {
   server = spawn(env("DEXTWIN_SERVER"), ["--http", `127.0.0.1:${port}`, "--no-grpc", "--no-demo",
-    "--data", dataDir, "--log-level", "warn"], { stdio: ["ignore", "ignore", "inherit"] });
+    "--data", dataDir, "--shaders", shaderDir, "--log-level", "warn"], { stdio: ["ignore", "ignore", "inherit"] });
   const s = server;
   await waitFor("the server's /readyz", async () => {
     assert.equal(s.exitCode, null, "the server exited");
@@ -112,6 +114,7 @@ async function nextFrameAfter(count) {
 const shot = (name) => page.screenshot({ path: join(artifacts, `${name}.png`) });
 
 before(async () => {
+  cpSync(env("DEXTWIN_SHADERS"), shaderDir, { recursive: true });
   port = await freePort();
   base = `http://127.0.0.1:${port}`;
   await startServer();
@@ -228,12 +231,27 @@ test("the profile plot has as many series as the session has profiles", async ()
   await shot("4-profiles");
 });
 
+test("a parameter annotated in a shader edited on disk joins the panel", async () => {
+  await page.click("#tabs [data-tab=params]");
+  const file = join(shaderDir, "surface_shading.glsl");
+  const text = readFileSync(file, "utf8");
+  const anchor = text.indexOf("uniform float u_roughness");
+  assert.ok(anchor >= 0, "surface_shading.glsl declares u_roughness");
+  writeFileSync(file, text.slice(0, anchor) +
+    'uniform float u_e2e_sheen = 0.25;  // @range(0, 2) @label("E2E sheen")\n' + text.slice(anchor));
+  const slider = page.locator('#params [data-material="stock"] [data-param="e2e_sheen"] input[type=range]');
+  await slider.waitFor({ state: "attached", timeout: kStepMs });
+  assert.equal(await slider.getAttribute("max"), "2");
+  assert.equal(Number(await slider.inputValue()), 0.25);
+  await shot("5-shader-parameter");
+});
+
 test("the page survives the server stopping and starting again", async () => {
   await page.click("#tabs [data-tab=quality]");
   await stopServer();
   await waitFor("the page to say the server is gone", async () =>
     ["unreachable", "connecting", "gone"].includes(await page.evaluate(() => document.body.dataset.state)), kStepMs);
-  await shot("5-server-stopped");
+  await shot("6-server-stopped");
   const count = await frames();
   await startServer();  // the session comes back from its journal
   await waitFor("a frame from the restarted server", async () => (await frames()) > count, kFirstFrameMs);
@@ -241,7 +259,7 @@ test("the page survives the server stopping and starting again", async () => {
     ["live", "idle"].includes(await page.evaluate(() => document.body.dataset.state)), kStepMs);
   const version = Number(await page.locator("#canvas").getAttribute("data-version"));
   assert.equal(version, (await json("/api/v1/sessions/turning")).version);
-  await shot("6-server-restarted");
+  await shot("7-server-restarted");
 });
 
 test("the page asked nothing of any other host", () => {
