@@ -27,7 +27,11 @@ const plots = new SurfacePlots({
 });
 const live = new LiveView(canvas, {
   onOpen: () => { connected = true; update(); },
-  onClose: (e) => { connected = false; if (e.reason) problem = { state: "gone", text: e.reason }; update(); },
+  onClose: (e) => {
+    connected = false;
+    if (e.reason) problem = { state: "gone", text: `session ${session}: ${e.reason}` };
+    update();
+  },
   onFrame: (h) => {
     frames += 1;
     lastFrameVersion = h.version;

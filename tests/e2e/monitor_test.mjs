@@ -53,9 +53,10 @@ async function waitFor(what, fn, timeoutMs) {
   throw new Error(`timed out after ${timeoutMs} ms waiting for ${what}${last ? `: ${last.message}` : ""}`);
 }
 
-async function startServer() {
+async function startServer(extra = []) {
   server = spawn(env("DEXTWIN_SERVER"), ["--http", `127.0.0.1:${port}`, "--no-grpc", "--no-demo",
-    "--data", dataDir, "--shaders", shaderDir, "--log-level", "warn"], { stdio: ["ignore", "ignore", "inherit"] });
+    "--data", dataDir, "--shaders", shaderDir, "--log-level", "warn", ...extra],
+  { stdio: ["ignore", "ignore", "inherit"] });
   const s = server;
   await waitFor("the server's /readyz", async () => {
     assert.equal(s.exitCode, null, "the server exited");
@@ -260,6 +261,40 @@ test("the page survives the server stopping and starting again", async () => {
   const version = Number(await page.locator("#canvas").getAttribute("data-version"));
   assert.equal(version, (await json("/api/v1/sessions/turning")).version);
   await shot("7-server-restarted");
+});
+
+const pageState = () => page.evaluate(() => document.body.dataset.state);
+const statusText = () => page.locator("#status").textContent();
+
+test("a deleted session is said to be gone", async () => {
+  const scene = JSON.parse(readFileSync(join(env("DEXTWIN_SCENES"), "pocket.json"), "utf8"));
+  scene.settings = { ...scene.settings, resolution_mm: 1 };
+  await json("/api/v1/sessions", { method: "POST", headers: { "Content-Type": "application/json" },
+                                   body: JSON.stringify({ id: "short-lived", scene }) });
+  await page.goto(`${base}/?session=short-lived`);
+  await waitFor("its first frame", async () => (await frames()) > 0, kFirstFrameMs);
+  assert.equal(await page.locator("#session option").count(), 2);
+  const r = await fetch(`${base}/api/v1/sessions/short-lived`, { method: "DELETE" });
+  assert.equal(r.status, 204);
+  await waitFor("the state gone", async () => (await pageState()) === "gone", kStepMs);
+  assert.match(await statusText(), /gone|deleted/);
+  await shot("8-session-gone");
+});
+
+test("a missing or wrong token is said so, and the right one shows the part", async () => {
+  const tokens = join(work, "tokens");
+  writeFileSync(tokens, "control e2e-control-token-0123456789\nview e2e-view-token-0123456789\n");
+  await stopServer();
+  await startServer(["--token-file", tokens]);
+  await page.goto(`${base}/?session=turning`);
+  await waitFor("the state denied", async () => (await pageState()) === "denied", kStepMs);
+  assert.match(await statusText(), /token/);
+  await shot("9-token-missing");
+  await page.goto(`${base}/?session=turning&token=e2e-view-token-0123456789`);
+  await waitFor("a frame with the view token", async () => (await frames()) > 0, kFirstFrameMs);
+  await waitFor("the state live or idle", async () =>
+    ["live", "idle"].includes(await pageState()), kStepMs);
+  await shot("10-token-given");
 });
 
 test("the page asked nothing of any other host", () => {
