@@ -10,7 +10,7 @@
 FROM debian:12 AS build
 WORKDIR /src
 COPY . .
-RUN ./.ci/install-deps \
+RUN DEXTWIN_NO_TESTS=1 ./.ci/install-deps \
     && cmake --preset release -DDEXTWIN_BUILD_TESTS=OFF -DDEXTWIN_BUILD_BENCHMARKS=OFF \
     && cmake --build --preset release --target dextwin-server dextwin
 
