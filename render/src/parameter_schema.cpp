@@ -80,25 +80,8 @@ std::size_t componentCount(ParameterType type) {
 }
 
 std::string_view paramTypeName(ParameterType type) {
-  switch (type) {
-    case ParameterType::Float:
-      return "float";
-    case ParameterType::Vec2:
-      return "vec2";
-    case ParameterType::Vec3:
-      return "vec3";
-    case ParameterType::Vec4:
-      return "vec4";
-    case ParameterType::Int:
-      return "int";
-    case ParameterType::Bool:
-      return "bool";
-    case ParameterType::Color3:
-      return "color";
-    case ParameterType::Color4:
-      return "color4";
-  }
-  return "float";
+  // The shader library's names, but for a colour: "color", what /params has always said.
+  return type == ParameterType::Color3 ? "color" : parameterTypeName(type);
 }
 
 Status checkParamValue(const ParamInfo& param, std::span<const double> value) {

@@ -898,17 +898,21 @@ ReloadReport ShaderLibrary::reloadChanged() {
   ReloadReport report;
   std::map<std::string, FileStamp> now;  // one stat per distinct file per call
   std::set<std::string> changed;
-  for (auto& [key, v] : impl_->variants) {
-    bool dirty = false;
-    for (const auto& [name, stamp] : v.read) {
+  // Whether a file of `read` changed since it was read (each changed one is noted).
+  const auto dirty = [&](const auto& read) {
+    bool any = false;
+    for (const auto& [name, stamp] : read) {
       auto it = now.find(name);
       if (it == now.end()) it = now.emplace(name, stampOf(impl_->options.directory, name)).first;
       if (it->second != stamp) {
         changed.insert(name);
-        dirty = true;
+        any = true;
       }
     }
-    if (!dirty) continue;
+    return any;
+  };
+  for (auto& [key, v] : impl_->variants) {
+    if (!dirty(v.read)) continue;
     bool rebuilt = false;
     if (std::optional<Error> error = impl_->build(key, v, false, rebuilt)) {
       impl_->logger->error("{}{}", error->message,
@@ -918,16 +922,7 @@ ReloadReport ShaderLibrary::reloadChanged() {
     if (rebuilt) ++report.programs_rebuilt;
   }
   for (auto& [spec, d] : impl_->declared) {
-    bool dirty = false;
-    for (const auto& [name, stamp] : d.read) {
-      auto it = now.find(name);
-      if (it == now.end()) it = now.emplace(name, stampOf(impl_->options.directory, name)).first;
-      if (it->second != stamp) {
-        changed.insert(name);
-        dirty = true;
-      }
-    }
-    if (!dirty) continue;
+    if (!dirty(d.read)) continue;
     const std::vector<ShaderParameter> before = d.parameters;
     const bool failed_before = d.error.has_value();
     impl_->declare(spec, d);
