@@ -5,12 +5,15 @@
 // textures to UNIT_ENVIRONMENT / UNIT_DFG and sets the u_env_* uniforms. Roughness is
 // perceptual: GGX's alpha is roughness^2, as in the surface shader.
 //
-// Direction -> texel (world z-up, the machine frame). A unit direction d has the azimuth
-// phi = atan(d.y, d.x) in [-pi, pi] and the polar angle theta = acos(d.z) in [0, pi]:
-//   u = 0.5 + phi / (2 pi)  u = 0.5 looks along +x, 0.75 along +y, 0.25 along -y; u = 0 and 1
+// Direction -> texel (world z-up, the machine frame), the convention of Blender and of Poly
+// Haven's HDRIs. A unit direction d has the azimuth phi = atan(d.y, d.x) in [-pi, pi] and the
+// polar angle theta = acos(d.z) in [0, pi]:
+//   u = 0.5 - phi / (2 pi)  u = 0.5 looks along +x, 0.25 along +y, 0.75 along -y; u = 0 and 1
 //                           both look along -x: the wrap, seam-free through GL_REPEAT in u
 //   v = theta / pi          v = 0 is the zenith (+z, the image's top row), v = 1 the nadir (-z)
-// so an equirectangular image's centre column looks along +x and its top row straight up.
+// so an equirectangular image's centre column looks along +x, its top row straight up, and the
+// image reads left to right as the view turns to the left (from +y towards -y through +x seen
+// from inside, as a photograph of the room would).
 // Every read uses an explicit LOD (textureLod): implicit derivatives jump where u wraps from 1
 // to 0 and would pick the coarsest level along a seam.
 #ifndef DEXTWIN_ENVIRONMENT_GLSL
@@ -31,12 +34,12 @@ uniform vec3 u_env_sh[9];       // irradiance SH9 (cosine-convolved, / pi), befo
 vec2 environmentUv(vec3 direction) {
   vec3 d = normalize(direction);
   float phi = (abs(d.x) + abs(d.y) > 0.0) ? atan(d.y, d.x) : 0.0;
-  return vec2(0.5 + phi / kTwoPi, acos(clamp(d.z, -1.0, 1.0)) / kPi);
+  return vec2(0.5 - phi / kTwoPi, acos(clamp(d.z, -1.0, 1.0)) / kPi);
 }
 
 // The unit direction of (u, v): the inverse of environmentUv.
 vec3 environmentDirection(vec2 uv) {
-  float phi = (uv.x - 0.5) * kTwoPi;
+  float phi = (0.5 - uv.x) * kTwoPi;
   float theta = uv.y * kPi;
   return vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
 }

@@ -130,7 +130,7 @@ std::array<glm::vec3, 9> projectIrradianceSh(const std::vector<float>& rgba, int
     const double texel_sr = d_phi * (std::cos(theta0) - std::cos(theta1));
     const double theta = 0.5 * (theta0 + theta1);
     for (int col = 0; col < width; ++col) {
-      const double phi = (((col + 0.5) / width) - 0.5) * 2.0 * kPi;
+      const double phi = (0.5 - (col + 0.5) / width) * 2.0 * kPi;  // environment.glsl's mapping
       const std::array<double, 9> y = shBasis(std::sin(theta) * std::cos(phi),
                                               std::sin(theta) * std::sin(phi), std::cos(theta));
       const float* texel = &rgba[(static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +

@@ -32,7 +32,7 @@ class EnvironmentGl : public test::GlTest {};
 
 // The direction of (u, v) in the mapping of shaders/environment.glsl.
 glm::dvec3 direction(double u, double v) {
-  const double phi = (u - 0.5) * 2.0 * kPi;
+  const double phi = (0.5 - u) * 2.0 * kPi;
   const double theta = v * kPi;
   return {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
 }
@@ -343,6 +343,71 @@ out vec4 colour;
 void main() { colour = vec4(environmentIrradiance(u_normals[int(gl_FragCoord.x)]), 1.0); }
 )";
 
+// A map marked by pixel position, as Blender and Poly Haven lay one out: +x at the centre column,
+// +y at a quarter of the width, -y at three quarters, -x at the edges, +z on the top rows. Each
+// direction looks up its mark, and the irradiance (SH9, projected on the CPU) leans the same way.
+constexpr const char* kMarksBody = R"(
+out vec4 colour;
+void main() {
+  const vec3 d[6] = vec3[6](vec3(1, 0, 0), vec3(0, 1, 0), vec3(0, -1, 0), vec3(-1, 0, 0),
+                            vec3(0, 0, 1), vec3(0.7071, 0.7071, 0));
+  int i = int(gl_FragCoord.x);
+  colour = gl_FragCoord.y < 1.0 ? vec4(environmentIrradiance(d[i]), 1.0)
+                                : vec4(environmentRadiance(d[i], 0.0), 1.0);
+}
+)";
+
+TEST_F(EnvironmentGl, MarkedDirectionsReadAsBlenderAndPolyHavenLayThemOut) {
+  const int w = 256, h = 128;
+  EquirectImage image{w, h, {}};
+  for (int row = 0; row < h; ++row) {
+    for (int col = 0; col < w; ++col) {
+      const double u = (col + 0.5) / w, v = (row + 0.5) / h;
+      glm::vec3 c(0.0f);
+      const auto near = [&](double u0) {
+        return std::abs(u - u0) < 0.06 && std::abs(v - 0.5) < 0.1;
+      };
+      if (near(0.5)) c = {1, 0, 0};                                               // +x: red
+      if (near(0.25)) c = {0, 1, 0};                                              // +y: green
+      if (near(0.75)) c = {0, 0, 1};                                              // -y: blue
+      if (near(0.0) || near(1.0)) c = {1, 1, 0};                                  // -x: yellow
+      if (v < 0.08) c = {1, 1, 1};                                                // +z: white
+      if (std::abs(u - 0.375) < 0.03 && std::abs(v - 0.5) < 0.05) c = {0, 1, 1};  // +x+y: cyan
+      image.rgb.insert(image.rgb.end(), {c.x, c.y, c.z});
+    }
+  }
+  const Environment env = make(image);
+  Result<OffscreenTarget> target = OffscreenTarget::create({6, 2, 1, ColorFormat::Rgba32F});
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  const Program program = lookupProgram(kMarksBody);
+  env.bind(program.get());
+  target->bindForDrawing();
+  VertexArray vao = VertexArray::create();
+  glBindVertexArray(vao.get());
+  glUseProgram(program.get());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  std::vector<float> pixels;
+  target->readRgbaFloat(pixels);
+  const auto at = [&](int x, int y) {
+    const std::size_t k = static_cast<std::size_t>((y * 6 + x) * 4);
+    return glm::vec3(pixels[k], pixels[k + 1], pixels[k + 2]);
+  };
+  // Read back top row first. Row 0: the mirror lookups, the marks themselves (level 0, bilinear
+  // inside a mark).
+  const glm::vec3 expected[6] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {1, 1, 1}, {0, 1, 1}};
+  const char* names[6] = {"+x", "+y", "-y", "-x", "+z", "+x+y"};
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(at(i, 0)[c], expected[i][c], 1e-3) << names[i] << " channel " << c;
+  }
+  // Row 1: irradiance. Facing +y gathers the green mark, facing -y the blue one.
+  const glm::vec3 east = at(1, 1), west = at(2, 1);
+  std::printf("irradiance facing +y (%.4f, %.4f, %.4f), facing -y (%.4f, %.4f, %.4f)\n", east.x,
+              east.y, east.z, west.x, west.y, west.z);
+  EXPECT_GT(east.y, 2.0f * west.y);
+  EXPECT_GT(west.z, 2.0f * east.z);
+}
+
 TEST_F(EnvironmentGl, IrradianceOfALinearSkyIsAnalytic) {
   // L(d) = 1 + d.z: the cosine-weighted mean about n is 1 + (2/3) n.z (band 1 of SH, exact).
   Environment env = make(makeImage(
@@ -443,12 +508,12 @@ TEST_F(EnvironmentGl, StudioHasItsBackdropFloorAndBoxes) {
   EXPECT_NEAR(at(0.3, 0.999), settings.floor.x, 0.002);  // the nadir: floor
   // Elevation 30 degrees at azimuth -90 (no box there): the backdrop's grade, sqrt(sin 30).
   const float grade = static_cast<float>(std::sqrt(0.5));
-  EXPECT_NEAR(at(0.25, 60.0 / 180.0),
+  EXPECT_NEAR(at(0.75, 60.0 / 180.0),
               settings.horizon.x + (settings.zenith.x - settings.horizon.x) * grade, 0.01);
   // The key box's centre (azimuth 35, elevation 40 degrees) has its radiance (the diffuser dims
   // only towards the rim).
   const Softbox& key = settings.softboxes[0];
-  EXPECT_NEAR(at(0.5 + key.azimuth_deg / 360.0, (90.0 - key.elevation_deg) / 180.0), key.radiance.x,
+  EXPECT_NEAR(at(0.5 - key.azimuth_deg / 360.0, (90.0 - key.elevation_deg) / 180.0), key.radiance.x,
               0.02 * key.radiance.x);
   // Deterministic: the same settings give the same texels.
   Result<Environment> again = Environment::studio(settings);
