@@ -46,8 +46,8 @@ dextwin_sim_room(kernel
 # topology, deviation and export.
 dextwin_sim_room(surface
   SOURCES cluster_lod.cpp dual_contouring.cpp mesh_deviation.cpp mesh_export.cpp
-          mesh_simplify.cpp mesh_topology.cpp qef.cpp removed_volume.cpp surface_mesher.cpp
-          triangle_mesh.cpp
+          mesh_simplify.cpp mesh_topology.cpp qef.cpp removed_volume.cpp sharp_edges.cpp
+          surface_mesher.cpp triangle_mesh.cpp
   PUBLIC dextwin_sim_kernel
   PRIVATE TBB::tbb meshoptimizer::meshoptimizer)
 

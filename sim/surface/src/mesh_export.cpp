@@ -1,5 +1,7 @@
 #include "dextwin/sim/surface/mesh_export.h"
 
+#include "dextwin/sim/surface/sharp_edges.h"
+
 #include <algorithm>
 #include <bit>
 #include <cassert>
@@ -177,7 +179,8 @@ Result<MeshFormat> writeMeshFile(const TriangleMesh& mesh, const std::string& pa
   if (*format == MeshFormat::Stl) {
     writeStl(mesh, out);
   } else {
-    writePly(mesh, out);
+    // Its vertex normals split at sharp edges: another tool shades the rims as edges.
+    writePly(splitSharpEdges(mesh), out);
   }
   out.close();
   if (!out) return Error{"mesh file '" + path + "': writing failed" + reason()};

@@ -27,7 +27,7 @@ dextwin_sim_test(sim_kernel_tests
 # Surface: dual contouring against exact geometry, chunks and snapshots, levels of detail,
 # clusters, topology, measures and export.
 dextwin_sim_test(sim_surface_tests
-  SOURCES surface/mesh_topology_test.cpp surface/mesh_export_test.cpp
+  SOURCES surface/mesh_topology_test.cpp surface/mesh_export_test.cpp surface/sharp_edges_test.cpp
           surface/surface_mesher_test.cpp surface/mesh_accuracy_test.cpp
           surface/mesh_incremental_test.cpp surface/mesh_lod_test.cpp surface/cluster_lod_test.cpp
           surface/dual_contouring_test.cpp surface/removed_volume_test.cpp

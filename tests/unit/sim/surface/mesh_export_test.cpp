@@ -2,6 +2,7 @@
 // counts, normals, vertices, face indices and tags, exact sizes), the format of a path's
 // extension, and writing files to a temporary folder and to a folder that does not exist.
 #include "dextwin/sim/surface/mesh_export.h"
+#include "dextwin/sim/surface/sharp_edges.h"
 #include "box_mesh.h"
 
 #include <gtest/gtest.h>
@@ -279,7 +280,9 @@ TEST_F(MeshFileTest, WritesEitherFormatByExtension) {
   const Result<MeshFormat> ply = writeMeshFile(mesh, ply_path.string());
   ASSERT_TRUE(ply.ok()) << ply.error().message;
   EXPECT_EQ(*ply, MeshFormat::Ply);
-  EXPECT_EQ(fileBytes(ply_path), plyBytes(mesh));
+  // A PLY file's vertices are split at sharp edges: the box's 8 corners are 24.
+  EXPECT_EQ(fileBytes(ply_path), plyBytes(splitSharpEdges(mesh)));
+  EXPECT_EQ(splitSharpEdges(mesh).vertexCount(), 24u);
 
   // Writing again replaces the file rather than appending to it.
   TriangleMesh smaller = mesh;

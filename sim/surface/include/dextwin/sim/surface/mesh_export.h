@@ -18,7 +18,8 @@ Result<MeshFormat> meshFormatOf(const std::string& path);
 void writeStl(const TriangleMesh& mesh, std::ostream& out);
 void writePly(const TriangleMesh& mesh, std::ostream& out);
 
-// Writes the mesh to `path` in the format its extension names.
+// Writes the mesh to `path` in the format its extension names; a PLY's vertices split at sharp
+// edges first (sharp_edges.h), so that its normals are each side's.
 Result<MeshFormat> writeMeshFile(const TriangleMesh& mesh, const std::string& path);
 
 }  // namespace dextwin::sim
