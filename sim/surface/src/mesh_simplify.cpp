@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <deque>
 #include <map>
 #include <unordered_map>
 
@@ -15,7 +16,7 @@ namespace {
 // Removes slivers that simplification leaves between collinear locked vertices (a vertex b on
 // the segment a-c of its own triangle): each is flipped with the triangle across its longest
 // edge, (a, b, c) + (a, c, d) -> (a, b, d) + (b, c, d), which keeps every outer edge and so
-// every border. Repeats while flips make progress.
+// every border. Repeats while a flip makes another sliver flippable.
 void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_t count,
                  const std::vector<glm::vec3>& positions) {
   // Slivers this flat are flipped: the seam polylines of curved edges bulge by about
@@ -54,38 +55,61 @@ void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_
     for (int e = 0; e < 3; ++e) edge_to_tri[edgeKey(tris[t + e], tris[t + (e + 1) % 3])] = t;
   };
   // Each flip replaces a sliver's longest edge by a shorter one, so this ends; the bound only
-  // guards against a cycle on exactly coincident points.
+  // guards against a cycle (a fin of border vertices, below, or exactly coincident points).
+  // A worklist, in triangle order first: a flip can only make the two triangles it rewrites and
+  // those across their outer edges flippable, so only they are looked at again. (Scanning every
+  // triangle again after each pass with a flip cost passes x triangles: where a fin cycled until
+  // the budget ran out, that was quadratic in the chunk's triangles — 157-177 s for the turning
+  // scene's levels of detail at h 0.5.)
   std::size_t budget = 4 * count;
-  bool progress = true;
-  while (progress && budget > 0) {
-    progress = false;
-    for (std::size_t t = first; t < first + count && budget > 0; t += 3) {
-      const int e = sliverEdge(t);
-      if (e < 0) continue;
-      // Longest edge a -> c; b opposite. The sliver runs a -> c -> b -> a.
-      const std::uint32_t a = tris[t + e], c = tris[t + (e + 1) % 3], b = tris[t + (e + 2) % 3];
-      const auto it = edge_to_tri.find(edgeKey(c, a));
-      if (it == edge_to_tri.end() || it->second == t) continue;
-      const std::size_t n = it->second;
-      std::uint32_t d = a;
-      for (int j = 0; j < 3; ++j) {
-        if (tris[n + j] != a && tris[n + j] != c) d = tris[n + j];
-      }
-      if (d == a || d == b) continue;
-      // Only where both new triangles face the way the neighbour does (b projects inside a-c).
-      // A new triangle may be a sliver again (a run of collinear border vertices): it is
-      // flipped in turn. A fin of border vertices (a curved seam that the simplifier closed
-      // with chords) only moves its diagonals; the budget ends that.
-      const glm::dvec3 n_ref = normal(c, a, d);
-      if (!(glm::dot(normal(b, a, d), n_ref) > 0) || !(glm::dot(normal(c, b, d), n_ref) > 0)) {
-        continue;
-      }
-      // Keeps the outer edges c -> b, b -> a (sliver) and a -> d, d -> c (neighbour).
-      setTriangle(t, b, a, d);
-      setTriangle(n, c, b, d);
-      progress = true;
-      --budget;
+  std::deque<std::size_t> work;
+  std::vector<std::uint8_t> queued(count / 3, 1);
+  for (std::size_t t = first; t < first + count; t += 3) work.push_back(t);
+  const auto requeue = [&](std::size_t t) {
+    if (!queued[(t - first) / 3]) {
+      queued[(t - first) / 3] = 1;
+      work.push_back(t);
     }
+  };
+  // The triangle across the edge x -> y (the one holding y -> x), if any.
+  const auto requeueAcross = [&](std::uint32_t x, std::uint32_t y) {
+    if (const auto it = edge_to_tri.find(edgeKey(y, x)); it != edge_to_tri.end())
+      requeue(it->second);
+  };
+  while (!work.empty() && budget > 0) {
+    const std::size_t t = work.front();
+    work.pop_front();
+    queued[(t - first) / 3] = 0;
+    const int e = sliverEdge(t);
+    if (e < 0) continue;
+    // Longest edge a -> c; b opposite. The sliver runs a -> c -> b -> a.
+    const std::uint32_t a = tris[t + e], c = tris[t + (e + 1) % 3], b = tris[t + (e + 2) % 3];
+    const auto it = edge_to_tri.find(edgeKey(c, a));
+    if (it == edge_to_tri.end() || it->second == t) continue;
+    const std::size_t n = it->second;
+    std::uint32_t d = a;
+    for (int j = 0; j < 3; ++j) {
+      if (tris[n + j] != a && tris[n + j] != c) d = tris[n + j];
+    }
+    if (d == a || d == b) continue;
+    // Only where both new triangles face the way the neighbour does (b projects inside a-c).
+    // A new triangle may be a sliver again (a run of collinear border vertices): it is
+    // flipped in turn. A fin of border vertices (a curved seam that the simplifier closed
+    // with chords) only moves its diagonals; the budget ends that.
+    const glm::dvec3 n_ref = normal(c, a, d);
+    if (!(glm::dot(normal(b, a, d), n_ref) > 0) || !(glm::dot(normal(c, b, d), n_ref) > 0)) {
+      continue;
+    }
+    // Keeps the outer edges c -> b, b -> a (sliver) and a -> d, d -> c (neighbour).
+    setTriangle(t, b, a, d);
+    setTriangle(n, c, b, d);
+    --budget;
+    requeue(t);
+    requeue(n);
+    requeueAcross(c, b);
+    requeueAcross(b, a);
+    requeueAcross(a, d);
+    requeueAcross(d, c);
   }
 }
 
