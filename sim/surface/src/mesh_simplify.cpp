@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <array>
-#include <deque>
 #include <map>
+#include <set>
 #include <unordered_map>
 
 namespace dextwin::sim {
@@ -56,30 +56,30 @@ void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_
   };
   // Each flip replaces a sliver's longest edge by a shorter one, so this ends; the bound only
   // guards against a cycle (a fin of border vertices, below, or exactly coincident points).
-  // A worklist, in triangle order first: a flip can only make the two triangles it rewrites and
-  // those across their outer edges flippable, so only they are looked at again. (Scanning every
-  // triangle again after each pass with a flip cost passes x triangles: where a fin cycled until
-  // the budget ran out, that was quadratic in the chunk's triangles — 157-177 s for the turning
-  // scene's levels of detail at h 0.5.)
+  // Passes in triangle order, as a full rescan after every pass with a flip would make them, but
+  // each pass looks only at what a flip can have made flippable: the two triangles it rewrote and
+  // those that meet them at an edge. (Rescanning every triangle cost passes x triangles: where a
+  // fin cycled until the budget ran out, that was quadratic in the chunk's triangles — 139 s
+  // for the turning scene's levels of detail at h 0.5, now 17 s with the clusters.) A
+  // triangle after the current one joins this pass, one before it the next, so the flips come
+  // in the same order as a full rescan's.
   std::size_t budget = 4 * count;
-  std::deque<std::size_t> work;
-  std::vector<std::uint8_t> queued(count / 3, 1);
-  for (std::size_t t = first; t < first + count; t += 3) work.push_back(t);
-  const auto requeue = [&](std::size_t t) {
-    if (!queued[(t - first) / 3]) {
-      queued[(t - first) / 3] = 1;
-      work.push_back(t);
-    }
-  };
-  // The triangle across the edge x -> y (the one holding y -> x), if any.
-  const auto requeueAcross = [&](std::uint32_t x, std::uint32_t y) {
+  std::set<std::size_t> pass, next;
+  for (std::size_t t = first; t < first + count; t += 3) pass.insert(pass.end(), t);
+  std::size_t current = first;
+  const auto requeue = [&](std::size_t t) { (t > current ? pass : next).insert(t); };
+  // The triangles holding the directed edges between x and y, either way.
+  const auto requeueAt = [&](std::uint32_t x, std::uint32_t y) {
+    if (const auto it = edge_to_tri.find(edgeKey(x, y)); it != edge_to_tri.end())
+      requeue(it->second);
     if (const auto it = edge_to_tri.find(edgeKey(y, x)); it != edge_to_tri.end())
       requeue(it->second);
   };
-  while (!work.empty() && budget > 0) {
-    const std::size_t t = work.front();
-    work.pop_front();
-    queued[(t - first) / 3] = 0;
+  while ((!pass.empty() || !next.empty()) && budget > 0) {
+    if (pass.empty()) std::swap(pass, next), current = first;
+    const std::size_t t = *pass.begin();
+    pass.erase(pass.begin());
+    current = t;
     const int e = sliverEdge(t);
     if (e < 0) continue;
     // Longest edge a -> c; b opposite. The sliver runs a -> c -> b -> a.
@@ -101,15 +101,17 @@ void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_
       continue;
     }
     // Keeps the outer edges c -> b, b -> a (sliver) and a -> d, d -> c (neighbour).
+    const auto around = [&] {
+      requeueAt(a, c), requeueAt(b, d), requeueAt(c, b), requeueAt(b, a), requeueAt(a, d),
+          requeueAt(d, c);
+    };
+    around();
     setTriangle(t, b, a, d);
     setTriangle(n, c, b, d);
     --budget;
     requeue(t);
     requeue(n);
-    requeueAcross(c, b);
-    requeueAcross(b, a);
-    requeueAcross(a, d);
-    requeueAcross(d, c);
+    around();
   }
 }
 
