@@ -439,7 +439,10 @@ TEST_F(CliSimulate, PocketMeshIsWatertightAndItsPlyHasEveryTriangle) {
   const std::string bytes = readText(ply);
   const PlyHeader h = readPlyHeader(bytes);
   EXPECT_EQ(static_cast<double>(h.faces), number(mesh, "triangles"));
-  EXPECT_EQ(static_cast<double>(h.vertices), number(mesh, "vertices"));
+  // The PLY's vertices are split where faces meet at a sharp edge (the box's rims and corners,
+  // the pocket's walls and floor): a few more than the welded mesh's (3 424, 2 %, at h = 0.5).
+  EXPECT_GT(static_cast<double>(h.vertices), number(mesh, "vertices") + 8 * 2);
+  EXPECT_LT(static_cast<double>(h.vertices), 1.05 * number(mesh, "vertices"));
   EXPECT_TRUE(h.tags);
   EXPECT_TRUE(h.normals);
   // Vertices: 6 floats; faces: a count byte, 3 indices and a tag.
