@@ -16,7 +16,8 @@ const kStaleS = 3;        // frames this long behind the model: stale
 
 const canvas = $("canvas"), statusEl = $("status"), stateEl = $("state"), sessionEl = $("session");
 const query = new URLSearchParams(location.search);
-let session = null, info = null, materials = null, lastFrameVersion = 0, behindSince = null;
+let session = null, info = null, lastFrameVersion = 0, behindSince = null;
+let figuresVersion = null;  // the model version of the figures shown
 let frames = 0, connected = false, problem = null;  // problem: {state, text} that overrides
 
 const quality = new QualityPanel($("live"), $("figures"));
@@ -100,7 +101,8 @@ async function refreshSessions() {
 
 function choose(id) {
   session = id;
-  info = null; materials = null; lastFrameVersion = 0; behindSince = null; frames = 0;
+  info = null; lastFrameVersion = 0; behindSince = null; frames = 0;
+  figuresVersion = null;
   problem = null;
   quality.reset();
   history.replaceState(null, "", `?${new URLSearchParams({ ...Object.fromEntries(query), session: id })}`);
@@ -129,10 +131,12 @@ async function refreshInfo() {
   update();
 }
 
+// Figures are worked out on the session's writer: asked for again only when the model changed.
 async function refreshFigures() {
-  if (!session) return;
+  if (!session || (info && info.version === figuresVersion)) return;
   try {
     const f = await api(sessionPath(session, "/figures"), { timeoutMs: 30000 });
+    figuresVersion = f.version;
     quality.figures(f);
   } catch { /* said by refreshInfo */ }
 }
