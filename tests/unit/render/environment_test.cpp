@@ -250,6 +250,19 @@ TEST_F(EnvironmentGl, BrightSpotSpreadsWithRoughness) {
 
 // ---- lookups in GLSL ------------------------------------------------------------------------
 
+// Runs `program` once per pixel of `target` (a full-screen triangle) and reads the result back
+// as floats, RGBA, top row first.
+std::vector<float> drawFullScreen(const OffscreenTarget& target, GLuint program) {
+  target.bindForDrawing();
+  VertexArray vao = VertexArray::create();
+  glBindVertexArray(vao.get());
+  glUseProgram(program);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  std::vector<float> pixels;
+  target.readRgbaFloat(pixels);
+  return pixels;
+}
+
 Program lookupProgram(const std::string& body) {
   const std::string fragment = test::builtinLibrarySource({"environment.glsl"}) + body;
   const std::array<ShaderSource, 2> stages{
@@ -292,13 +305,7 @@ SeamJump measureSeam(const OffscreenTarget& target, GLuint program, const Enviro
   glProgramUniform1f(program, glGetUniformLocation(program, "u_step_rad"),
                      static_cast<float>(kPi / env.radianceWidth()));  // half a texel
   glProgramUniform1i(program, glGetUniformLocation(program, "u_naive"), naive ? 1 : 0);
-  target.bindForDrawing();
-  VertexArray vao = VertexArray::create();
-  glBindVertexArray(vao.get());
-  glUseProgram(program);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels;
-  target.readRgbaFloat(pixels);
+  const std::vector<float> pixels = drawFullScreen(target, program);
   SeamJump jump;
   for (int row = 0; row < target.height(); ++row) {
     for (int x = 0; x + 1 < target.width(); ++x) {
@@ -381,13 +388,7 @@ TEST_F(EnvironmentGl, MarkedDirectionsReadAsBlenderAndPolyHavenLayThemOut) {
   ASSERT_TRUE(target.ok()) << target.error().message;
   const Program program = lookupProgram(kMarksBody);
   env.bind(program.get());
-  target->bindForDrawing();
-  VertexArray vao = VertexArray::create();
-  glBindVertexArray(vao.get());
-  glUseProgram(program.get());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels;
-  target->readRgbaFloat(pixels);
+  const std::vector<float> pixels = drawFullScreen(*target, program.get());
   const auto at = [&](int x, int y) {
     const std::size_t k = static_cast<std::size_t>((y * 6 + x) * 4);
     return glm::vec3(pixels[k], pixels[k + 1], pixels[k + 2]);
@@ -422,13 +423,7 @@ TEST_F(EnvironmentGl, IrradianceOfALinearSkyIsAnalytic) {
   env.bind(program.get());
   glProgramUniform3fv(program.get(), glGetUniformLocation(program.get(), "u_normals"), 6,
                       &normals[0].x);
-  target->bindForDrawing();
-  VertexArray vao = VertexArray::create();
-  glBindVertexArray(vao.get());
-  glUseProgram(program.get());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels;
-  target->readRgbaFloat(pixels);
+  const std::vector<float> pixels = drawFullScreen(*target, program.get());
   for (std::size_t i = 0; i < normals.size(); ++i) {
     const double want = 2.0 * (1.0 + (2.0 / 3.0) * normals[i].z);
     EXPECT_NEAR(env.irradiance(normals[i]).x, want, 0.01 * want) << "normal " << i << " (CPU)";
@@ -466,13 +461,7 @@ TEST_F(EnvironmentGl, SpecularOfAConstantEnvironmentIsF0ScalePlusBias) {
                       &views[0].x);
   glProgramUniform1fv(program.get(), glGetUniformLocation(program.get(), "u_roughness"), 4,
                       roughness.data());
-  target->bindForDrawing();
-  VertexArray vao = VertexArray::create();
-  glBindVertexArray(vao.get());
-  glUseProgram(program.get());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
-  std::vector<float> pixels;
-  target->readRgbaFloat(pixels);
+  const std::vector<float> pixels = drawFullScreen(*target, program.get());
   const std::array<double, 3> f0{0.56, 0.57, 0.58};
   for (std::size_t i = 0; i < 4; ++i) {
     const std::array<double, 2> dfg = cpuDfg(n_dot_v[i], roughness[i], 300);
