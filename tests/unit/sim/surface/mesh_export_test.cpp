@@ -2,8 +2,8 @@
 // counts, normals, vertices, face indices and tags, exact sizes), the format of a path's
 // extension, and writing files to a temporary folder and to a folder that does not exist.
 #include "dextwin/sim/surface/mesh_export.h"
-#include "dextwin/sim/surface/sharp_edges.h"
 #include "box_mesh.h"
+#include "dextwin/sim/surface/sharp_edges.h"
 
 #include <gtest/gtest.h>
 
