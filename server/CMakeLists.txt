@@ -17,11 +17,11 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${web_npm_dir}
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${web_dir}/package.json ${web_dir}/package-lock.json
           ${web_npm_dir}
-  COMMAND ${DEXTWIN_NPM} ci --prefix ${web_npm_dir} --omit=dev --ignore-scripts --no-audit --no-fund
-          --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -DNPM=${DEXTWIN_NPM} -DDIR=${web_npm_dir} -DARGS=--omit=dev
+          -P ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake
   # npm keeps the packages' own file times; the outputs must be newer than the lock file
   COMMAND ${CMAKE_COMMAND} -E touch ${web_vendor_files}
-  DEPENDS ${web_dir}/package.json ${web_dir}/package-lock.json
+  DEPENDS ${web_dir}/package.json ${web_dir}/package-lock.json ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake
   COMMENT "Installing the browser monitor's npm packages (npm ci)"
   VERBATIM)
 file(GLOB web_files CONFIGURE_DEPENDS ${web_dir}/*.html ${web_dir}/*.js ${web_dir}/*.css)

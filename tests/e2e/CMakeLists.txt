@@ -11,10 +11,11 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${e2e_npm_dir}
   COMMAND ${CMAKE_COMMAND} -E copy_if_different ${CMAKE_CURRENT_SOURCE_DIR}/package.json
           ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json ${e2e_npm_dir}
-  COMMAND ${DEXTWIN_NPM} ci --prefix ${e2e_npm_dir} --ignore-scripts --no-audit --no-fund
-          --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -DNPM=${DEXTWIN_NPM} -DDIR=${e2e_npm_dir}
+          -P ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake
   COMMAND ${CMAKE_COMMAND} -E touch ${e2e_playwright}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
+          ${PROJECT_SOURCE_DIR}/cmake/npm_ci.cmake
   COMMENT "Installing playwright-core for the browser tests (npm ci)"
   VERBATIM)
 add_custom_target(dextwin_e2e_packages ALL DEPENDS ${e2e_playwright})
