@@ -59,11 +59,8 @@ void addFiguresCommand(CLI::App& app, FiguresArgs& args, int& exit_code) {
 }
 
 int runFigures(const FiguresArgs& args) {
-  auto url = serverUrlOf(args.server);
+  auto url = sessionServerUrl(args.server, args.session_id);
   if (!url) return fail(kExitRefused, url.error().message);
-  if (auto id = checkSessionId(args.session_id); !id) {
-    return fail(kExitRefused, id.error().message);
-  }
   const std::string target = "/api/v1/sessions/" + args.session_id + "/figures";
   auto reply = httpRequest(*url, "GET", target, "", timeoutOf(args.server));
   if (!reply.ok()) return fail(exitCodeOf(reply.error), reply.error.message);

@@ -55,6 +55,11 @@ sim::Result<ServerUrl> serverUrlOf(const ServerArgs& args) {
   return url;
 }
 
+sim::Result<ServerUrl> sessionServerUrl(const ServerArgs& args, const std::string& session_id) {
+  if (auto id = checkSessionId(session_id); !id) return id.error();
+  return serverUrlOf(args);
+}
+
 std::chrono::milliseconds timeoutOf(const ServerArgs& args) {
   return std::chrono::milliseconds(static_cast<long>(args.timeout_s * 1000));
 }

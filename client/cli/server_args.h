@@ -38,6 +38,8 @@ std::chrono::milliseconds timeoutOf(const ServerArgs& args);
 // A session id as the server takes one (1 to 64 letters, digits, '_' or '-'; server/src/
 // session_registry.cpp): refused here, naming it, before it becomes part of a request's path.
 sim::Status checkSessionId(const std::string& id);
+// serverUrlOf for a command about one session: the session id checked first.
+sim::Result<ServerUrl> sessionServerUrl(const ServerArgs& args, const std::string& session_id);
 
 // The token on the first line of `path`, trailing blanks and CR dropped.
 sim::Result<std::string> readTokenFile(const std::string& path);

@@ -50,11 +50,8 @@ int runSnapshot(const SnapshotArgs& args) {
   if (!format) return fail(kExitRefused, format.error().message);
   auto query = viewQuery(args.view);
   if (!query) return fail(kExitRefused, query.error().message);
-  auto url = serverUrlOf(args.server);
+  auto url = sessionServerUrl(args.server, args.session_id);
   if (!url) return fail(kExitRefused, url.error().message);
-  if (auto id = checkSessionId(args.session_id); !id) {
-    return fail(kExitRefused, id.error().message);
-  }
 
   const auto wait = timeoutOf(args.server);
   std::string target =

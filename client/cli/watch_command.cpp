@@ -75,11 +75,8 @@ int runWatch(const WatchArgs& args) {
   }
   auto query = viewQuery(args.view);
   if (!query) return fail(kExitRefused, query.error().message);
-  auto url = serverUrlOf(args.server);
+  auto url = sessionServerUrl(args.server, args.session_id);
   if (!url) return fail(kExitRefused, url.error().message);
-  if (auto id = checkSessionId(args.session_id); !id) {
-    return fail(kExitRefused, id.error().message);
-  }
   if (!args.out_dir.empty()) {
     std::error_code ec;
     fs::create_directories(args.out_dir, ec);
