@@ -28,6 +28,8 @@ add_library(dextwin_render STATIC
   src/frame_encode.cpp
   src/readback_pool.cpp
   src/environment.cpp
+  src/environment_source.cpp
+  src/environment_lights.cpp
   src/camera.cpp
   src/material.cpp
   src/parameter_schema.cpp

@@ -29,6 +29,17 @@ layout(binding = UNIT_DFG) uniform sampler2D u_env_dfg;
 uniform float u_env_max_lod;    // radiance levels - 1
 uniform float u_env_intensity;  // scale on every radiance and irradiance read
 uniform vec3 u_env_sh[9];       // irradiance SH9 (cosine-convolved, / pi), before u_env_intensity
+// The frame's choices. The rotation turns the map about world +z as Blender's Mapping node (type
+// Point) does with the same Z angle: the world direction d reads the map at Rz(angle) d.
+uniform float u_env_rotation_deg = 0.0;  // @range(-180, 180) @label("Environment rotation about z, degrees") @frame
+uniform float u_env_strength = 1.0;      // @range(0, 16) @label("Environment strength") @frame
+
+// A world direction in the map's frame (u_env_rotation_deg applied).
+vec3 environmentMapDirection(vec3 world) {
+  float a = radians(u_env_rotation_deg);
+  float c = cos(a), s = sin(a);
+  return vec3(c * world.x - s * world.y, s * world.x + c * world.y, world.z);
+}
 
 // The (u, v) of a direction (need not be unit length; the poles read u = 0.5).
 vec2 environmentUv(vec3 direction) {
@@ -44,22 +55,24 @@ vec3 environmentDirection(vec2 uv) {
   return vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
 }
 
-// Radiance arriving from `direction`, prefiltered for a GGX lobe of `roughness` (0 = mirror).
+// Radiance arriving from the world `direction`, prefiltered for a GGX lobe of `roughness` (0 = mirror).
 vec3 environmentRadiance(vec3 direction, float roughness) {
   float lod = clamp(roughness, 0.0, 1.0) * u_env_max_lod;
-  return textureLod(u_env_radiance, environmentUv(direction), lod).rgb * u_env_intensity;
+  return textureLod(u_env_radiance, environmentUv(environmentMapDirection(direction)), lod).rgb *
+         (u_env_intensity * u_env_strength);
 }
 
-// The cosine-weighted mean radiance over the hemisphere around the unit normal n (irradiance / pi):
+// The cosine-weighted mean radiance over the hemisphere around the unit world normal (irradiance / pi):
 // a Lambertian surface of albedo a reflects a * environmentIrradiance(n).
-vec3 environmentIrradiance(vec3 n) {
+vec3 environmentIrradiance(vec3 world_n) {
+  vec3 n = environmentMapDirection(world_n);
   vec3 e = u_env_sh[0] * 0.282095;
   e += u_env_sh[1] * (0.488603 * n.y) + u_env_sh[2] * (0.488603 * n.z) +
        u_env_sh[3] * (0.488603 * n.x);
   e += u_env_sh[4] * (1.092548 * n.x * n.y) + u_env_sh[5] * (1.092548 * n.y * n.z) +
        u_env_sh[6] * (0.315392 * (3.0 * n.z * n.z - 1.0)) +
        u_env_sh[7] * (1.092548 * n.x * n.z) + u_env_sh[8] * (0.546274 * (n.x * n.x - n.y * n.y));
-  return max(e, vec3(0.0)) * u_env_intensity;
+  return max(e, vec3(0.0)) * (u_env_intensity * u_env_strength);
 }
 
 // The split-sum DFG term: (scale, bias) with specular albedo = f0 * scale + bias (F90 = 1),

@@ -1,5 +1,7 @@
 #include "image_run.h"
 
+#include "dextwin/render/environment_source.h"
+
 #include "dextwin/render/camera.h"
 #include "dextwin/render/driver_pin.h"
 #include "dextwin/render/egl_context.h"
@@ -66,6 +68,11 @@ render::Status checkImageArgs(const ImageArgs& args) {
   if (args.shading == "deferred" && args.samples != 1)
     return render::Error{"--shading deferred needs --samples 1 (got " +
                          std::to_string(args.samples) + "): it shades one sample per pixel"};
+  if (!args.environment.empty()) {
+    const std::vector<std::filesystem::path> dirs = render::defaultEnvironmentDirectories();
+    if (auto e = render::resolveEnvironment(args.environment, dirs); !e)
+      return render::Error{"--environment: " + e.error().message};
+  }
   return {};
 }
 
@@ -104,9 +111,11 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   render::SceneResourcesOptions resource_options;
   resource_options.height_exaggeration = args.height_exaggeration;
   resource_options.environment = *mode == render::ViewMode::Metal || *mode == render::ViewMode::Pbr;
+  resource_options.environment_name = args.environment;
   auto resources = render::SceneResources::create(scene, model, patches, resource_options);
-  if (!resources) return resources.error();
+  if (!resources) return render::Error{"--environment: " + resources.error().message};
   run.environment_ms = resources->environmentMs();
+  if (resources->environment()) run.environment = resources->environmentSource().name;
 
   render::TargetSettings target_settings;
   target_settings.width_px = args.width_px;
@@ -120,10 +129,19 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   settings.max_error_px = args.max_error_px;
   settings.show_normals = args.show_normals;
   settings.shading = *shading;
+  settings.exposure = args.exposure;
+  settings.uniform_values["env_rotation_deg"] = {args.environment_rotation_deg};
+  settings.uniform_values["env_strength"] = {args.environment_strength};
   resources->applyLegends(settings);
   const render::Camera camera = render::zoomed(
       render::frameBox(snapshotBounds(snapshot), *preset, args.width_px, args.height_px),
       args.zoom);
+  for (int i = 0; i < 3; ++i) {
+    run.eye_mm[i] = camera.eye_mm[i];
+    run.target_mm[i] = camera.target_mm[i];
+    run.up[i] = camera.up[i];
+  }
+  run.vertical_fov_deg = camera.vertical_fov_rad * 180.0 / 3.14159265358979323846;
 
   run.setup_ms = sim::msSince(t0);
 
@@ -183,6 +201,16 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["view"] = args.view;
   o["mode"] = args.mode;
   o["zoom"] = args.zoom;
+  o["environment"] = run.environment;
+  o["environment_rotation_deg"] = args.environment_rotation_deg;
+  o["environment_strength"] = args.environment_strength;
+  o["exposure"] = args.exposure;
+  boost::json::object camera;
+  camera["eye_mm"] = {run.eye_mm[0], run.eye_mm[1], run.eye_mm[2]};
+  camera["target_mm"] = {run.target_mm[0], run.target_mm[1], run.target_mm[2]};
+  camera["up"] = {run.up[0], run.up[1], run.up[2]};
+  camera["vertical_fov_deg"] = run.vertical_fov_deg;
+  o["camera"] = std::move(camera);
   o["device"] = run.device;
   o["gl_version"] = run.gl_version;
   o["renderer"] = run.renderer;

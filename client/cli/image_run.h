@@ -29,6 +29,12 @@ struct ImageArgs {
   float height_exaggeration = 1.0f;
   double zoom = 1.0;             // > 1 narrows the field of view of the whole-part framing
   std::string shading = "auto";  // render::ShadingPath name
+  // render::EnvironmentSource: "procedural", an installed name or an image file ("": the
+  // default); its rotation about z (degrees, as Blender's Mapping node) and strength.
+  std::string environment;
+  float environment_rotation_deg = 0.0f;
+  float environment_strength = 1.0f;
+  float exposure = 1.0f;
 };
 
 struct ImageRun {
@@ -47,6 +53,10 @@ struct ImageRun {
   double readback_ms = 0;
   double encode_ms = 0;
   double environment_ms = 0;
+  std::string environment;  // the name of the one drawn with ("" without one)
+  // The camera drawn with (world mm, z up): what another renderer needs to frame the same view.
+  double eye_mm[3] = {0, 0, 0}, target_mm[3] = {0, 0, 0}, up[3] = {0, 0, 1};
+  double vertical_fov_deg = 0;
 };
 
 // Checks --image's file extension, --view, --mode and --shading before any work is done.

@@ -96,6 +96,18 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
                   "How --image is shaded: auto, forward, or deferred (surface buffers, then each "
                   "covered pixel once; --samples 1 only). Auto defers metal and pbr at 1 sample")
       ->check(CLI::IsMember({"auto", "forward", "deferred"}));
+  cmd->add_option("--environment", args.image.environment,
+                  "Environment of the metal and pbr looks: procedural (built in), a name of "
+                  "Blender's HDRIs (interior, studio, city, ...; blender-data), or an .exr/.hdr "
+                  "file (default: interior where installed, else procedural)");
+  cmd->add_option("--environment-rotation", args.image.environment_rotation_deg,
+                  "Turn the environment about z by this many degrees (Blender's Mapping Z)")
+      ->check(CLI::Range(-180.0, 180.0));
+  cmd->add_option("--environment-strength", args.image.environment_strength,
+                  "Scale on the environment's light")
+      ->check(CLI::Range(0.0, 16.0));
+  cmd->add_option("--exposure", args.image.exposure, "Exposure of --image (linear factor)")
+      ->check(CLI::Range(0.05, 8.0));
   cmd->add_flag("--show-normals", args.image.show_normals,
                 "Overlay each vertex normal as a line (geometry shader)");
   cmd->add_option("--chunk-cells", args.chunk_cells,

@@ -1,6 +1,7 @@
 #include "environment.h"
 
 #include "dextwin/render/shader_library.h"
+#include "environment_lights.h"
 #include "dextwin/sim/core/format.h"
 #include "pixel_store.h"
 #include "shader_compile.h"
@@ -403,6 +404,7 @@ Result<Environment> Environment::fromSource(Texture source, int width, int heigh
   glPixelStorei(GL_PACK_ALIGNMENT, alignment);
   glBindBuffer(GL_PIXEL_PACK_BUFFER, static_cast<GLuint>(pack_buffer));
   env.sh_ = projectIrradianceSh(rgba, w, h);
+  env.lights_ = dominantLights(rgba, w, h);
   timings.irradiance_ms = msSince(start);
   env.timings_ = timings;
   return env;

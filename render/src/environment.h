@@ -22,6 +22,7 @@
 
 #include "dextwin/render/environment_settings.h"
 #include "dextwin/render/error.h"
+#include "dextwin/render/frame_settings.h"
 #include "gl_object.h"
 
 #include <glm/vec3.hpp>
@@ -85,6 +86,10 @@ class Environment {
   // without the intensity.
   const std::array<glm::vec3, 9>& irradianceSh() const { return sh_; }
 
+  // The environment's few bright areas as directional lights (environment_lights.h), in the
+  // map's frame (before any rotation of the frame's u_env_rotation_deg), intensity not applied.
+  const std::vector<Light>& lights() const { return lights_; }
+
   GLuint radianceTexture() const { return radiance_.get(); }
   int radianceLevels() const { return levels_; }
   int radianceWidth() const { return width_px_; }  // level 0, px
@@ -110,6 +115,7 @@ class Environment {
   int dfg_size_px_ = 0;
   float intensity_ = 1.0f;
   std::array<glm::vec3, 9> sh_{};
+  std::vector<Light> lights_;
   EnvironmentTimings timings_;
 };
 

@@ -56,6 +56,12 @@ GLenum glTypeOf(ParameterType type) {
   return GL_FLOAT;
 }
 
+// The first component of the frame's value for the parameter `name`, else `fallback`.
+float frameValue(const FrameSettings& settings, const std::string& name, float fallback) {
+  const auto it = settings.uniform_values.find(name);
+  return it != settings.uniform_values.end() && !it->second.empty() ? it->second[0] : fallback;
+}
+
 // Sets `u` from `values` (its uniform_values), else to its default.
 void setNamedUniform(GLuint p, const NamedUniform& u,
                      const std::map<std::string, std::vector<float>>& values) {
@@ -129,9 +135,19 @@ FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const F
   chunks_.reserve(plan.visible.size());
   for (const PlannedChunk& p : plan.visible)
     chunks_.push_back((p.cluster ? buffers.clusters() : buffers.chunks())[p.index]);
+  // An environment's lights turn and scale with it (environment.glsl: the world direction d
+  // reads the map at Rz(rotation) d, so a map direction m lies at Rz(-rotation) m).
+  float rotation_rad = 0.0f, scale = 1.0f;
+  if (look.lights_in_environment_frame) {
+    rotation_rad = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
+    scale = frameValue(settings, "env_strength", 1.0f) *
+            (look.environment ? look.environment->intensity() : 1.0f);
+  }
+  const float c = std::cos(rotation_rad), s = std::sin(rotation_rad);
   for (int i = 0; i < light_count_; ++i) {
-    light_dirs_.push_back(glm::normalize(look.lights[static_cast<std::size_t>(i)].direction));
-    light_colors_.push_back(look.lights[static_cast<std::size_t>(i)].color);
+    const glm::vec3 m = glm::normalize(look.lights[static_cast<std::size_t>(i)].direction);
+    light_dirs_.push_back({c * m.x + s * m.y, -s * m.x + c * m.y, m.z});
+    light_colors_.push_back(look.lights[static_cast<std::size_t>(i)].color * scale);
   }
 }
 

@@ -24,6 +24,10 @@ struct SceneResources::Impl {
   std::vector<const HeightTexture*> texture_ptrs;
   std::vector<const sim::HeightPatch*> sources;  // per texture
   std::optional<Environment> environment;
+  EnvironmentSource environment_source;
+  std::vector<std::filesystem::path> environment_directories;
+  StudioSettings studio;
+  FilterSettings image_filter;
   std::vector<Light> lights;
   LegendRanges legends;
   double environment_ms = 0;
@@ -86,15 +90,14 @@ Result<SceneResources> SceneResources::create(const sim::Scene& scene,
   r->sources = std::move(sources);
   for (const HeightTexture& t : r->textures) r->texture_ptrs.push_back(&t);
   r->legends = legendRanges(patches);
-  if (options.environment) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto env = Environment::studio(options.studio);
-    if (!env) return Error{"environment: " + env.error().message};
-    r->environment.emplace(std::move(env).value());
-    r->environment_ms = sim::msSince(t0);
-  }
+  r->environment_directories = options.environment_directories;
+  r->studio = options.studio;
+  r->image_filter = options.image_filter;
   r->lights = studioLights();
   SceneResources resources(std::move(r));
+  if (options.environment) {
+    if (Status s = resources.setEnvironment(options.environment_name); !s) return s.error();
+  }
   resources.addCutRecords(scene, records);
   return resources;
 }
@@ -127,8 +130,28 @@ const MaterialTable& SceneResources::materials() const {
 const Environment* SceneResources::environment() const {
   return impl_->environment ? &*impl_->environment : nullptr;
 }
+const EnvironmentSource& SceneResources::environmentSource() const {
+  return impl_->environment_source;
+}
 double SceneResources::environmentMs() const {
   return impl_->environment_ms;
+}
+
+Status SceneResources::setEnvironment(std::string_view value) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<EnvironmentSource> source =
+      value.empty() ? Result<EnvironmentSource>(defaultEnvironment(impl_->environment_directories))
+                    : resolveEnvironment(value, impl_->environment_directories);
+  if (!source) return source.error();
+  Result<Environment> env = source->procedural() ? Environment::studio(impl_->studio)
+                                                 : Environment::fromFile(source->file,
+                                                                         impl_->image_filter);
+  if (!env) return Error{"environment \"" + source->name + "\": " + env.error().message};
+  impl_->environment.emplace(std::move(env).value());
+  impl_->environment_source = std::move(source).value();
+  impl_->lights = impl_->environment->lights();
+  impl_->environment_ms = sim::msSince(t0);
+  return {};
 }
 
 SceneLook SceneResources::look() const {
@@ -137,6 +160,7 @@ SceneLook SceneResources::look() const {
   look.patches = impl_->texture_ptrs;
   look.environment = environment();
   look.lights = impl_->lights;
+  look.lights_in_environment_frame = impl_->environment.has_value();
   return look;
 }
 

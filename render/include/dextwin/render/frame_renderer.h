@@ -40,6 +40,9 @@ struct SceneLook {
   std::span<const HeightTexture* const> patches;  // by Material::patch
   const Environment* environment = nullptr;       // null: the shaders' built-in sky
   std::span<const Light> lights;
+  // The lights are the environment's (in its map's frame): the frame turns them with it
+  // (u_env_rotation_deg) and scales them with its strength (u_env_strength).
+  bool lights_in_environment_frame = false;
 };
 
 // Planar patch coordinates of a vertex made by `tag` at `world_mm`: (u, v) in mm and the unit

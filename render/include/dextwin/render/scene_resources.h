@@ -1,6 +1,10 @@
 // SceneResources: everything a frame of one scene draws with besides its mesh — the materials of
-// its tags, its micro-topography patches as textures, the studio environment and lights, and the
-// legends of the analysis views — made once per scene and shared by every frame and viewer.
+// its tags, its micro-topography patches as textures, the environment and the lights it gives,
+// and the legends of the analysis views — made once per scene and shared by every frame and
+// viewer.
+//
+// Lights: with an environment, its bright areas (Environment::lights, in the map's frame: the
+// renderer turns them with the frame's u_env_rotation_deg); without one, studioLights().
 //
 // Needs the context current; the textures belong to it (and are hidden here: render/src/'s
 // environment.h and height_texture.h). The scene's patches must outlive it (planar patch
@@ -8,6 +12,7 @@
 #pragma once
 
 #include "dextwin/render/environment_settings.h"
+#include "dextwin/render/environment_source.h"
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/material.h"
 #include "dextwin/sim/process/patch_source.h"
@@ -20,7 +25,12 @@ namespace dextwin::render {
 struct SceneResourcesOptions {
   Metal metal = Metal::Steel;
   bool environment = true;  // false: the shaders' built-in sky (no prefiltered map to build)
-  StudioSettings studio = productStudio();
+  // Which environment (environment_source.h): kProceduralEnvironment, an installed name, or an
+  // image file; empty: defaultEnvironment(environment_directories).
+  std::string environment_name;
+  std::vector<std::filesystem::path> environment_directories = defaultEnvironmentDirectories();
+  StudioSettings studio = productStudio();  // the procedural one's
+  FilterSettings image_filter;              // how an image environment is filtered
   float height_exaggeration = 1.0f;
 
   // The studio dextwin shows machined parts in: a bright sweep below and broad soft boxes at
@@ -58,9 +68,15 @@ class SceneResources {
 
   MaterialTable& materials();
   const MaterialTable& materials() const;
-  // The studio environment (null where SceneResourcesOptions::environment is false).
+  // The environment (null where SceneResourcesOptions::environment is false), where it came
+  // from, and how long making it took.
   const Environment* environment() const;
+  const EnvironmentSource& environmentSource() const;
   double environmentMs() const;
+  // Replaces the environment by `value` (as SceneResourcesOptions::environment_name; empty: the
+  // default), made on the current context. Where it cannot be made the one there stays, and the
+  // error names the value. The lights follow the new one.
+  Status setEnvironment(std::string_view value);
 
  private:
   struct Impl;  // scene_resources.cpp: the materials, the textures and the environment

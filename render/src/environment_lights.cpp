@@ -1,0 +1,76 @@
+#include "environment_lights.h"
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <cstddef>
+
+namespace dextwin::render {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double luminance(const float* rgb) {
+  return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
+}
+
+}  // namespace
+
+std::vector<Light> dominantLights(const std::vector<float>& rgba, int width, int height,
+                                  const DominantLightOptions& options) {
+  std::vector<Light> lights;
+  if (width < 1 || height < 1 ||
+      rgba.size() < static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4)
+    return lights;
+  const std::size_t count = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  std::vector<glm::dvec3> direction(count);
+  std::vector<double> solid_angle(count), lum(count);
+  double total_lum = 0.0, total_sr = 0.0;
+  const double d_phi = 2.0 * kPi / width;
+  for (int row = 0; row < height; ++row) {
+    const double theta0 = kPi * row / height, theta1 = kPi * (row + 1) / height;
+    const double sr = d_phi * (std::cos(theta0) - std::cos(theta1));
+    const double theta = 0.5 * (theta0 + theta1);
+    for (int col = 0; col < width; ++col) {
+      const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
+                            static_cast<std::size_t>(col);
+      const double phi = (0.5 - (col + 0.5) / width) * 2.0 * kPi;  // environment.glsl's mapping
+      direction[i] = {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                      std::cos(theta)};
+      solid_angle[i] = sr;
+      lum[i] = std::max(luminance(&rgba[i * 4]), 0.0);
+      total_lum += lum[i] * sr;
+      total_sr += sr;
+    }
+  }
+  const double mean = total_sr > 0.0 ? total_lum / total_sr : 0.0;
+  if (!(mean > 0.0)) return lights;
+  const double cos_radius = std::cos(options.radius_deg * kPi / 180.0);
+  std::vector<bool> taken(count, false);
+  double first_power = 0.0;
+  while (static_cast<int>(lights.size()) < options.max_lights) {
+    std::size_t seed = count;
+    for (std::size_t i = 0; i < count; ++i)
+      if (!taken[i] && (seed == count || lum[i] > lum[seed])) seed = i;
+    if (seed == count || lum[seed] < options.threshold * mean) break;
+    const glm::dvec3 seed_dir = direction[seed];
+    const double seed_lum = lum[seed];
+    glm::dvec3 weighted_dir(0.0), irradiance(0.0);
+    double power = 0.0;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (taken[i] || glm::dot(direction[i], seed_dir) < cos_radius) continue;
+      taken[i] = true;  // the dimmer rim too, so that it seeds no second light
+      if (lum[i] < 0.25 * seed_lum) continue;
+      const double w = lum[i] * solid_angle[i];
+      weighted_dir += direction[i] * w;
+      power += w;
+      irradiance += glm::dvec3(rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]) * solid_angle[i];
+    }
+    if (lights.empty()) first_power = power;
+    if (power < options.min_share * first_power || glm::length(weighted_dir) <= 0.0) break;
+    lights.push_back({glm::vec3(glm::normalize(weighted_dir)), glm::vec3(irradiance)});
+  }
+  return lights;
+}
+
+}  // namespace dextwin::render
