@@ -27,6 +27,9 @@ RUN apt-get update \
 COPY --from=build /src/build/release/server/dextwin-server /src/build/release/client/dextwin \
      /usr/local/bin/
 COPY --from=build /src/server/scenes /usr/share/dextwin/scenes
+# The environments (blender-data's CC0 HDRIs and their licence) without the rest of blender-data.
+COPY --from=build /usr/share/blender/datafiles/studiolights/world \
+     /usr/share/blender/datafiles/studiolights/world
 ENV NVIDIA_DRIVER_CAPABILITIES=graphics,utility
 USER dextwin
 WORKDIR /var/lib/dextwin
