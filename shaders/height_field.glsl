@@ -38,6 +38,11 @@
 //     bicubic normal alone is used (variance 0); from one cell per pixel up, the mean slope and
 //     E[s^2] - E[s]^2 of the slope-moment mip at that footprint; linearly blended between.
 //     E[s]^2 + variance (the mean square slope) is kept at every footprint.
+//   vec3 heightFieldNormalAnisotropic(..., footprint_mm, out vec2 slope_variance, out vec3 tangent)
+//     the same, with the variance per direction: x along `tangent` (the unit direction of
+//     increasing column in the tangent plane: the axis on cylinders, across the feed marks; the
+//     planar patch's u), y along the rows (around the axis; the planar sweep). tangent is 0
+//     where the patch draws nothing (no patch, the axis).
 //   The cylindrical detail fades out where |dot(geometric_normal, axis)| goes from 0.7 to 0.95:
 //   end faces and the axis, where the angular parametrisation is singular, keep their normal.
 //
@@ -199,10 +204,12 @@ float heightFieldRa(vec3 world_pos_mm, float footprint_mm) {
   return textureLod(u_ra_map, (vec2(col, row) + 0.5) / size, lod).r;
 }
 
-vec3 heightFieldNormal(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_mm,
-                       vec3 planar_tangent, float footprint_mm, out float slope_variance) {
-  slope_variance = 0.0;
+vec3 heightFieldNormalAnisotropic(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_mm,
+                                  vec3 planar_tangent, float footprint_mm,
+                                  out vec2 slope_variance, out vec3 tangent) {
+  slope_variance = vec2(0.0);
   const vec3 n = normalize(geometric_normal);
+  tangent = vec3(0.0);
   if (u_hf_kind == HF_KIND_NONE) return n;
 
   vec2 patch_coords;
@@ -230,6 +237,7 @@ vec3 heightFieldNormal(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_
   if (dot(t_col, t_col) < 1e-12 || dot(t_row, t_row) < 1e-12) return n;
   t_col = normalize(t_col);
   t_row = normalize(t_row);
+  tangent = t_col;
 
   const vec2 texel = hfTexelCoords(patch_coords);
   const vec2 cell_mm = hfCellSizeMm();
@@ -247,11 +255,21 @@ vec3 heightFieldNormal(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_
     const vec4 m = textureLod(u_hf_slope_moments, st, clamp(lod, 0.0, u_hf_moment_lod_max));
     const vec2 variance = max(m.zw - m.xy * m.xy, vec2(0.0));
     slopes = mix(slopes, m.xy, blend);
-    slope_variance = blend * (variance.x + variance.y);
+    slope_variance = blend * variance;
   }
   const float scale = fade * u_hf_exaggeration;
   slope_variance *= scale * scale;
   return hfPerturb(n, t_col, t_row, scale * slopes);
+}
+
+vec3 heightFieldNormal(vec3 world_pos_mm, vec3 geometric_normal, vec2 planar_uv_mm,
+                       vec3 planar_tangent, float footprint_mm, out float slope_variance) {
+  vec2 variance;
+  vec3 tangent;
+  const vec3 n = heightFieldNormalAnisotropic(world_pos_mm, geometric_normal, planar_uv_mm,
+                                              planar_tangent, footprint_mm, variance, tangent);
+  slope_variance = variance.x + variance.y;
+  return n;
 }
 
 #endif

@@ -1,10 +1,14 @@
 // surface_shading.glsl: the workpiece's look, shared by the forward pass (surface.frag) and the
 // deferred one (surface_deferred.frag), which differ only in where a pixel's surface comes from.
 // One view per variant (exactly one VIEW_* is defined):
-//   VIEW_METAL      the paper's look: Blinn-Phong with directional lights, blended with an
-//                   environment reflection (default)
-//   VIEW_PBR        Cook-Torrance: GGX distribution, height-correlated Smith visibility, Schlick
-//                   Fresnel with the metal's F0, the environment by split sum
+//   VIEW_METAL      the paper's look: Blinn-Phong highlights of directional lights (the
+//                   environment's bright areas) plus the environment's reflection, both tinted
+//                   by the metal's Fresnel; a bare metal has no diffuse lobe (u_ambient and
+//                   u_diffuse are 0 on cut metal), oxides and scale may have one (default)
+//   VIEW_PBR        Cook-Torrance: anisotropic GGX distribution, height-correlated Smith
+//                   visibility, Schlick Fresnel with the metal's F0. With an environment it is
+//                   the only light (its bright areas are lit by the map itself), by split sum
+//                   along a normal bent towards the grooves; without one, the lights and a sky
 //   VIEW_TOOL       each (tool, tooth) in its own colour, simply lit
 //   VIEW_HEIGHT     the micro-topography height as colour (the paper's red map)
 //   VIEW_NORMALS    the shading normal as RGB (world axes, n * 0.5 + 0.5)
@@ -15,7 +19,11 @@
 //   NOISE           gradient-noise normal perturbation (noise.glsl)
 //   HEIGHT_FIELD    normals from the micro-topography patch (height_field.glsl)
 // Sub-pixel normal variation (noise octaves and height-field slopes finer than a pixel) is
-// folded into the roughness instead of being sampled, so the frame does not sparkle or moire.
+// folded into the roughness instead of being sampled, so the frame does not sparkle or moire:
+// a slope variance s2 along a direction adds 2 s2 to alpha^2 along it (Beckmann's relation, as
+// LEAN mapping uses it). Height fields know the direction: the variance across feed marks and
+// grooves is far larger than along them, so turned and ground faces get an anisotropic lobe
+// whose tangent follows the patch, and the filtered look tends to the resolved one's mean.
 //
 // Entry point: vec4 shadeSurface(SurfaceSample s), the pixel's display colour (sRGB, alpha 1).
 // Included (no #version of its own).
@@ -58,11 +66,11 @@ uniform vec3 u_light_color[kMaxLights];  // linear radiance
 // Material field of that name where there is one, else from what was set, else this default.
 uniform vec3 u_base_color = vec3(0.5);  // @color @label("Base colour (Phong diffuse, tool view), linear RGB")
 uniform vec3 u_tag_color = vec3(0.5);   // @color @label("Colour in the by-tool view, linear RGB")
-uniform float u_ambient = 0.12;         // @range(0, 1) @label("Ambient factor (metal view)")
-uniform float u_diffuse = 0.55;         // @range(0, 1) @label("Diffuse factor (metal view)")
-uniform float u_specular = 0.6;         // @range(0, 4) @label("Specular factor (metal view)")
+uniform float u_ambient = 0.0;          // @range(0, 1) @label("Ambient factor (metal view: oxide or scale; 0 on bare metal)")
+uniform float u_diffuse = 0.0;          // @range(0, 1) @label("Diffuse factor (metal view: oxide or scale; 0 on bare metal)")
+uniform float u_specular = 1.0;         // @range(0, 4) @label("Highlight factor (metal view)")
 uniform float u_shininess = 60.0;       // @range(1, 2000) @label("Blinn-Phong exponent (metal view)")
-uniform float u_reflection = 0.35;      // @range(0, 1) @label("Environment reflection blended in (metal view)")
+uniform float u_reflection = 1.0;       // @range(0, 1) @label("Environment reflection (metal view)")
 uniform vec3 u_f0 = vec3(0.56, 0.57, 0.58);  // @color @label("Reflectance at normal incidence F0 (pbr view), linear RGB")
 uniform float u_roughness = 0.3;        // @range(0.02, 1) @label("GGX roughness (pbr view; alpha = r^2)")
 uniform vec3 u_noise_wavelength_mm = vec3(0.5);  // @range(0.001, 100) @label("Noise wavelength along x, y, z, mm (first octave)")
@@ -94,14 +102,27 @@ vec3 reflectionRadiance(vec3 r, float roughness) {
 #endif
 }
 
-float ggxD(float n_dot_h, float a2) {
-  float d = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-  return a2 / (kPi * d * d);
+// Anisotropic GGX (Burley 2012) in the orthonormal frame (t, b, n), alpha = (along t, along b);
+// with alpha.x == alpha.y it is the isotropic GGX of alpha^2 = alpha.x^2.
+float ggxD(vec3 h, vec3 t, vec3 b, vec3 n, vec2 alpha) {
+  vec3 m = vec3(dot(t, h) / alpha.x, dot(b, h) / alpha.y, dot(n, h));
+  float d = dot(m, m);
+  return 1.0 / (kPi * alpha.x * alpha.y * d * d);
 }
-float smithVisibility(float n_dot_v, float n_dot_l, float a2) {
-  float gv = n_dot_l * sqrt(n_dot_v * n_dot_v * (1.0 - a2) + a2);
-  float gl = n_dot_v * sqrt(n_dot_l * n_dot_l * (1.0 - a2) + a2);
+// Height-correlated Smith visibility G2 / (4 n.l n.v) of the same lobe (Heitz 2014).
+float smithVisibility(vec3 v, vec3 l, vec3 t, vec3 b, vec3 n, vec2 alpha) {
+  float n_dot_v = max(dot(n, v), 1e-4), n_dot_l = max(dot(n, l), 1e-4);
+  float gv = n_dot_l * length(vec3(alpha.x * dot(t, v), alpha.y * dot(b, v), n_dot_v));
+  float gl = n_dot_v * length(vec3(alpha.x * dot(t, l), alpha.y * dot(b, l), n_dot_l));
   return 0.5 / max(gv + gl, 1e-6);
+}
+// A unit tangent frame about the unit n: t from `tangent` (need not be unit or in the plane; 0:
+// any), b = n x t.
+void tangentFrame(vec3 n, vec3 tangent, out vec3 t, out vec3 b) {
+  t = tangent - n * dot(n, tangent);
+  if (dot(t, t) < 1e-8) t = abs(n.z) < 0.9 ? cross(vec3(0.0, 0.0, 1.0), n) : vec3(1.0, 0.0, 0.0);
+  t = normalize(t - n * dot(n, t));
+  b = cross(n, t);
 }
 vec3 schlick(vec3 f0, float v_dot_h) {
   float f = pow(1.0 - clamp(v_dot_h, 0.0, 1.0), 5.0);
@@ -113,15 +134,19 @@ vec4 shadeSurface(SurfaceSample s) {
   vec3 n = normalize(s.normal);
   vec3 v = normalize(u_eye_rel_mm - s.position_mm);
   float footprint_mm = s.footprint_mm;
-  float slope_variance = 0.0;  // of the sub-pixel normal variation, folded into roughness
+  // Of the sub-pixel normal variation, folded into roughness: slope variance along `tangent` (x)
+  // and across it (y); tangent 0 where nothing knows a direction.
+  vec2 slope_variance = vec2(0.0);
+  vec3 tangent = vec3(0.0);
   float height_um = 0.0;
   bool has_height = false;
 
 #ifdef HEIGHT_FIELD
   if (u_hf_kind != HF_KIND_NONE) {
     vec3 t = normalize(s.patch_tangent);
-    float hf_variance;
-    n = heightFieldNormal(world_mm, n, s.patch_uv_mm, t, footprint_mm, hf_variance);
+    vec2 hf_variance;
+    n = heightFieldNormalAnisotropic(world_mm, n, s.patch_uv_mm, t, footprint_mm, hf_variance,
+                                     tangent);
     slope_variance += hf_variance;
 #ifdef VIEW_HEIGHT
     height_um = heightFieldHeight(world_mm, s.patch_uv_mm, footprint_mm);
@@ -139,7 +164,8 @@ vec4 shadeSurface(SurfaceSample s) {
                                gradient_variance);
     // The gradient per mm times the shortest wavelength: dimensionless, so the amplitude is a slope.
     n = perturbNormal(n, nz.yzw / u_noise_wavelength_mm * shortest_mm, u_noise_amplitude);
-    slope_variance += 2.0 * u_noise_amplitude * u_noise_amplitude * gradient_variance;
+    // gradient_variance is per axis; the slope's is the amplitude squared times it.
+    slope_variance += vec2(u_noise_amplitude * u_noise_amplitude * gradient_variance);
   }
 #endif
 
@@ -176,42 +202,65 @@ vec4 shadeSurface(SurfaceSample s) {
 #elif defined(VIEW_PBR)
   {
     float rough = max(u_roughness, 0.02);
-    float a2 = clamp(rough * rough * rough * rough + 2.0 * slope_variance, 1e-4, 1.0);
-    float rough_eff = sqrt(sqrt(a2));
+    float base_a2 = rough * rough * rough * rough;
+    vec2 alpha = sqrt(clamp(base_a2 + 2.0 * slope_variance, 1e-4, 1.0));
+    vec3 t, b;
+    tangentFrame(n, tangent, t, b);
     float n_dot_v = max(dot(n, v), 1e-4);
+    // The prefiltered map is isotropic: read it with the lobe's mean width.
+    float rough_eff = sqrt(0.5 * (alpha.x + alpha.y));
     color = vec3(0.0);
+#ifdef ENVIRONMENT
+    // Anisotropy by a bent normal (McAuley 2015, as Filament does): the reflection turns
+    // towards the plane across the grooves (the smooth direction), which stretches the
+    // environment's reflection across them as a brushed or turned surface does.
+    float anisotropy = (alpha.x - alpha.y) / (alpha.x + alpha.y);  // > 0: rough along t
+    vec3 groove = anisotropy >= 0.0 ? b : t;
+    vec3 across = cross(groove, v);
+    vec3 n_aniso = cross(across, groove);
+    float bend = abs(anisotropy) * clamp(5.0 * rough_eff, 0.0, 1.0);
+    vec3 n_bent = dot(n_aniso, n_aniso) > 1e-8 ? normalize(mix(n, normalize(n_aniso), bend)) : n;
+    vec2 dfg = environmentDfg(n_dot_v, rough_eff);
+    color += environmentRadiance(reflect(-v, n_bent), rough_eff) * (u_f0 * dfg.x + dfg.y);
+#else
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
       float n_dot_l = dot(n, l);
       if (n_dot_l <= 0.0) continue;
       vec3 h = normalize(l + v);
-      vec3 spec = ggxD(max(dot(n, h), 0.0), a2) * smithVisibility(n_dot_v, n_dot_l, a2) *
+      vec3 spec = ggxD(h, t, b, n, alpha) * smithVisibility(v, l, t, b, n, alpha) *
                   schlick(u_f0, dot(v, h));
       color += spec * u_light_color[i] * n_dot_l;
     }
-#ifdef ENVIRONMENT
-    color += environmentSpecular(n, v, u_f0, rough_eff);
-#else
     color += skyRadiance(reflect(-v, n)) * schlick(u_f0, n_dot_v);
 #endif
   }
 #else  // VIEW_METAL
   {
-    float s = shininessFromAlpha2(alpha2FromShininess(u_shininess) + 2.0 * slope_variance);
+    // The isotropic equivalent of the filtered lobe: alpha^2 plus the mean of the two variances
+    // twice over.
+    float s = shininessFromAlpha2(alpha2FromShininess(u_shininess) + slope_variance.x +
+                                  slope_variance.y);
     // Normalised so that a filtered (wider) highlight keeps its energy.
     float s_norm = (s + 8.0) / (u_shininess + 8.0);
-    vec3 phong = u_base_color * u_ambient;
+#ifdef ENVIRONMENT
+    vec3 ambient = environmentIrradiance(n);
+#else
+    vec3 ambient = vec3(1.0);
+#endif
+    color = u_base_color * u_ambient * ambient;
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
       float n_dot_l = dot(n, l);
       if (n_dot_l <= 0.0) continue;
       vec3 h = normalize(l + v);
-      phong += u_light_color[i] * (u_base_color * u_diffuse * n_dot_l +
-                                   vec3(u_specular * s_norm * pow(max(dot(n, h), 0.0), s)));
+      color += u_light_color[i] *
+               (u_base_color * u_diffuse * n_dot_l +
+                schlick(u_f0, dot(v, h)) * (u_specular * s_norm * pow(max(dot(n, h), 0.0), s)));
     }
     float rough = sqrt(sqrt(alpha2FromShininess(s)));
-    vec3 env = reflectionRadiance(reflect(-v, n), rough) * schlick(u_f0, max(dot(n, v), 0.0));
-    color = mix(phong, env, u_reflection);
+    color += u_reflection * reflectionRadiance(reflect(-v, n), rough) *
+             schlick(u_f0, max(dot(n, v), 0.0));
   }
 #endif
   return vec4(displayColor(color, u_exposure), 1.0);

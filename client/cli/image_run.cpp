@@ -68,6 +68,8 @@ render::Status checkImageArgs(const ImageArgs& args) {
   if (args.shading == "deferred" && args.samples != 1)
     return render::Error{"--shading deferred needs --samples 1 (got " +
                          std::to_string(args.samples) + "): it shades one sample per pixel"};
+  if (auto m = render::parseMetal(args.metal); !m)
+    return render::Error{"--metal: " + m.error().message};
   if (!args.environment.empty()) {
     const std::vector<std::filesystem::path> dirs = render::defaultEnvironmentDirectories();
     if (auto e = render::resolveEnvironment(args.environment, dirs); !e)
@@ -112,6 +114,9 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   resource_options.height_exaggeration = args.height_exaggeration;
   resource_options.environment = *mode == render::ViewMode::Metal || *mode == render::ViewMode::Pbr;
   resource_options.environment_name = args.environment;
+  auto metal = render::parseMetal(args.metal);
+  if (!metal) return render::Error{"--metal: " + metal.error().message};
+  resource_options.metal = *metal;
   auto resources = render::SceneResources::create(scene, model, patches, resource_options);
   if (!resources) return render::Error{"--environment: " + resources.error().message};
   run.environment_ms = resources->environmentMs();
@@ -132,6 +137,7 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   settings.exposure = args.exposure;
   settings.uniform_values["env_rotation_deg"] = {args.environment_rotation_deg};
   settings.uniform_values["env_strength"] = {args.environment_strength};
+  settings.uniform_values["tone_curve"] = {args.tone_curve == "aces" ? 1.0f : 0.0f};
   resources->applyLegends(settings);
   const render::Camera camera = render::zoomed(
       render::frameBox(snapshotBounds(snapshot), *preset, args.width_px, args.height_px),
@@ -201,10 +207,12 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["view"] = args.view;
   o["mode"] = args.mode;
   o["zoom"] = args.zoom;
+  o["metal"] = args.metal;
   o["environment"] = run.environment;
   o["environment_rotation_deg"] = args.environment_rotation_deg;
   o["environment_strength"] = args.environment_strength;
   o["exposure"] = args.exposure;
+  o["tone_curve"] = args.tone_curve;
   boost::json::object camera;
   camera["eye_mm"] = {run.eye_mm[0], run.eye_mm[1], run.eye_mm[2]};
   camera["target_mm"] = {run.target_mm[0], run.target_mm[1], run.target_mm[2]};

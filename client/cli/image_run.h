@@ -32,9 +32,11 @@ struct ImageArgs {
   // render::EnvironmentSource: "procedural", an installed name or an image file ("": the
   // default); its rotation about z (degrees, as Blender's Mapping node) and strength.
   std::string environment;
+  std::string metal = "steel";  // render::Metal name: the workpiece's conductor
   float environment_rotation_deg = 0.0f;
   float environment_strength = 1.0f;
   float exposure = 1.0f;
+  std::string tone_curve = "pbr-neutral";  // shaders/tonemap.glsl: pbr-neutral or aces
 };
 
 struct ImageRun {

@@ -100,6 +100,10 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
                   "Environment of the metal and pbr looks: procedural (built in), a name of "
                   "Blender's HDRIs (interior, studio, city, ...; blender-data), or an .exr/.hdr "
                   "file (default: interior where installed, else procedural)");
+  cmd->add_option("--metal", args.image.metal,
+                  "Workpiece metal of --image (its measured F0): steel, aluminium, titanium, "
+                  "brass, carbide")
+      ->check(CLI::IsMember({"steel", "aluminium", "titanium", "brass", "carbide"}));
   cmd->add_option("--environment-rotation", args.image.environment_rotation_deg,
                   "Turn the environment about z by this many degrees (Blender's Mapping Z)")
       ->check(CLI::Range(-180.0, 180.0));
@@ -108,6 +112,10 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
       ->check(CLI::Range(0.0, 16.0));
   cmd->add_option("--exposure", args.image.exposure, "Exposure of --image (linear factor)")
       ->check(CLI::Range(0.05, 8.0));
+  cmd->add_option("--tone-curve", args.image.tone_curve,
+                  "Tone curve of the metal and pbr looks: pbr-neutral (Khronos PBR Neutral) or "
+                  "aces (Narkowicz's ACES fit)")
+      ->check(CLI::IsMember({"pbr-neutral", "aces"}));
   cmd->add_flag("--show-normals", args.image.show_normals,
                 "Overlay each vertex normal as a line (geometry shader)");
   cmd->add_option("--chunk-cells", args.chunk_cells,

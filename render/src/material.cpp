@@ -3,21 +3,52 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <string>
 #include <utility>
 
 namespace dextwin::render {
 
+namespace {
+
+struct MetalInfo {
+  Metal metal;
+  std::string_view name;
+  glm::vec3 f0;
+};
+// Linear RGB F0. Iron, aluminium, titanium and brass (C260): Real-Time Rendering, 4th ed., table
+// 9.2 (from measured complex indices). Tungsten carbide: about n = 2.9, k = 2.0 across the
+// visible (WC films, refractiveindex.info), |(n - 1 + ik) / (n + 1 + ik)|^2 = 0.45, nearly grey.
+constexpr MetalInfo kMetals[] = {
+    {Metal::Steel, "steel", {0.562f, 0.565f, 0.578f}},
+    {Metal::Aluminium, "aluminium", {0.913f, 0.922f, 0.924f}},
+    {Metal::Titanium, "titanium", {0.542f, 0.497f, 0.449f}},
+    {Metal::Brass, "brass", {0.910f, 0.778f, 0.423f}},
+    {Metal::Carbide, "carbide", {0.45f, 0.45f, 0.46f}},
+};
+
+const MetalInfo& metalInfo(Metal metal) {
+  for (const MetalInfo& m : kMetals)
+    if (m.metal == metal) return m;
+  return kMetals[0];
+}
+
+}  // namespace
+
 glm::vec3 metalF0(Metal metal) {
-  // Linear RGB reflectance at normal incidence (Hoffman, "Physics and Math of Shading", 2015).
-  switch (metal) {
-    case Metal::Steel:
-      return {0.56f, 0.57f, 0.58f};
-    case Metal::Aluminium:
-      return {0.91f, 0.92f, 0.92f};
-    case Metal::Titanium:
-      return {0.54f, 0.50f, 0.45f};
+  return metalInfo(metal).f0;
+}
+
+std::string_view metalName(Metal metal) {
+  return metalInfo(metal).name;
+}
+
+Result<Metal> parseMetal(std::string_view name) {
+  std::string choices;
+  for (const MetalInfo& m : kMetals) {
+    if (m.name == name) return m.metal;
+    choices += (choices.empty() ? "" : ", ") + std::string(m.name);
   }
-  return glm::vec3(0.5f);
+  return Error{"metal \"" + std::string(name) + "\": not one of " + choices};
 }
 
 MaterialTable::MaterialTable(Material fallback) {
@@ -77,6 +108,7 @@ glm::vec3 distinctColor(std::uint32_t index) {
 
 namespace {
 
+// A bare cut metal: no diffuse lobe, highlights and the environment's reflection only.
 Material cutMaterial(const sim::Process* process, glm::vec3 f0) {
   Material m;
   m.f0 = f0;
@@ -85,13 +117,11 @@ Material cutMaterial(const sim::Process* process, glm::vec3 f0) {
     m.name = "turned";
     m.roughness = 0.2f;
     m.shininess = 140.0f;
-    m.reflection = 0.6f;
   } else if (process && process->grinding) {
     // Ground: fine grit streaks along the circumference, short across it (the paper's Fig. 18).
     m.name = "ground";
     m.roughness = 0.22f;
     m.shininess = 110.0f;
-    m.reflection = 0.4f;
     m.noise_wavelength_mm = glm::vec3(0.8f, 0.8f, 0.05f);
     m.noise_amplitude = 0.25f;
     m.noise_octaves = 3;
@@ -100,7 +130,6 @@ Material cutMaterial(const sim::Process* process, glm::vec3 f0) {
     m.name = "broached";
     m.roughness = 0.28f;
     m.shininess = 80.0f;
-    m.reflection = 0.35f;
     m.noise_wavelength_mm = glm::vec3(0.12f);
     m.noise_amplitude = 0.2f;
     m.noise_octaves = 2;
@@ -118,6 +147,8 @@ Material cutMaterial(const sim::Process* process, glm::vec3 f0) {
 }  // namespace
 
 Material stockMaterial(Metal metal) {
+  // Raw stock: a thin oxide and mill scale over the metal, so a little diffuse, a duller
+  // reflection and broader highlights than a cut face.
   const glm::vec3 f0 = metalF0(metal);
   Material stock;
   stock.name = "stock";
@@ -126,9 +157,10 @@ Material stockMaterial(Metal metal) {
   stock.tag_color = glm::vec3(0.35f);
   stock.roughness = 0.55f;
   stock.shininess = 20.0f;
-  stock.diffuse = 0.45f;
+  stock.ambient = 0.1f;
+  stock.diffuse = 0.25f;
   stock.specular = 0.3f;
-  stock.reflection = 0.2f;
+  stock.reflection = 0.5f;
   return stock;
 }
 

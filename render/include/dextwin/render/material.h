@@ -3,6 +3,7 @@
 // MaterialTable, the material of every surface tag (stock face, or the tool and tooth of a cut).
 #pragma once
 
+#include "dextwin/render/error.h"
 #include "dextwin/sim/kernel/tri_dexel.h"
 #include "dextwin/sim/process/scene.h"
 
@@ -14,25 +15,32 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
 namespace dextwin::render {
 
-// Metals with measured normal-incidence reflectance (linear RGB F0).
-enum class Metal { Steel, Aluminium, Titanium };
+// Conductors by their measured normal-incidence reflectance (linear RGB F0, the Fresnel of
+// their complex index of refraction at 0 degrees): the workpiece metals, and tungsten carbide
+// for tools.
+enum class Metal { Steel, Aluminium, Titanium, Brass, Carbide };
 glm::vec3 metalF0(Metal metal);
+// "steel", "aluminium", "titanium", "brass", "carbide"; errors name the value and the choices.
+std::string_view metalName(Metal metal);
+Result<Metal> parseMetal(std::string_view name);
 
 struct Material {
   std::string name;
   glm::vec3 base_color{0.6f};  // linear RGB: Phong diffuse colour, and the tool view's colour
   glm::vec3 tag_color{0.6f};   // the by-tool/tooth view's colour (linear RGB)
-  // Blinn-Phong (the metal view): ambient, diffuse and specular factors, exponent.
-  float ambient = 0.08f;
-  float diffuse = 0.3f;
+  // Blinn-Phong (the metal view): ambient and diffuse factors (0: a bare metal has no diffuse
+  // lobe; oxide and mill scale have one), the highlights' factor and exponent.
+  float ambient = 0.0f;
+  float diffuse = 0.0f;
   float specular = 1.0f;
   float shininess = 60.0f;
-  float reflection = 0.55f;  // blend of the environment reflection into the Phong colour, 0 ... 1
+  float reflection = 1.0f;  // the environment's reflection added, 0 ... 1
   // Cook-Torrance (the PBR view): normal-incidence reflectance and GGX roughness (alpha = r^2).
   glm::vec3 f0{0.56f, 0.57f, 0.58f};
   float roughness = 0.3f;
