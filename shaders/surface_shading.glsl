@@ -196,9 +196,12 @@ vec4 shadeSurface(SurfaceSample s) {
     return vec4(linearToSrgb(color), 1.0);
   }
 #elif defined(VIEW_TOOL)
-  color = u_tag_color * u_ambient * 2.0;
+  // A false-colour view: each tag's colour simply lit and clamped, not tone-mapped (a tone
+  // curve's shoulder would desaturate it and bring tags' colours together).
+  color = u_tag_color * 0.16;  // a fixed ambient: the materials' is the metal view's
   for (int i = 0; i < u_light_count; ++i)
     color += u_tag_color * u_light_color[i] * max(dot(n, u_light_dir[i]), 0.0) * 0.8;
+  return vec4(linearToSrgb(color * u_exposure), 1.0);
 #elif defined(VIEW_PBR)
   {
     float rough = max(u_roughness, 0.02);

@@ -131,23 +131,25 @@ FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const F
       stats_(stats),
       clip_from_target_(camera.projection() * camera.viewFromTarget()),
       eye_rel_(camera.eye_mm - camera.target_mm),
-      light_count_(static_cast<int>(std::min<std::size_t>(look.lights.size(), 4))) {
+      lights_(settings.mode == ViewMode::Tool && !look.tool_lights.empty() ? look.tool_lights
+                                                                            : look.lights),
+      light_count_(static_cast<int>(std::min<std::size_t>(lights_.size(), 4))) {
   chunks_.reserve(plan.visible.size());
   for (const PlannedChunk& p : plan.visible)
     chunks_.push_back((p.cluster ? buffers.clusters() : buffers.chunks())[p.index]);
   // An environment's lights turn and scale with it (environment.glsl: the world direction d
   // reads the map at Rz(rotation) d, so a map direction m lies at Rz(-rotation) m).
   float rotation_rad = 0.0f, scale = 1.0f;
-  if (look.lights_in_environment_frame) {
+  if (look.lights_in_environment_frame && lights_.data() == look.lights.data()) {
     rotation_rad = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
     scale = frameValue(settings, "env_strength", 1.0f) *
             (look.environment ? look.environment->intensity() : 1.0f);
   }
   const float c = std::cos(rotation_rad), s = std::sin(rotation_rad);
   for (int i = 0; i < light_count_; ++i) {
-    const glm::vec3 m = glm::normalize(look.lights[static_cast<std::size_t>(i)].direction);
+    const glm::vec3 m = glm::normalize(lights_[static_cast<std::size_t>(i)].direction);
     light_dirs_.push_back({c * m.x + s * m.y, -s * m.x + c * m.y, m.z});
-    light_colors_.push_back(look.lights[static_cast<std::size_t>(i)].color * scale);
+    light_colors_.push_back(lights_[static_cast<std::size_t>(i)].color * scale);
   }
 }
 

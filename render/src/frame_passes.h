@@ -100,6 +100,7 @@ class FramePasses {
   // The frame's uniforms.
   glm::dmat4 clip_from_target_;
   glm::vec3 eye_rel_;
+  std::span<const Light> lights_;  // the look's or the tool view's (SceneLook)
   int light_count_ = 0;
   std::vector<glm::vec3> light_dirs_, light_colors_;
   // The program in use's (findNamedUniforms).

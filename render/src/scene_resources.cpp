@@ -29,6 +29,7 @@ struct SceneResources::Impl {
   StudioSettings studio;
   FilterSettings image_filter;
   std::vector<Light> lights;
+  std::vector<Light> tool_lights = studioLights();
   LegendRanges legends;
   double environment_ms = 0;
 };
@@ -161,6 +162,7 @@ SceneLook SceneResources::look() const {
   look.environment = environment();
   look.lights = impl_->lights;
   look.lights_in_environment_frame = impl_->environment.has_value();
+  look.tool_lights = impl_->tool_lights;
   return look;
 }
 

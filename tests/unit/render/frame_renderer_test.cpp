@@ -218,19 +218,37 @@ TEST_F(FrameRendererGl, UploadsOnlyChangedChunksAndDropsRemovedOnes) {
   ASSERT_EQ(buffers.chunks()[0]->bounds_mm.lo, sim::Vec3(-5, -5, 0));
 }
 
-// The closed form of surface.frag's metal view for one light, no reflection blend.
+// The closed form of surface_shading.glsl's metal view for one light, no reflection: ambient and
+// diffuse (on oxide or scale) plus the Blinn-Phong highlight tinted by Schlick's Fresnel.
 glm::dvec3 blinnPhong(const Material& m, const Light& light, glm::dvec3 n, glm::dvec3 v) {
   const glm::dvec3 l = glm::normalize(glm::dvec3(light.direction));
   const glm::dvec3 h = glm::normalize(l + v);
   const glm::dvec3 base(m.base_color);
+  const glm::dvec3 f0(m.f0);
+  const glm::dvec3 fresnel = f0 + (1.0 - f0) * std::pow(1.0 - glm::dot(v, h), 5.0);
   return base * double(m.ambient) +
          glm::dvec3(light.color) *
              (base * double(m.diffuse) * glm::dot(n, l) +
-              glm::dvec3(m.specular * std::pow(glm::dot(n, h), double(m.shininess))));
+              fresnel * double(m.specular) * std::pow(glm::dot(n, h), double(m.shininess)));
 }
-double display(double c) {  // tonemap.glsl: filmic, then sRGB
-  const double f = std::clamp((c * (2.51 * c + 0.03)) / (c * (2.43 * c + 0.59) + 0.14), 0.0, 1.0);
-  return f <= 0.0031308 ? 12.92 * f : 1.055 * std::pow(f, 1 / 2.4) - 0.055;
+// tonemap.glsl: Khronos PBR Neutral, then sRGB.
+glm::dvec3 display(glm::dvec3 c) {
+  const double x = std::min({c.r, c.g, c.b});
+  c -= x < 0.08 ? x - 6.25 * x * x : 0.04;
+  const double peak = std::max({c.r, c.g, c.b});
+  constexpr double kStart = 0.76, kD = 0.24, kDesaturation = 0.15;
+  if (peak >= kStart) {
+    const double new_peak = 1.0 - kD * kD / (peak + kD - kStart);
+    c *= new_peak / peak;
+    const double g = 1.0 - 1.0 / (kDesaturation * (peak - new_peak) + 1.0);
+    c = c + (glm::dvec3(new_peak) - c) * g;
+  }
+  glm::dvec3 out;
+  for (int k = 0; k < 3; ++k) {
+    const double f = std::clamp(c[k], 0.0, 1.0);
+    out[k] = f <= 0.0031308 ? 12.92 * f : 1.055 * std::pow(f, 1 / 2.4) - 0.055;
+  }
+  return out;
 }
 
 TEST_F(FrameRendererGl, MetalViewOfAPlaneIsTheBlinnPhongClosedForm) {
@@ -278,9 +296,10 @@ TEST_F(FrameRendererGl, MetalViewOfAPlaneIsTheBlinnPhongClosedForm) {
       glm::dvec4 a = inv * glm::dvec4(ndc, -1, 1), b = inv * glm::dvec4(ndc, 1, 1);
       const glm::dvec3 pa = glm::dvec3(a) / a.w, pb = glm::dvec3(b) / b.w;
       const glm::dvec3 p = pa + (pb - pa) * (-pa.z / (pb.z - pa.z));
-      const glm::dvec3 c = blinnPhong(m, lights[0], {0, 0, 1}, glm::normalize(cam.eye_mm - p));
+      const glm::dvec3 c =
+          display(blinnPhong(m, lights[0], {0, 0, 1}, glm::normalize(cam.eye_mm - p)));
       const float* got = &px[static_cast<std::size_t>(row * 65 + col) * 4];
-      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - display(c[k])));
+      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - c[k]));
     }
   }
   EXPECT_LT(worst, 2e-4) << "largest difference from the closed form, of 1.0 full scale";
@@ -538,7 +557,7 @@ TEST_F(FrameRendererGl, HotReloadOfABrokenSurfaceShaderKeepsDrawingAndNamesFileA
     std::ifstream in(frag);
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  const std::size_t at = text.find("  color = u_tag_color * u_ambient * 2.0;");
+  const std::size_t at = text.find("  color = u_tag_color * 0.16;");
   ASSERT_NE(at, std::string::npos);
   const int line = 1 + static_cast<int>(std::count(
                            text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
@@ -556,8 +575,8 @@ TEST_F(FrameRendererGl, HotReloadOfABrokenSurfaceShaderKeepsDrawingAndNamesFileA
 
   // A working change (the tool view's colour doubled dimmer) takes effect without a restart.
   std::string dimmer = text;
-  dimmer.replace(at, std::string("  color = u_tag_color * u_ambient * 2.0;").size(),
-                 "  color = u_tag_color * u_ambient * 2.0 * 0.0;");
+  dimmer.replace(at, std::string("  color = u_tag_color * 0.16;").size(),
+                 "  color = u_tag_color * 0.0;");
   dimmer.replace(dimmer.find("* max(dot(n, u_light_dir[i]), 0.0) * 0.8;"),
                  std::string("* max(dot(n, u_light_dir[i]), 0.0) * 0.8;").size(),
                  "* max(dot(n, u_light_dir[i]), 0.0) * 0.2;");
@@ -607,16 +626,20 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
     material.push_back(p->name);
     EXPECT_TRUE(isMaterialField(p->name)) << p->name << ": a shipped parameter has its field";
   }
+  std::vector<std::string> frame_by_name;  // no FrameSettings field: set through uniform_values
   for (const ParamInfo* p : schema->inScope(ParameterScope::Frame)) {
     frame.push_back(p->name);
-    EXPECT_TRUE(isFrameField(p->name)) << p->name;
+    if (!isFrameField(p->name)) frame_by_name.push_back(p->name);
   }
   EXPECT_EQ(material,
             (std::vector<std::string>{"ambient", "base_color", "diffuse", "f0", "noise_amplitude",
                                       "noise_octaves", "noise_wavelength_mm", "reflection",
                                       "roughness", "shininess", "specular", "tag_color"}));
-  EXPECT_EQ(frame, (std::vector<std::string>{"exposure", "height_range_um", "normal_length_mm",
-                                             "ra_range_um"}));
+  EXPECT_EQ(frame, (std::vector<std::string>{"env_rotation_deg", "env_strength", "exposure",
+                                             "height_range_um", "normal_length_mm", "ra_range_um",
+                                             "tone_curve"}));
+  EXPECT_EQ(frame_by_name,
+            (std::vector<std::string>{"env_rotation_deg", "env_strength", "tone_curve"}));
   struct Expected {
     ParameterScope scope;
     const char* name;
@@ -667,6 +690,15 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
        "Height legend, um",
        {-3, 3}},
       {F, "normal_length_mm", ParameterType::Float, 0.01, 20, "Normal length, mm", {0.5}},
+      {F,
+       "env_rotation_deg",
+       ParameterType::Float,
+       -180,
+       180,
+       "Environment rotation about z, degrees",
+       {0}},
+      {F, "tone_curve", ParameterType::Int, 0, 1, "Tone curve: 0 Khronos PBR Neutral, 1 ACES fit",
+       {0}},
   };
   for (const Expected& e : expected) {
     const ParamInfo* p = schema->find(e.scope, e.name);
@@ -684,7 +716,7 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
   std::set<std::string> seen;
   const std::vector<std::pair<const ProgramSpec*, FeatureSet>> variants{
       {&FrameRenderer::surfaceProgram(), {"VIEW_METAL", "NOISE"}},
-      {&FrameRenderer::surfaceProgram(), {"VIEW_PBR"}},
+      {&FrameRenderer::surfaceProgram(), {"VIEW_PBR", "ENVIRONMENT"}},
       {&FrameRenderer::surfaceProgram(), {"VIEW_TOOL"}},
       {&FrameRenderer::surfaceProgram(), {"VIEW_HEIGHT"}},
       {&FrameRenderer::surfaceProgram(), {"VIEW_ROUGHNESS"}},
@@ -763,10 +795,11 @@ TEST_F(FrameRendererGl, AnAnnotatedUniformAddedOnDiskIsSetPerMaterialAndPerFrame
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
   const std::string declare = "// Analysis views.";
-  const std::string finish = "  return vec4(displayColor(color, u_exposure), 1.0);\n}";
+  // The tool view's last line: the test draws that view.
+  const std::string finish = "  return vec4(linearToSrgb(color * u_exposure), 1.0);";
   ASSERT_NE(text.find(declare), std::string::npos);
-  ASSERT_NE(text.rfind(finish), std::string::npos);
-  text.replace(text.rfind(finish), finish.size(),
+  ASSERT_NE(text.find(finish), std::string::npos);
+  text.replace(text.find(finish), finish.size(),
                "  color = mix(color, vec3(1.0), u_grain);\n  color *= 1.0 - u_veil;\n" + finish);
   text.replace(text.find(declare), declare.size(),
                "uniform float u_grain = 0.0;  // @range(0, 1) @label(\"Grain\")\n"

@@ -2,10 +2,10 @@
 // tests/golden/. A frame passes with PSNR >= 45 dB and at most 0.5 % of its pixels off by more
 // than 4 levels in any channel. Frames here are bit-identical from run to run and across the
 // sessions that made them (Mesa 22.3 llvmpipe, AVX-512 Xeon); the margin is for llvmpipe's
-// rounding on another CPU. Measured on the pocket's metal view: a 20 % brighter key light gives
-// 39.0 dB and 9617 pixels (17 %) over 4 levels, halving the shininess 46.4 dB and 2065 pixels
-// (3.6 %) — both fail (Golden.ASmallChangeOfLightOrMaterialFailsTheTolerance). A 5 % brighter
-// key light moves no pixel by more than 3 levels and passes: that is the resolution of this test.
+// rounding on another CPU. Measured on the pocket's metal view under interior.exr: its key light
+// (the environment's brightest area) 20 % brighter gives 44.5 dB and 2835 pixels (4.9 %) over 4
+// levels, halving the shininess 37.2 dB and 3931 pixels (6.8 %) — both fail
+// (Golden.ASmallChangeOfLightOrMaterialFailsTheTolerance).
 //
 // DEXTWIN_UPDATE_GOLDEN=1 rewrites the PNGs from this build (look at them before committing).
 // A failing frame writes <name>.actual.png and <name>.diff.png into the working directory.
@@ -33,6 +33,14 @@ constexpr int kWidth = 320, kHeight = 180;
 constexpr double kMinPsnrDb = 45.0;
 constexpr int kLevels = 4;
 constexpr double kMaxPixelsOver = 0.005;
+
+// The shipped look, pinned: blender-data's interior.exr (which .ci/install-deps installs) rather
+// than whatever defaultEnvironment() finds on the machine.
+SceneResourcesOptions goldenOptions() {
+  SceneResourcesOptions options;
+  options.environment_name = "interior";
+  return options;
+}
 
 bool updating() {
   const char* v = std::getenv("DEXTWIN_UPDATE_GOLDEN");
@@ -129,7 +137,8 @@ class Golden : public test::GlTest {
   void checkAllModes(const std::string& scene_name, double h_mm) {
     const dextwin::test::RenderScene scene =
         dextwin::test::loadRenderScene(scene_name, h_mm, {h_mm});
-    auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches);
+    auto resources =
+        SceneResources::create(scene.scene, scene.run->model, scene.patches, goldenOptions());
     ASSERT_TRUE(resources.ok()) << resources.error().message;
     const Camera camera = frameBox(scene.bounds, ViewPreset::Iso, kWidth, kHeight);
     for (ViewMode mode : {ViewMode::Metal, ViewMode::Tool, ViewMode::Pbr, ViewMode::Height,
@@ -165,7 +174,7 @@ TEST_F(Golden, Broaching) {
 // A close-up of the turned surface, where the feed marks of the height field resolve.
 TEST_F(Golden, TurningCloseUp) {
   const dextwin::test::RenderScene scene = dextwin::test::loadRenderScene("turning", 0.25);
-  SceneResourcesOptions options;
+  SceneResourcesOptions options = goldenOptions();
   options.height_exaggeration = 4.0f;
   auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches, options);
   ASSERT_TRUE(resources.ok()) << resources.error().message;
@@ -179,7 +188,8 @@ TEST_F(Golden, TurningCloseUp) {
 TEST_F(Golden, ASmallChangeOfLightOrMaterialFailsTheTolerance) {
   if (updating()) GTEST_SKIP() << "updating the golden images";
   const dextwin::test::RenderScene scene = dextwin::test::loadRenderScene("pocket", 0.5, {0.5});
-  auto resources = SceneResources::create(scene.scene, scene.run->model, scene.patches);
+  auto resources =
+      SceneResources::create(scene.scene, scene.run->model, scene.patches, goldenOptions());
   ASSERT_TRUE(resources.ok()) << resources.error().message;
   const Camera camera = frameBox(scene.bounds, ViewPreset::Iso, kWidth, kHeight);
   const SceneLook look = resources->look();

@@ -43,6 +43,8 @@ struct SceneLook {
   // The lights are the environment's (in its map's frame): the frame turns them with it
   // (u_env_rotation_deg) and scales them with its strength (u_env_strength).
   bool lights_in_environment_frame = false;
+  // The tool view's (a false-colour view, lit the same whatever the environment); empty: `lights`.
+  std::span<const Light> tool_lights{};
 };
 
 // Planar patch coordinates of a vertex made by `tag` at `world_mm`: (u, v) in mm and the unit
