@@ -53,22 +53,33 @@ std::vector<Light> dominantLights(const std::vector<float>& rgba, int width, int
     for (std::size_t i = 0; i < count; ++i)
       if (!taken[i] && (seed == count || lum[i] > lum[seed])) seed = i;
     if (seed == count || lum[seed] < options.threshold * mean) break;
-    const glm::dvec3 seed_dir = direction[seed];
+    // The area: the texels near its centre at least a quarter as bright as the seed, the centre
+    // moved to their weighted mean a few times (a seed on an area's edge finds its middle).
     const double seed_lum = lum[seed];
+    glm::dvec3 centre = direction[seed];
     glm::dvec3 weighted_dir(0.0), irradiance(0.0);
     double power = 0.0;
-    for (std::size_t i = 0; i < count; ++i) {
-      if (taken[i] || glm::dot(direction[i], seed_dir) < cos_radius) continue;
-      taken[i] = true;  // the dimmer rim too, so that it seeds no second light
-      if (lum[i] < 0.25 * seed_lum) continue;
-      const double w = lum[i] * solid_angle[i];
-      weighted_dir += direction[i] * w;
-      power += w;
-      irradiance += glm::dvec3(rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]) * solid_angle[i];
+    for (int pass = 0; pass < 4; ++pass) {
+      weighted_dir = irradiance = glm::dvec3(0.0);
+      power = 0.0;
+      for (std::size_t i = 0; i < count; ++i) {
+        if (taken[i] || lum[i] < 0.25 * seed_lum) continue;
+        if (glm::dot(direction[i], centre) < cos_radius) continue;
+        const double w = lum[i] * solid_angle[i];
+        weighted_dir += direction[i] * w;
+        power += w;
+        irradiance += glm::dvec3(rgba[i * 4], rgba[i * 4 + 1], rgba[i * 4 + 2]) * solid_angle[i];
+      }
+      if (glm::length(weighted_dir) <= 0.0) break;
+      centre = glm::normalize(weighted_dir);
     }
+    // Its rim is used up too, so that it seeds no second light.
+    for (std::size_t i = 0; i < count; ++i)
+      if (glm::dot(direction[i], centre) >= cos_radius) taken[i] = true;
+    taken[seed] = true;
     if (lights.empty()) first_power = power;
-    if (power < options.min_share * first_power || glm::length(weighted_dir) <= 0.0) break;
-    lights.push_back({glm::vec3(glm::normalize(weighted_dir)), glm::vec3(irradiance)});
+    if (power < options.min_share * first_power || !(power > 0.0)) break;
+    lights.push_back({glm::vec3(centre), glm::vec3(irradiance)});
   }
   return lights;
 }

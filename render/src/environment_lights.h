@@ -4,10 +4,11 @@
 //
 // From an equirectangular RGBA float image (rows top-first, environment.glsl's mapping): the
 // brightest texel above `threshold` times the image's mean luminance seeds a light; the texels
-// within `radius_deg` of it brighter than a quarter of it join it. The light's direction is their
-// luminance-and-solid-angle-weighted mean; its colour is what they deliver at normal incidence
-// (radiance times solid angle, summed: irradiance). Lights weaker than `min_share` of the first
-// are dropped. Internal to dextwin_render.
+// within `radius_deg` of its centre at least a quarter as bright as the seed make its area, the
+// centre moved to their luminance-and-solid-angle-weighted mean a few times. The light lies
+// along that centre; its colour is what the area delivers at normal incidence (radiance times
+// solid angle, summed: irradiance). Everything within the radius is then used up. A light
+// weaker than `min_share` of the first ends the list. Internal to dextwin_render.
 #pragma once
 
 #include "dextwin/render/frame_settings.h"

@@ -50,6 +50,7 @@ target_link_libraries(render_golden_tests PRIVATE dextwin_sim_scene)
 # The frame planner without GL, and the public headers without GL: links dextwin_render only
 # (not its internals), so render/src is not on its include path.
 add_executable(render_plan_tests frame_plan_test.cpp gl_free_api_test.cpp material_test.cpp
+                                 environment_source_test.cpp
                                  parameter_values_test.cpp)
 target_link_libraries(render_plan_tests PRIVATE dextwin_render GTest::gtest_main dextwin_warnings)
 gtest_discover_tests(render_plan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "plan")

@@ -3,6 +3,7 @@
 // irradiance against the analytic answer, the studio's known radiances, and files through
 // OpenImageIO (a written EXR read back; missing and non-image files named in the error).
 #include "environment.h"
+#include "environment_lights.h"
 
 #include "dextwin/render/offscreen_target.h"
 #include "gl_test.h"
@@ -407,6 +408,68 @@ TEST_F(EnvironmentGl, MarkedDirectionsReadAsBlenderAndPolyHavenLayThemOut) {
               east.y, east.z, west.x, west.y, west.z);
   EXPECT_GT(east.y, 2.0f * west.y);
   EXPECT_GT(west.z, 2.0f * east.z);
+
+  // Turned by u_env_rotation_deg = 90 (Blender's Mapping Z): the world direction d reads the map
+  // at Rz(90) d, so +x shows the map's +y (green), +y its -x (yellow), -y its +x (red), -x its
+  // -y (blue); +z stays; +x+y reads the map at (-1, 1, 0), where nothing is marked.
+  glProgramUniform1f(program.get(), glGetUniformLocation(program.get(), "u_env_rotation_deg"),
+                     90.0f);
+  const std::vector<float> turned = drawFullScreen(*target, program.get());
+  const auto turned_at = [&](int x, int y) {
+    const std::size_t k = static_cast<std::size_t>((y * 6 + x) * 4);
+    return glm::vec3(turned[k], turned[k + 1], turned[k + 2]);
+  };
+  const glm::vec3 rotated[6] = {{0, 1, 0}, {1, 1, 0}, {1, 0, 0}, {0, 0, 1}, {1, 1, 1}, {0, 0, 0}};
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(turned_at(i, 0)[c], rotated[i][c], 1e-3) << names[i] << " turned, channel " << c;
+  }
+  // The irradiance turns with it: facing +x now gathers the green mark.
+  EXPECT_GT(turned_at(0, 1).y, 2.0f * turned_at(0, 1).x);
+}
+
+// The environment's bright areas become its lights: a small sun and a broad window over a dim
+// room give two lights, the brightest seed first, each along its area's centre and delivering what
+// the area does at normal incidence (radiance times solid angle); a uniform map gives none.
+TEST(EnvironmentLights, ASunAndAWindowBecomeTwoLightsWithTheirIrradiance) {
+  const int w = 128, h = 64;
+  constexpr double kPiD = 3.14159265358979323846;
+  std::vector<float> rgba(static_cast<std::size_t>(w * h * 4));
+  double sun_irradiance = 0.0, window_irradiance = 0.0;
+  for (int row = 0; row < h; ++row) {
+    const double sr =
+        (2.0 * kPiD / w) * (std::cos(kPiD * row / h) - std::cos(kPiD * (row + 1) / h));
+    for (int col = 0; col < w; ++col) {
+      float* px = &rgba[static_cast<std::size_t>((row * w + col) * 4)];
+      float value = 0.1f;
+      // The sun: 2 x 2 texels about u = 0.375 (azimuth +45 degrees), v = 0.25 (45 degrees up).
+      if ((col == 47 || col == 48) && (row == 15 || row == 16)) {
+        value = 400.0f;
+        sun_irradiance += value * sr;
+      }
+      // The window: 12 x 8 texels about u = 0.75 (azimuth -90), at the horizon.
+      if (col >= 90 && col < 102 && row >= 28 && row < 36) {
+        value = 20.0f;
+        window_irradiance += value * sr;
+      }
+      px[0] = px[1] = px[2] = value;
+      px[3] = 1.0f;
+    }
+  }
+  const std::vector<Light> lights = dominantLights(rgba, w, h);
+  ASSERT_EQ(lights.size(), 2u);
+  const glm::vec3 sun_dir = glm::normalize(glm::vec3(0.5f, 0.5f, 0.70710678f));
+  std::printf("sun: (%.3f, %.3f, %.3f) x %.3f; window: (%.3f, %.3f, %.3f) x %.3f\n",
+              lights[0].direction.x, lights[0].direction.y, lights[0].direction.z,
+              lights[0].color.x, lights[1].direction.x, lights[1].direction.y,
+              lights[1].direction.z, lights[1].color.x);
+  EXPECT_GT(glm::dot(lights[0].direction, sun_dir), std::cos(2.0 * kPiD / 180.0));
+  EXPECT_NEAR(lights[0].color.x, sun_irradiance, 0.01 * sun_irradiance);
+  EXPECT_GT(glm::dot(lights[1].direction, glm::vec3(0, -1, 0)), std::cos(3.0 * kPiD / 180.0));
+  EXPECT_NEAR(lights[1].color.x, window_irradiance, 0.01 * window_irradiance);
+
+  std::fill(rgba.begin(), rgba.end(), 1.0f);
+  EXPECT_TRUE(dominantLights(rgba, w, h).empty()) << "a uniform map has no bright area";
 }
 
 TEST_F(EnvironmentGl, IrradianceOfALinearSkyIsAnalytic) {
