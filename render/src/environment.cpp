@@ -1,8 +1,8 @@
 #include "environment.h"
 
 #include "dextwin/render/shader_library.h"
-#include "environment_lights.h"
 #include "dextwin/sim/core/format.h"
+#include "environment_lights.h"
 #include "pixel_store.h"
 #include "shader_compile.h"
 

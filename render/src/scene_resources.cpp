@@ -143,9 +143,9 @@ Status SceneResources::setEnvironment(std::string_view value) {
       value.empty() ? Result<EnvironmentSource>(defaultEnvironment(impl_->environment_directories))
                     : resolveEnvironment(value, impl_->environment_directories);
   if (!source) return source.error();
-  Result<Environment> env = source->procedural() ? Environment::studio(impl_->studio)
-                                                 : Environment::fromFile(source->file,
-                                                                         impl_->image_filter);
+  Result<Environment> env = source->procedural()
+                                ? Environment::studio(impl_->studio)
+                                : Environment::fromFile(source->file, impl_->image_filter);
   if (!env) return Error{"environment \"" + source->name + "\": " + env.error().message};
   impl_->environment.emplace(std::move(env).value());
   impl_->environment_source = std::move(source).value();
