@@ -93,7 +93,9 @@ TEST(MaterialSettings, ListsEveryMaterialAndTheFrameWithTheShadersRangesAndLabel
   EXPECT_EQ(paramOf(stock, "base_color").at("type").as_string(), "color");
   EXPECT_EQ(paramOf(stock, "noise_octaves").at("value").as_int64(), 2);
   const boost::json::object& frame = list.at("frame").as_object();
-  EXPECT_EQ(frame.at("params").as_array().size(), 4u);
+  // exposure, the height and Ra legends, the normals' length, the environment's rotation and
+  // strength
+  EXPECT_EQ(frame.at("params").as_array().size(), 6u);
   EXPECT_EQ(paramOf(frame, "exposure").at("value").as_double(), 1.0);
   EXPECT_EQ(paramOf(frame, "height_range_um").at("type").as_string(), "vec2");
   EXPECT_TRUE(paramOf(frame, "height_range_um").at("min").is_null());  // no range annotated
