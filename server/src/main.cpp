@@ -61,6 +61,17 @@ int main(int argc, char** argv) {
   app.add_option("--device", options.device,
                  "EGL device: an index, a DRM path, surfaceless, or a name");
   app.add_option("--shaders", options.shaders, "Shader directory (default: built in)");
+  app.add_option("--environment", options.environment,
+                 "Environment new sessions start with: procedural (the built-in studio), a name "
+                 "installed in --environment-dir or blender-data's "
+                 "/usr/share/blender/datafiles/studiolights/world (city, courtyard, forest, "
+                 "interior, night, studio, sunrise, sunset), or an equirectangular .exr/.hdr file "
+                 "(default: interior where installed, else procedural); PUT /params changes a "
+                 "session's");
+  app.add_option("--environment-dir", options.environment_dirs,
+                 "A directory of environments (*.exr, *.hdr, named by their stems), searched "
+                 "before blender-data's; repeatable")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--max-sessions", options.max_sessions, "Sessions open at most")
       ->check(CLI::Range(1, 4096));
   app.add_option("--max-viewers", options.max_viewers, "Viewers connected at most")

@@ -102,8 +102,27 @@ std::optional<ServiceError> checkAll(const boost::json::value& given, ParameterS
 
 }  // namespace
 
-MaterialSettings::MaterialSettings(std::shared_ptr<spdlog::logger> logger, std::string session)
-    : logger_(std::move(logger)), session_(std::move(session)) {}
+MaterialSettings::MaterialSettings(std::shared_ptr<spdlog::logger> logger, std::string session,
+                                   EnvironmentOptions environment)
+    : logger_(std::move(logger)),
+      session_(std::move(session)),
+      environment_directories_(std::move(environment.directories)),
+      environment_(environment.value.empty()
+                       ? render::defaultEnvironment(environment_directories_).name
+                       : std::move(environment.value)) {}
+
+EnvironmentRequest MaterialSettings::environment() const {
+  std::lock_guard lock(mutex_);
+  return {environment_, environment_request_};
+}
+
+void MaterialSettings::environmentOutcome(std::uint64_t request, const std::string& shown,
+                                          const std::string& error) {
+  std::lock_guard lock(mutex_);
+  if (request != environment_request_) return;  // a newer request is on its way
+  environment_error_ = error;
+  if (!error.empty()) environment_ = shown;
+}
 
 void MaterialSettings::reconcileLocked(const ShaderParameters& params) const {
   if (params.revision <= reconciled_) return;
@@ -167,10 +186,30 @@ boost::json::object MaterialSettings::list(const ShaderParameters& params, const
   boost::json::array frame_list;
   for (const ParamInfo* p : params.schema.inScope(ParameterScope::Frame))
     frame_list.push_back(describe(*p, render::frameParamValue(frame, *p)));
+  // The directories are listed outside the lock (the render thread takes it every draw).
+  const std::vector<render::EnvironmentSource> installed =
+      render::installedEnvironments(environment_directories_);
+  std::string value, error;
+  {
+    std::lock_guard lock(mutex_);
+    value = environment_;
+    error = environment_error_;
+  }
+  boost::json::array options;
+  bool listed = false;
+  for (const render::EnvironmentSource& e : installed) {
+    listed = listed || e.name == value;
+    options.push_back(boost::json::string(e.name));
+  }
+  if (!listed) options.push_back(boost::json::string(value));  // a file, as given
+  boost::json::object environment{
+      {"value", value}, {"options", std::move(options)}, {"label", "Environment"}};
+  if (!error.empty()) environment["error"] = error;
   return {{"generation", generation()},
           {"shader_revision", params.revision},
           {"materials", std::move(materials)},
-          {"frame", boost::json::object{{"params", std::move(frame_list)}}}};
+          {"frame", boost::json::object{{"params", std::move(frame_list)}}},
+          {"environment", std::move(environment)}};
 }
 
 std::optional<ServiceError> MaterialSettings::update(const boost::json::value& body,
@@ -180,10 +219,25 @@ std::optional<ServiceError> MaterialSettings::update(const boost::json::value& b
   const boost::json::object* o = body.if_object();
   const boost::json::value* given = o ? o->if_contains("materials") : nullptr;
   const boost::json::value* given_frame = o ? o->if_contains("frame") : nullptr;
-  if ((!given && !given_frame) || (given && !given->is_object())) {
+  const boost::json::value* given_environment = o ? o->if_contains("environment") : nullptr;
+  if ((!given && !given_frame && !given_environment) || (given && !given->is_object())) {
     return badParam("materials",
                     "materials: expected an object {\"NAME\": {\"PARAM\": value}} (and/or "
-                    "\"frame\": {\"PARAM\": value}; GET lists them)");
+                    "\"frame\": {\"PARAM\": value}, \"environment\": \"NAME\"; GET lists them)");
+  }
+  // The environment is looked up before the lock: the directories are fixed, and a listing
+  // should not hold up the render thread.
+  std::optional<render::EnvironmentSource> next_environment;
+  if (given_environment) {
+    const boost::json::string* value = given_environment->if_string();
+    if (!value) {
+      return badParam("environment",
+                      "environment: expected a name or the path of an image file (GET lists the "
+                      "names)");
+    }
+    auto source = render::resolveEnvironment(std::string_view(*value), environment_directories_);
+    if (!source) return badParam("environment", source.error().message);
+    next_environment = std::move(source).value();
   }
   render::MaterialTable table = defaults(scene, records);
   std::lock_guard lock(mutex_);
@@ -216,6 +270,11 @@ std::optional<ServiceError> MaterialSettings::update(const boost::json::value& b
   }
   set_ = std::move(next);
   frame_ = std::move(next_frame);
+  if (next_environment) {
+    environment_ = std::move(next_environment->name);
+    environment_error_.clear();
+    ++environment_request_;
+  }
   generation_.fetch_add(1, std::memory_order_acq_rel);
   return std::nullopt;
 }

@@ -54,6 +54,8 @@ struct RenderService::Graphics {
   // reload dropped goes back to the made one.
   std::vector<render::Material> made;
   std::map<std::pair<int, int>, render::OffscreenTarget> targets;  // by size
+  // The session's environment request (MaterialSettings::environment) last acted on; none yet.
+  std::optional<std::uint64_t> environment_request;
 };
 
 RenderService::RenderService(const RenderOptions& options, Metrics& metrics,
@@ -246,14 +248,22 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
   if (!graphics) {
     std::shared_ptr<const sim::ProcessAnalyses> analyses = host.analyses();
     const std::vector<sim::PatchSource> patches = sim::patchSources(*analyses);
-    auto resources = render::SceneResources::create(host.scene(), *state.records, patches);
+    // The environment follows (applyEnvironment), so that a session whose choice cannot be made
+    // still draws.
+    render::SceneResourcesOptions resource_options;
+    resource_options.environment = false;
+    resource_options.environment_directories = host.materials().environmentDirectories();
+    auto resources =
+        render::SceneResources::create(host.scene(), *state.records, patches, resource_options);
     if (!resources) return sim::Error{"session " + host.id() + ": " + resources.error().message};
     graphics = std::make_unique<Graphics>(Graphics{std::move(analyses),
                                                    std::move(resources).value(),
                                                    render::FrameRenderer(*shaders_),
                                                    {},
-                                                   {}});
+                                                   {},
+                                                   std::nullopt});
   }
+  applyEnvironment(host, *graphics);
   graphics->resources.addCutRecords(host.scene(), *state.records);
   render::MaterialTable& table = graphics->resources.materials();
   for (std::size_t i = graphics->made.size(); i < table.materials().size(); ++i)
@@ -291,6 +301,36 @@ sim::Result<render::Frame> RenderService::draw(SessionHost& host, const SessionS
   render_us = microseconds(took);
   metrics_.render_seconds.observe(std::chrono::duration<double>(took).count());
   return frame;
+}
+
+void RenderService::applyEnvironment(SessionHost& host, Graphics& graphics) {
+  MaterialSettings& settings = host.materials();
+  const EnvironmentRequest wanted = settings.environment();
+  if (graphics.environment_request == wanted.request) return;
+  graphics.environment_request = wanted.request;
+  render::SceneResources& resources = graphics.resources;
+  if (resources.environment() && resources.environmentSource().name == wanted.value) {
+    settings.environmentOutcome(wanted.request, wanted.value, "");
+    return;
+  }
+  const render::Status made = resources.setEnvironment(wanted.value);
+  if (made) {
+    logger_->info("session {}: environment {} ({:.0f} ms)", host.id(), wanted.value,
+                  resources.environmentMs());
+    settings.environmentOutcome(wanted.request, wanted.value, "");
+    return;
+  }
+  std::string error = made.error().message;
+  if (!resources.environment()) {  // nothing to keep (its first): the built-in studio
+    if (const render::Status studio = resources.setEnvironment(render::kProceduralEnvironment);
+        !studio) {
+      error += "; and the procedural one: " + studio.error().message;
+    }
+  }
+  const std::string shown = resources.environment() ? resources.environmentSource().name : "";
+  logger_->error("session {}: {} (it keeps environment {})", host.id(), error,
+                 shown.empty() ? "none" : shown);
+  settings.environmentOutcome(wanted.request, shown, error);
 }
 
 void RenderService::frameViewers(Clock::time_point now, Clock::time_point& next_wake) {

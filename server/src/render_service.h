@@ -15,6 +15,9 @@
 // Shaders: the render thread checks the shader files every `shader_poll` (and on every wake);
 // a change rebuilds the programs that read it and redraws every viewer, and a change of the
 // annotated uniforms publishes a new parameter list (parameters(), its revision one higher).
+//
+// Environments: a session's (MaterialSettings::environment) is made before its next draw when
+// it asked for another one; where it cannot be made the session keeps the one it had.
 // Internal to dextwin_server.
 #pragma once
 
@@ -169,6 +172,9 @@ class RenderService {
   // Draws `view` of the session into an RGBA8 frame; the render time in `render_us`.
   sim::Result<render::Frame> draw(SessionHost& host, const SessionState& state,
                                   const ViewSettings& view, std::uint32_t& render_us);
+  // Makes the session's environment when it asked for another one since the last draw; where it
+  // cannot be made, the one there stays (the error logged and handed to its MaterialSettings).
+  void applyEnvironment(SessionHost& host, Graphics& graphics);
   void queueEncode(EncodeJob job);
   // The render thread, after a reload that changed the annotated uniforms: a new list.
   void republishParameters();

@@ -5,14 +5,51 @@
 #include "demo.h"
 #include "grpc_service.h"
 #include "http_server.h"
+#include "material_settings.h"
 #include "metrics.h"
 #include "render_service.h"
 #include "session_registry.h"
 #include "tls_files.h"
 
+#include "dextwin/render/environment_source.h"
+
 #include <spdlog/spdlog.h>
 
+#include <fstream>
+#include <span>
+
 namespace dextwin::server {
+namespace {
+
+std::string environmentNames(std::span<const std::filesystem::path> directories) {
+  std::string names;
+  for (const render::EnvironmentSource& e : render::installedEnvironments(directories))
+    names += (names.empty() ? "" : ", ") + e.name;
+  return names;
+}
+
+// --environment resolved in --environment-dir's directories and the default ones: a name must be
+// installed, a file must exist and be readable. Errors name the option.
+sim::Result<EnvironmentOptions> checkEnvironment(const ServerOptions& options) {
+  EnvironmentOptions out;
+  out.directories = options.environment_dirs;
+  for (const std::filesystem::path& d : render::defaultEnvironmentDirectories())
+    out.directories.push_back(d);
+  if (options.environment.empty()) {
+    out.value = render::defaultEnvironment(out.directories).name;
+    return out;
+  }
+  auto source = render::resolveEnvironment(options.environment, out.directories);
+  if (!source) return sim::Error{"--environment: " + source.error().message};
+  if (!source->procedural() && !std::ifstream(source->file, std::ios::binary).good()) {
+    return sim::Error{"--environment " + options.environment + ": " + source->file.string() +
+                      " cannot be read"};
+  }
+  out.value = source->name;
+  return out;
+}
+
+}  // namespace
 
 struct Server::Impl {
   ServerOptions options;
@@ -65,6 +102,10 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
         "in the clear",
         options.http_address);
   }
+  auto environment = checkEnvironment(options);
+  if (!environment) return environment.error();
+  impl->logger->info("environment of new sessions: {}; installed: {}", environment->value,
+                     environmentNames(environment->directories));
   RenderOptions render_options;
   render_options.device = options.device;
   render_options.shaders = options.shaders;
@@ -77,6 +118,7 @@ sim::Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options)
   registry_options.host.metrics = &impl->metrics;
   registry_options.host.logger = impl->logger;
   registry_options.host.queue_batches = options.session_queue;
+  registry_options.host.environment = std::move(environment).value();
   auto sync = parseSyncPolicy(options.sync);
   if (!sync) return sync.error();
   registry_options.sync = *sync;

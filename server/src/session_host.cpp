@@ -35,7 +35,7 @@ SessionHost::SessionHost(std::string id, sim::Scene scene, sim::Session session,
                        std::make_shared<const std::vector<sim::CutRecord>>(),
                        0})),
       analyses_(std::make_shared<const sim::ProcessAnalyses>()),
-      materials_(options.logger, id_) {
+      materials_(options.logger, id_, options.environment) {
   writer_ = std::thread([this] { run(); });
 }
 

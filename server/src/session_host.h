@@ -58,6 +58,9 @@ struct HostOptions {
   Metrics* metrics = nullptr;  // re-mesh durations go here when set
   // Hears what a shader reload did to the parameters set (MaterialSettings); null: nobody.
   std::shared_ptr<spdlog::logger> logger;
+  // The environment a new session starts with, and where names are looked up (the server's
+  // --environment and --environment-dir).
+  EnvironmentOptions environment;
 };
 
 // A session's journal: none, a new one (made by the registry), or one to recover.
@@ -110,8 +113,10 @@ class SessionHost {
   std::shared_ptr<const sim::ProcessAnalyses> analyses() const;
   // Waits until the published version is at least `version`; false on timeout.
   bool waitForVersion(std::uint64_t version, std::chrono::milliseconds timeout) const;
-  // The shader parameters its viewers set (any thread; the renderer applies them).
+  // The shader parameters and the environment its viewers set (any thread; the renderer applies
+  // them).
   const MaterialSettings& materials() const { return materials_; }
+  MaterialSettings& materials() { return materials_; }
   // What /params answers: the published surfaces' materials with their parameters, and the
   // frame's, from the renderer's parameter list (RenderService::parameters(); any thread).
   // The frame's legend ranges, unless set, are the scene's patches' (what the frames show).

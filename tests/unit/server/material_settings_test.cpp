@@ -4,7 +4,9 @@
 // is refused naming the field and changes nothing; what was set survives new cut materials and
 // is applied by name — a Material field, or a uniform no field stands for; and a newer list
 // (a shader reload) clamps a value whose range narrowed and drops one whose parameter went,
-// logging each.
+// logging each. The environment: listed with the names installed, set all or nothing with the
+// rest (an unknown name refused naming the field and the names), a file listed as given, and a
+// failure the render thread answers back puts back what it shows, with the error.
 #include "material_settings.h"
 
 #include "dextwin/render/frame_renderer.h"
@@ -15,6 +17,9 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <boost/json/parse.hpp>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -231,6 +236,110 @@ TEST(MaterialSettings, AShaderReloadAddsParametersClampsNarrowedValuesAndDropsGo
                               "annotated u_grain"),
             std::string::npos)
       << logged.str();
+}
+
+// The names of an environment list's options.
+std::vector<std::string> optionsOf(const boost::json::object& list) {
+  std::vector<std::string> names;
+  for (const auto& o : list.at("environment").at("options").as_array())
+    names.emplace_back(o.as_string());
+  return names;
+}
+
+TEST(MaterialSettings, TheEnvironmentIsListedSetAllOrNothingAndAnsweredBack) {
+  const sim::Scene scene = pocket();
+  const ShaderParameters params = shipped();
+  const std::vector<sim::CutRecord> records;
+  // Two installed (what a name resolves to is only checked to be a file here: no GL).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("dextwin-material-settings-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "window.exr") << "x";
+  std::ofstream(dir / "dusk.hdr") << "x";
+  std::ofstream(dir / "notes.txt") << "x";
+
+  // Without a value: the default, interior where installed (it is not here), else procedural.
+  EXPECT_EQ(MaterialSettings(nullptr, "look", {"", {dir}}).environment().value, "procedural");
+  MaterialSettings settings(nullptr, "look", {"window", {dir}});
+  boost::json::object list = settings.list(params, scene, records);
+  const boost::json::object& environment = list.at("environment").as_object();
+  EXPECT_EQ(environment.at("value").as_string(), "window");
+  EXPECT_EQ(environment.at("label").as_string(), "Environment");
+  EXPECT_FALSE(environment.contains("error"));
+  EXPECT_EQ(optionsOf(list), (std::vector<std::string>{"procedural", "dusk", "window"}));
+  EXPECT_EQ(settings.environment().request, 0u);
+
+  // Refused whole, naming the field and the value, and listing the names.
+  auto refused =
+      settings.update(boost::json::parse(R"({"environment": "indoor", "frame": {"exposure": 2}})"),
+                      params, scene, records);
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 400);
+  EXPECT_EQ(refused->field, "environment");
+  EXPECT_NE(refused->message.find("environment \"indoor\": no such environment; installed: "
+                                  "procedural, dusk, window"),
+            std::string::npos)
+      << refused->message;
+  for (const auto& [body, field] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"environment": 3})", "environment"},
+           {R"({"environment": ""})", "environment"},
+           {R"({"environment": "dusk", "frame": {"exposure": 0}})", "frame.exposure"},
+           {R"({"environment": "dusk", "materials": {"steel": {}}})", "materials.steel"},
+       }) {
+    auto r = settings.update(boost::json::parse(body), params, scene, records);
+    ASSERT_TRUE(r) << body;
+    EXPECT_EQ(r->field, field) << body << ": " << r->message;
+  }
+  EXPECT_EQ(settings.generation(), 0u);
+  EXPECT_EQ(settings.environment().value, "window");
+  EXPECT_EQ(settings.environment().request, 0u);
+  EXPECT_EQ(valueOf(settings.list(params, scene, records).at("frame").as_object(), "exposure")
+                .as_double(),
+            1.0);
+
+  // Set alone, and with the frame's.
+  ASSERT_FALSE(
+      settings.update(boost::json::parse(R"({"environment": "dusk"})"), params, scene, records));
+  EXPECT_EQ(settings.generation(), 1u);
+  EXPECT_EQ(settings.environment().value, "dusk");
+  EXPECT_EQ(settings.environment().request, 1u);
+  ASSERT_FALSE(settings.update(
+      boost::json::parse(R"({"environment": "procedural", "frame": {"exposure": 2}})"), params,
+      scene, records));
+  EXPECT_EQ(settings.environment().value, "procedural");
+  EXPECT_EQ(settings.environment().request, 2u);
+  list = settings.list(params, scene, records);
+  EXPECT_EQ(valueOf(list.at("frame").as_object(), "exposure").as_double(), 2.0);
+  EXPECT_EQ(list.at("environment").at("value").as_string(), "procedural");
+
+  // A file, as given: listed last.
+  const std::string file = (dir / "window.exr").string();
+  ASSERT_FALSE(settings.update(boost::json::object{{"environment", file}}, params, scene, records));
+  list = settings.list(params, scene, records);
+  EXPECT_EQ(list.at("environment").at("value").as_string(), file);
+  EXPECT_EQ(optionsOf(list), (std::vector<std::string>{"procedural", "dusk", "window", file}));
+  EXPECT_EQ(settings.environment().request, 3u);
+
+  // The render thread's answers: an older request's changes nothing; the newest one's failure
+  // puts back what is shown, with the error, until the next request.
+  settings.environmentOutcome(2, "procedural", "environment \"procedural\": late");
+  EXPECT_EQ(settings.environment().value, file);
+  EXPECT_FALSE(
+      settings.list(params, scene, records).at("environment").as_object().contains("error"));
+  settings.environmentOutcome(3, "procedural", "environment file " + file + ": cannot be read");
+  list = settings.list(params, scene, records);
+  EXPECT_EQ(list.at("environment").at("value").as_string(), "procedural");
+  EXPECT_EQ(list.at("environment").at("error").as_string(),
+            "environment file " + file + ": cannot be read");
+  EXPECT_EQ(optionsOf(list), (std::vector<std::string>{"procedural", "dusk", "window"}));
+  EXPECT_EQ(settings.environment().value, "procedural");
+  ASSERT_FALSE(
+      settings.update(boost::json::parse(R"({"environment": "window"})"), params, scene, records));
+  EXPECT_FALSE(
+      settings.list(params, scene, records).at("environment").as_object().contains("error"));
+  settings.environmentOutcome(4, "window", "");
+  EXPECT_EQ(settings.environment().value, "window");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -26,6 +26,13 @@ struct ServerOptions {
   bool demo = false;   // the session "demo", fed by a recording of the pocket scene in a loop
   std::string device;  // EGL device ("": automatic)
   std::filesystem::path shaders;  // "": the source tree's if present, else built in
+  // The environment new sessions start with (render/environment_source.h): "procedural", a name
+  // installed in environment_dirs or Debian's blender-data folder, or an image file; "": interior
+  // where installed, else procedural. Checked at start.
+  std::string environment;
+  // Directories searched for environment names, in order, before blender-data's
+  // (render::blenderStudioLightsDirectory()).
+  std::vector<std::filesystem::path> environment_dirs;
   std::size_t max_sessions = 32;
   std::size_t max_viewers = 64;
   int session_threads = 1;         // cutting and meshing threads of each session
