@@ -652,6 +652,24 @@ TEST_F(GrpcService, ParamsAreListedAndSetAllOrNothing) {
       EXPECT_NEAR(p.at("value").to_number<double>(), 0.2, 1e-6);
     }
   }
+
+  // The environment travels in the same JSON: an unknown name is refused by field, with
+  // nothing else of the body applied; procedural is there whatever is installed.
+  status = setParams(R"({"environment": "nowhere", "frame": {"exposure": 2}})", reply);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("environment \"nowhere\""), std::string::npos)
+      << status.error_message();
+  status = setParams(R"({"environment": "procedural"})", reply);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const boost::json::value chosen = boost::json::parse(reply.json());
+  EXPECT_EQ(chosen.at("generation").to_number<std::uint64_t>(), 2u);
+  EXPECT_EQ(chosen.at("environment").at("value").as_string(), "procedural");
+  EXPECT_EQ(chosen.at("environment").at("options").as_array()[0].as_string(), "procedural");
+  for (const auto& p : chosen.at("frame").at("params").as_array()) {
+    if (p.at("name").as_string() == "exposure") {
+      EXPECT_EQ(p.at("value").to_number<double>(), 1.0);
+    }
+  }
 }
 
 TEST_F(GrpcService, TokensGuardEveryCall) {

@@ -3,7 +3,8 @@
 // with the figures of the same batches applied in-process; a viewer's frames rise in sequence and
 // change where the tool passed; a snapshot with min_version shows the finished pocket; every class
 // of bad input is refused with the field named, and the session goes on; a shader uniform
-// annotated in a file of --shaders DIR while the server runs is listed, set and drawn.
+// annotated in a file of --shaders DIR while the server runs is listed, set and drawn; the
+// session's environment is a parameter too.
 #include "server_client.h"
 
 #include "dextwin/render/builtin_shaders.h"
@@ -439,7 +440,10 @@ TEST_F(ServerHttp, AShaderUniformAddedOnDiskIsListedSetAndDrawn) {
   fs::create_directories(dir);
   for (const render::BuiltinShader& s : render::builtinShaders())
     std::ofstream(dir / std::string(s.name)) << s.source;
-  start({"--shaders", dir.string()});
+  // The procedural studio, whatever is installed: the bounds on the grain's change below were
+  // measured in it (blender-data's interior, the default where installed, lights the stock so
+  // brightly that a blend towards white moves only 1808 of its 2703 pixels by > 40 levels).
+  start({"--shaders", dir.string(), "--environment", "procedural"});
   makeSession("grain");
   const std::string params = "/api/v1/sessions/grain/params";
   const std::string snapshot = "/api/v1/sessions/grain/snapshot?width=160&height=90&mode=metal";
@@ -555,6 +559,203 @@ TEST_F(ServerHttp, AShaderUniformAddedOnDiskIsListedSetAndDrawn) {
   EXPECT_EQ(find(paramsOf(narrowed), "grain")->at("value").to_number<double>(), 0.5);
   EXPECT_NE(server_->log().find("materials.stock.grain clamped from 1 to 0.5"), std::string::npos)
       << server_->log();
+}
+
+// An equirectangular environment as OpenEXR (half floats): a warm window, 40 degrees high,
+// across half the azimuths above the horizon (radiance 24, 18, 10), a dim blue sky elsewhere
+// above it and a dark floor below: nothing like the procedural studio's grey sweep.
+void writeWindowEnvironment(const fs::path& file) {
+  constexpr int kWidth = 256, kHeight = 128;
+  render::Frame frame = render::Frame::blank(kWidth, kHeight, render::PixelType::RgbaFloat);
+  for (int y = 0; y < kHeight; ++y) {
+    const double elevation_deg = 90.0 - 180.0 * (y + 0.5) / kHeight;
+    for (int x = 0; x < kWidth; ++x) {
+      float* px = &frame.rgba_float[(static_cast<std::size_t>(y) * kWidth + x) * 4];
+      const bool window = elevation_deg > 5.0 && elevation_deg < 45.0 && x < kWidth / 2;
+      const std::array<float, 3> rgb = window                ? std::array{24.0f, 18.0f, 10.0f}
+                                       : elevation_deg > 0.0 ? std::array{0.05f, 0.08f, 0.15f}
+                                                             : std::array{0.02f, 0.02f, 0.02f};
+      px[0] = rgb[0];
+      px[1] = rgb[1];
+      px[2] = rgb[2];
+      px[3] = 1.0f;
+    }
+  }
+  render::EncodeOptions options;
+  options.format = render::ImageFormat::Exr;
+  auto bytes = render::encodeImage(frame, options);
+  ASSERT_TRUE(bytes) << bytes.error().message;
+  std::ofstream(file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes->data()),
+             static_cast<std::streamsize>(bytes->size()));
+}
+
+// Mean absolute difference of two RGBA8 images' colour channels, in levels (0 ... 255).
+double meanAbsDifference(const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  if (a.size() != b.size() || a.empty()) return 255.0;
+  double sum = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (i % 4 != 3) sum += std::abs(static_cast<int>(a[i]) - static_cast<int>(b[i]));
+  }
+  return sum / static_cast<double>(a.size() / 4 * 3);
+}
+
+std::vector<std::uint8_t> pixelsOf(const std::string& image) {
+  const std::vector<std::uint8_t> bytes(image.begin(), image.end());
+  auto frame = render::decodeImage(bytes);
+  EXPECT_TRUE(frame) << frame.error().message;
+  return frame ? frame->rgba8 : std::vector<std::uint8_t>{};
+}
+
+// The session's environment as a parameter: listed with the names of --environment-dir (a window
+// generated here, and a file that is no image) and blender-data's where installed; an unknown
+// name refused whole, naming the field and the value; each one set is shown by the next snapshot
+// and by a viewer's next frames; one that cannot be made leaves the old one, with the error in
+// GET; --environment is checked at start.
+TEST_F(ServerHttp, TheEnvironmentIsAParameterListedSetAndDrawn) {
+  // Measured here (llvmpipe, the uncut pocket at 160 x 90 in the metal view; the background,
+  // most of the frame, is the same in both): procedural against the window 12.3 levels apart on
+  // average (a viewer's JPEG stills 12.6); the same environment drawn twice, 0.
+  constexpr double kDifferent = 6.0;  // levels of 255, mean over the colour channels
+  constexpr double kSame = 0.5;
+  const fs::path dir = scratch("environments");
+  fs::create_directories(dir);
+  writeWindowEnvironment(dir / "window.exr");
+  if (HasFatalFailure()) return;
+  std::ofstream(dir / "broken.exr") << "not an image\n";
+  start({"--environment-dir", dir.string(), "--environment", "procedural"});
+  makeSession("env");
+  const std::string params = "/api/v1/sessions/env/params";
+  const std::string snapshot = "/api/v1/sessions/env/snapshot?width=160&height=90&mode=metal";
+  const auto environment = [&] { return json(request("GET", params)).at("environment"); };
+
+  boost::json::value listed = environment();
+  EXPECT_EQ(listed.at("value").as_string(), "procedural");
+  EXPECT_EQ(listed.at("label").as_string(), "Environment");
+  EXPECT_FALSE(listed.as_object().contains("error"));
+  const boost::json::array& options = listed.at("options").as_array();
+  ASSERT_GE(options.size(), 3u) << listed;
+  EXPECT_EQ(options[0].as_string(), "procedural");
+  EXPECT_NE(std::find(options.begin(), options.end(), boost::json::value("window")), options.end());
+  EXPECT_NE(std::find(options.begin(), options.end(), boost::json::value("broken")), options.end());
+  const std::vector<std::uint8_t> procedural = pixelsOf(request("GET", snapshot).body);
+  ASSERT_EQ(procedural.size(), 160u * 90u * 4u);
+  const double procedural_twice =
+      meanAbsDifference(procedural, pixelsOf(request("GET", snapshot).body));
+  EXPECT_LE(procedural_twice, kSame);
+
+  // Refused whole: the exposure beside the unknown name is not applied either.
+  const cli::HttpReply refused =
+      request("PUT", params, R"({"environment": "indoor-nowhere", "frame": {"exposure": 3}})");
+  ASSERT_EQ(refused.status, 400) << refused.body;
+  const boost::json::value refusal = json(refused);
+  const boost::json::object& error = refusal.at("error").as_object();
+  EXPECT_EQ(error.at("field").as_string(), "environment");
+  const std::string message(error.at("message").as_string());
+  EXPECT_NE(message.find("\"indoor-nowhere\""), std::string::npos) << message;
+  EXPECT_NE(message.find("procedural, broken, "), std::string::npos) << message;
+  EXPECT_NE(message.find("window"), std::string::npos) << message;
+  const boost::json::value after_refusal = json(request("GET", params));
+  EXPECT_EQ(after_refusal.at("generation").to_number<std::uint64_t>(), 0u);
+  EXPECT_EQ(after_refusal.at("environment").at("value").as_string(), "procedural");
+  for (const auto& p : after_refusal.at("frame").at("params").as_array()) {
+    if (p.at("name").as_string() == "exposure") {
+      EXPECT_EQ(p.at("value").to_number<double>(), 1.0);
+    }
+  }
+  EXPECT_LE(meanAbsDifference(procedural, pixelsOf(request("GET", snapshot).body)), kSame)
+      << "a refused change was drawn";
+
+  // The window: GET shows it, and the snapshots differ from the studio's.
+  cli::HttpReply set = request("PUT", params, R"({"environment": "window"})");
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_EQ(json(set).at("environment").at("value").as_string(), "window");
+  EXPECT_EQ(environment().at("value").as_string(), "window");
+  const std::vector<std::uint8_t> window = pixelsOf(request("GET", snapshot).body);
+  const double window_twice = meanAbsDifference(window, pixelsOf(request("GET", snapshot).body));
+  const double apart = meanAbsDifference(procedural, window);
+  std::printf("environment: procedural against window %.2f levels; each drawn twice %.2f, %.2f\n",
+              apart, procedural_twice, window_twice);
+  EXPECT_GT(apart, kDifferent);
+  EXPECT_LE(window_twice, kSame);
+  EXPECT_FALSE(environment().as_object().contains("error"));
+
+  // Back to procedural: the studio's image again.
+  set = request("PUT", params, R"({"environment": "procedural"})");
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_EQ(environment().at("value").as_string(), "procedural");
+  EXPECT_LE(meanAbsDifference(procedural, pixelsOf(request("GET", snapshot).body)), kSame);
+
+  // A file, as given: listed, and drawn as the window by name was.
+  const std::string file = (dir / "window.exr").string();
+  set = request("PUT", params, boost::json::serialize(boost::json::object{{"environment", file}}));
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_EQ(environment().at("value").as_string(), file);
+  EXPECT_EQ(environment().at("options").as_array().back().as_string(), file);
+  EXPECT_LE(meanAbsDifference(window, pixelsOf(request("GET", snapshot).body)), kSame);
+
+  // One that cannot be made: accepted (it is a file), then the session keeps the window, says
+  // why in GET and logs it.
+  set = request("PUT", params, R"({"environment": "broken"})");
+  ASSERT_EQ(set.status, 200) << set.body;
+  EXPECT_LE(meanAbsDifference(window, pixelsOf(request("GET", snapshot).body)), kSame);
+  listed = environment();
+  EXPECT_EQ(listed.at("value").as_string(), file) << listed;
+  ASSERT_TRUE(listed.as_object().contains("error")) << listed;
+  EXPECT_NE(std::string(listed.at("error").as_string()).find("broken.exr"), std::string::npos)
+      << listed;
+  EXPECT_NE(server_->log().find("broken.exr"), std::string::npos) << server_->log();
+
+  // A viewer sets it too; its next frames show it.
+  auto viewer = cli::ViewerStream::open(url_, "env", "&width=160&height=90&mode=metal", 30s);
+  ASSERT_TRUE(viewer.ok()) << viewer.error.message;
+  const auto nextStill = [&]() -> std::vector<std::uint8_t> {
+    for (int i = 0; i < 50; ++i) {
+      std::string bytes;
+      if (!viewer.value->receive(bytes).message.empty()) return {};
+      if (bytes.starts_with("{")) continue;  // a text reply
+      const auto header = server::readFrameHeader(
+          std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+      if (header && header->quality == 90) return pixelsOf(bytes.substr(server::kFrameHeaderBytes));
+    }
+    return {};
+  };
+  const std::vector<std::uint8_t> live_window = nextStill();
+  ASSERT_EQ(live_window.size(), window.size());
+  ASSERT_TRUE(viewer.value->sendText(R"({"params": {"environment": "nowhere"}})").message.empty());
+  const std::string text = textReply(*viewer.value);
+  EXPECT_NE(text.find("params.environment"), std::string::npos) << text;
+  EXPECT_NE(text.find("nowhere"), std::string::npos) << text;
+  ASSERT_TRUE(
+      viewer.value->sendText(R"({"params": {"environment": "procedural"}})").message.empty());
+  const std::vector<std::uint8_t> live_procedural = nextStill();
+  const double live_apart = meanAbsDifference(live_window, live_procedural);
+  std::printf("environment: a viewer's still frames (JPEG q 90) %.2f levels apart\n", live_apart);
+  EXPECT_GT(live_apart, kDifferent);
+  EXPECT_EQ(environment().at("value").as_string(), "procedural");
+  viewer.value->close();
+
+  // --environment at start: an unknown name, naming the option and listing the names.
+  const fs::path out = scratch("environment-start.out");
+  const std::string server =
+      std::string(DEXTWIN_SERVER) + " --no-demo --no-grpc --http 127.0.0.1:0";
+  EXPECT_EQ(run(server + " --environment-dir " + dir.string() + " --environment nowhere > " +
+                out.string() + " 2>&1"),
+            1);
+  EXPECT_NE(readFile(out).find("--environment: environment \"nowhere\": no such environment; "
+                               "installed: procedural, broken, "),
+            std::string::npos)
+      << readFile(out);
+  EXPECT_EQ(run(server + " --environment " + (dir / "missing.exr").string() + " > " + out.string() +
+                " 2>&1"),
+            1);
+  EXPECT_NE(readFile(out).find("missing.exr\": no such image file"), std::string::npos)
+      << readFile(out);
+  EXPECT_EQ(run(server + " --environment-dir " + (dir / "none").string() + " > " + out.string() +
+                " 2>&1"),
+            2);
+  EXPECT_NE(readFile(out).find("--environment-dir"), std::string::npos) << readFile(out);
 }
 
 TEST_F(ServerHttp, ReplayExitCodesSayWhatWentWrong) {
