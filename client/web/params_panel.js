@@ -1,9 +1,11 @@
 // ParamsPanel: the paper's automatic parameter UI — a control per shader parameter, for the frame
 // and for every material the session's surfaces have, built from GET /params (name, type, range,
 // label, default, value): sliders for ranges, colour pickers for colours, a box for a switch,
-// fields for vectors and unbounded numbers. A change is PUT at
-// once (coalesced to one request per kPutMs); the list is read again every kRefreshMs, and the
-// controls are rebuilt when it changed (a shader reloaded with other parameters, a new tool cut).
+// fields for vectors and unbounded numbers; at the top of the frame's, a list of the
+// environments (GET's "environment": its options, the value, an error when the last one asked
+// for could not be made). A change is PUT at once (coalesced to one request per kPutMs); the list
+// is read again every kRefreshMs, and the controls are rebuilt when it changed (a shader reloaded
+// with other parameters, a new tool cut, an environment installed).
 
 import { api, sessionPath } from "./api.js";
 
@@ -21,11 +23,12 @@ export function hexToLinear(hex) {
   return [1, 3, 5].map((i) => Number(toLinear(parseInt(hex.slice(i, i + 2), 16) / 255).toFixed(5)));
 }
 
-// The groups of parameters a list has: the frame's (PUT as "frame"), then each material's.
+// The groups of parameters a list has: the frame's (PUT as "frame", with the environment), then
+// each material's.
 function groups(list) {
   const out = [];
-  if (list.frame && (list.frame.params || []).length) {
-    out.push({ key: "frame", title: "frame", params: list.frame.params });
+  if ((list.frame && (list.frame.params || []).length) || list.environment) {
+    out.push({ key: "frame", title: "frame", params: list.frame?.params || [] });
   }
   for (const m of list.materials || []) out.push({ key: `materials/${m.name}`, title: m.name, params: m.params || [] });
   return out;
@@ -34,6 +37,7 @@ function groups(list) {
 function shape(list) {
   return JSON.stringify({
     revision: list.shader_revision ?? null,
+    environments: list.environment?.options ?? null,
     groups: groups(list).map((g) => [g.key, g.params.map((p) => [p.name, p.type, p.min, p.max, p.label])]),
   });
 }
@@ -80,9 +84,11 @@ export class ParamsPanel {
       for (const g of groups(list)) {
         for (const p of g.params) this.controls.get(`${g.key}/${p.name}`)?.set(p.value);
       }
+      if (list.environment) this.controls.get("environment")?.set(list.environment);
     }
     this.note.textContent = `${(list.materials || []).length} materials · shader revision ` +
-      `${list.shader_revision ?? 0} · changes apply to every viewer`;
+      `${list.shader_revision ?? 0} · changes apply to every viewer` +
+      (list.environment?.error ? ` · ${list.environment.error}` : "");
   }
 
   build(list) {
@@ -98,9 +104,43 @@ export class ParamsPanel {
       const title = document.createElement("summary");
       title.textContent = g.title;
       box.appendChild(title);
+      if (g.key === "frame" && list.environment) box.appendChild(this.environmentControl(list.environment));
       for (const p of g.params) box.appendChild(this.control(g.key, p));
       this.root.appendChild(box);
     }
+  }
+
+  // The environment: a list of what the server has installed (and a file the session was given),
+  // PUT as {"environment": NAME} on change.
+  environmentControl(env) {
+    const row = document.createElement("div");
+    row.className = "param";
+    row.dataset.param = "environment";
+    const label = document.createElement("label");
+    label.textContent = env.label || "Environment";
+    label.title = "environment: procedural (the built-in studio), an HDRI installed on the server, or a file";
+    row.appendChild(label);
+    const select = document.createElement("select");
+    select.dataset.testid = "environment";
+    for (const name of env.options || []) {
+      const o = document.createElement("option");
+      o.value = o.textContent = name;
+      select.appendChild(o);
+    }
+    let busy = false;
+    select.addEventListener("focus", () => { busy = true; });
+    select.addEventListener("blur", () => { busy = false; });
+    select.addEventListener("change", () => this.put("environment", "environment", select.value, row));
+    row.appendChild(select);
+    row.appendChild(document.createElement("span"));
+    const set = (e) => {
+      if (!busy) select.value = e.value;
+      row.classList.toggle("error", Boolean(e.error));
+      row.title = e.error || "";
+    };
+    set(env);
+    this.controls.set("environment", { set });
+    return row;
   }
 
   control(group, p) {
@@ -176,7 +216,8 @@ export class ParamsPanel {
   }
 
   put(group, name, value, row) {
-    if (group === "frame") (this.pending.frame ||= {})[name] = value;
+    if (group === "environment") this.pending.environment = value;
+    else if (group === "frame") (this.pending.frame ||= {})[name] = value;
     else ((this.pending.materials ||= {})[group.slice("materials/".length)] ||= {})[name] = value;
     row.classList.remove("error");
     row.title = "";

@@ -6,7 +6,8 @@
 // Environment (set by tests/e2e/CMakeLists.txt): DEXTWIN_SERVER, DEXTWIN_CLI (binaries),
 // DEXTWIN_SCENES (server/scenes), DEXTWIN_SHADERS (shaders/: copied, and the copy edited while
 // the server runs), DEXTWIN_E2E_ARTIFACTS (a folder), PLAYWRIGHT_CORE (its index.mjs), CHROMIUM
-// (the browser).
+// (the browser). The environment picked in the page is one the test writes (--environment-dir),
+// so the test does not depend on blender-data.
 
 import assert from "node:assert/strict";
 import { spawn, spawnSync } from "node:child_process";
@@ -32,6 +33,7 @@ const kResolutionMm = 0.5;    // the lattice: coarse, so that the replay takes s
 const work = mkdtempSync(join(tmpdir(), "dextwin-e2e-"));
 const dataDir = join(work, "data");
 const shaderDir = join(work, "shaders");
+const environmentDir = join(work, "environments");  // --environment-dir: e2e-window.hdr
 const external = [];  // requests to anywhere but the server
 let server = null, port = 0, base = "", browser = null, page = null, profiles = 0;
 
@@ -55,7 +57,8 @@ async function waitFor(what, fn, timeoutMs) {
 
 async function startServer(extra = []) {
   server = spawn(env("DEXTWIN_SERVER"), ["--http", `127.0.0.1:${port}`, "--no-grpc", "--no-demo",
-    "--data", dataDir, "--shaders", shaderDir, "--log-level", "warn", ...extra],
+    "--data", dataDir, "--shaders", shaderDir, "--environment-dir", environmentDir,
+    "--log-level", "warn", ...extra],
   { stdio: ["ignore", "ignore", "inherit"] });
   const s = server;
   await waitFor("the server's /readyz", async () => {
@@ -114,8 +117,32 @@ async function nextFrameAfter(count) {
 
 const shot = (name) => page.screenshot({ path: join(artifacts, `${name}.png`) });
 
+// An equirectangular environment as Radiance RGBE (.hdr, flat scanlines), 256 x 128 px: a warm
+// window 40 degrees high across half the azimuths (radiance 24, 18, 10), a dim blue sky elsewhere
+// above the horizon and a dark floor: unlike both the procedural studio and blender-data's.
+function writeWindowHdr(file) {
+  const width = 256, height = 128;
+  const pixels = Buffer.alloc(width * height * 4);
+  for (let y = 0; y < height; ++y) {
+    const elevation = 90 - (180 * (y + 0.5)) / height;
+    for (let x = 0; x < width; ++x) {
+      const rgb = elevation > 5 && elevation < 45 && x < width / 2 ? [24, 18, 10]
+        : elevation > 0 ? [0.05, 0.08, 0.15] : [0.02, 0.02, 0.02];
+      const e = Math.floor(Math.log2(Math.max(...rgb))) + 1;  // the largest is 0.5 ... 1 x 2^e
+      const scale = 256 / 2 ** e;
+      const i = (y * width + x) * 4;
+      for (let c = 0; c < 3; ++c) pixels[i + c] = Math.min(255, Math.floor(rgb[c] * scale));
+      pixels[i + 3] = e + 128;
+    }
+  }
+  const header = `#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y ${height} +X ${width}\n`;
+  writeFileSync(file, Buffer.concat([Buffer.from(header, "ascii"), pixels]));
+}
+
 before(async () => {
   cpSync(env("DEXTWIN_SHADERS"), shaderDir, { recursive: true });
+  mkdirSync(environmentDir);
+  writeWindowHdr(join(environmentDir, "e2e-window.hdr"));
   port = await freePort();
   base = `http://127.0.0.1:${port}`;
   await startServer();
@@ -245,6 +272,37 @@ test("a parameter annotated in a shader edited on disk joins the panel", async (
   assert.equal(await slider.getAttribute("max"), "2");
   assert.equal(Number(await slider.inputValue()), 0.25);
   await shot("5-shader-parameter");
+});
+
+test("another environment picked in the list changes the live frame", async () => {
+  let count = await frames();
+  await page.selectOption("#mode", "metal");
+  await nextFrameAfter(count);
+  const frame = page.locator("#params [data-frame]");
+  const select = frame.locator('select[data-testid="environment"]');
+  await select.waitFor({ state: "attached", timeout: kStepMs });
+  await frame.evaluate((d) => { d.open = true; });
+  const options = await select.locator("option").allTextContents();
+  assert.equal(options[0], "procedural");
+  assert.ok(options.includes("e2e-window"), `options: ${options.join(", ")}`);
+  const from = (await json("/api/v1/sessions/turning/params")).environment.value;
+  assert.equal(await select.inputValue(), from);
+  assert.notEqual(from, "e2e-window");
+  await page.waitForTimeout(1000);  // the metal view's still frame
+  await keepPixels();
+  count = await frames();
+  await select.selectOption("e2e-window");
+  await waitFor("the server to hold the environment", async () =>
+    (await json("/api/v1/sessions/turning/params")).environment.value === "e2e-window", kStepMs);
+  await nextFrameAfter(count);
+  const d = await comparePixels(24);
+  assert.ok(!d.sizeChanged, "the frame size changed");
+  console.log(`environment ${from} -> e2e-window: ${(100 * d.changed / d.total).toFixed(1)} % of the pixels changed`);
+  // Measured here: 11 % of the frame (the part; the background stays the same) from interior,
+  // the default with blender-data installed.
+  assert.ok(d.changed / d.total > 0.05, `only ${d.changed} of ${d.total} pixels changed`);
+  assert.equal(await select.inputValue(), "e2e-window");
+  await shot("5b-environment");
 });
 
 test("the page survives the server stopping and starting again", async () => {
