@@ -132,7 +132,7 @@ FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const F
       clip_from_target_(camera.projection() * camera.viewFromTarget()),
       eye_rel_(camera.eye_mm - camera.target_mm),
       lights_(settings.mode == ViewMode::Tool && !look.tool_lights.empty() ? look.tool_lights
-                                                                            : look.lights),
+                                                                           : look.lights),
       light_count_(static_cast<int>(std::min<std::size_t>(lights_.size(), 4))) {
   chunks_.reserve(plan.visible.size());
   for (const PlannedChunk& p : plan.visible)

@@ -697,7 +697,12 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
        180,
        "Environment rotation about z, degrees",
        {0}},
-      {F, "tone_curve", ParameterType::Int, 0, 1, "Tone curve: 0 Khronos PBR Neutral, 1 ACES fit",
+      {F,
+       "tone_curve",
+       ParameterType::Int,
+       0,
+       1,
+       "Tone curve: 0 Khronos PBR Neutral, 1 ACES fit",
        {0}},
   };
   for (const Expected& e : expected) {
