@@ -787,7 +787,7 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
 
   auto throttled = cli::ViewerStream::open(url_, "slow", "&width=640&height=480", 30s, 4096);
   ASSERT_TRUE(throttled.ok()) << throttled.error.message;
-  std::vector<std::size_t> counts(3, 0);
+  std::vector<std::atomic<std::size_t>> counts(3);
   std::vector<std::uint64_t> last_sequence(3, 0);
   std::atomic<bool> stop{false};
   std::vector<std::thread> readers;
@@ -806,6 +806,12 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
       }
     });
   }
+  // The baseline once every viewer has had a frame: the session's renderer and its environment
+  // (an HDRI read and prefiltered, slower on a loaded machine) are made by then.
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         std::any_of(counts.begin(), counts.end(), [](const auto& c) { return c.load() == 0; }))
+    std::this_thread::sleep_for(50ms);
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(json(request("GET", "/api/v1/sessions/slow")).at("viewers").to_number<int>(), 4);
   const long rss_before = server_->rssKiB();
@@ -820,7 +826,7 @@ TEST_F(ServerHttp, ThrottledViewerGetsTheNewestFrameAndCostsNoMemory) {
 
   const std::uint64_t final_sequence = batches.back().sequence;
   for (int i = 0; i < 3; ++i) {
-    EXPECT_GE(counts[static_cast<std::size_t>(i)], 5u) << "viewer " << i;
+    EXPECT_GE(counts[static_cast<std::size_t>(i)].load(), 5u) << "viewer " << i;
     EXPECT_EQ(last_sequence[static_cast<std::size_t>(i)], final_sequence) << "viewer " << i;
   }
   // Bounded: the slow viewer holds at most one frame in the server. Asserted without
