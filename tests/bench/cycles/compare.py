@@ -48,6 +48,8 @@ def parse_args(argv):
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=360)
     p.add_argument("--samples", type=int, default=256, help="Cycles samples per pixel")
+    p.add_argument("--seed", type=int, default=0,
+                   help="Cycles' seed (two seeds measure the reference's own noise)")
     p.add_argument("--lod", type=float, default=0.05,
                    help="mesh simplification, mm (both renderers draw this mesh)")
     p.add_argument("--environment", default="interior",
@@ -238,12 +240,10 @@ def write_image(path, pixels):
     out.close()
 
 
-def background_of(ours, path):
-    """Our frame's background colour: its four corners, which the framing leaves empty."""
-    corners = [ours[0, 0], ours[0, -1], ours[-1, 0], ours[-1, -1]]
-    if any(np.any(c != corners[0]) for c in corners):
-        raise SystemExit(f"{path}: the corners differ; the part touches the frame's corners")
-    return corners[0][:3]
+def background_of():
+    """Our frame's background colour, FrameSettings::background_srgb in 8 bits (a close-up may
+    cover every corner, so it is not read from the frame)."""
+    return np.rint(255.0 * np.asarray(look.BACKGROUND_SRGB))
 
 
 def cycles_display(exr, background, exposure, tone):
@@ -313,7 +313,7 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
                       "cut": look.cut_material(scene, scene_file, args.metal)},
         "environment": {"file": str(env_file), "strength": args.environment_strength,
                         "mapping_z_deg": CYCLES_ROTATION_SIGN * args.environment_rotation},
-        "samples": args.samples, "timings": str(out / "cycles-timings.json"),
+        "samples": args.samples, "seed": args.seed, "timings": str(out / "cycles-timings.json"),
         "renders": [{"camera": c, "exr": str(out / f"cycles-{v[2]}.exr")}
                     for v, (c, _) in zip(views, cameras)],
     }
@@ -325,7 +325,7 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
             render = renders[view[2], look_name]
             png = out / f"ours-{view[2]}-{look_name}.png"
             ours = read_image(png)[..., :3]
-            background = background_of(ours, png)
+            background = background_of()
             cycles, alpha = cycles_display(exr, background, render.get("exposure", args.exposure),
                                            tone_of(args, render))
             metrics, ours_mask, cycles_mask = compare(ours, cycles, alpha, background)

@@ -132,13 +132,13 @@ def set_camera(scene, camera):
     scene.render.resolution_percentage = 100
 
 
-def set_cycles(scene, samples):
+def set_cycles(scene, samples, seed):
     scene.render.engine = "CYCLES"
     scene.cycles.device = "CPU"
     scene.cycles.samples = samples
     scene.cycles.use_adaptive_sampling = False
     scene.cycles.use_denoising = False
-    scene.cycles.seed = 0
+    scene.cycles.seed = seed
     # A box filter one pixel wide, as our multisample resolve.
     scene.cycles.pixel_filter_type = "BOX"
     scene.cycles.filter_width = 1.0
@@ -162,7 +162,7 @@ def main():
     t0 = time.perf_counter()
     triangles, cut_triangles = add_part(job)
     set_world(job["environment"])
-    set_cycles(scene, job["samples"])
+    set_cycles(scene, job["samples"], job.get("seed", 0))
     timings = {"load_s": time.perf_counter() - t0, "triangles": triangles,
                "cut_triangles": cut_triangles, "renders": []}
     for render in job["renders"]:

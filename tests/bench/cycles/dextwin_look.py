@@ -57,6 +57,9 @@ def frame_box(lo, hi, view, width_px, height_px, zoom=1.0):
     }
 
 
+BACKGROUND_SRGB = (0.16, 0.17, 0.19)  # FrameSettings::background_srgb (frame_settings.h)
+
+
 # --- materials: render/src/material.cpp ----------------------------------------------------------
 
 # kMetals of material.cpp: linear RGB F0 by `--metal` name (steel by default).
