@@ -29,9 +29,10 @@ ENVIRONMENT_NAMES = ("city", "courtyard", "forest", "interior", "night", "studio
 # The Mapping node's Z angle (vector type Point) for our --environment-rotation R: both read the
 # map at Rz(R) d for a world direction d (shaders/environment.glsl; README.md, "Rotation").
 CYCLES_ROTATION_SIGN = 1.0
-# The report's render.tone_curve -> --tone.
-REPORT_TONE = {"khronos-pbr-neutral": "pbr-neutral", "pbr-neutral": "pbr-neutral",
-               "aces-narkowicz": "aces-narkowicz"}
+# Our CLI's --tone-curve values (and the report's render.tone_curve) -> --tone, and back.
+REPORT_TONE = {"pbr-neutral": "pbr-neutral", "aces": "aces-narkowicz",
+               "khronos-pbr-neutral": "pbr-neutral"}
+CLI_TONE = {"pbr-neutral": "pbr-neutral", "aces-narkowicz": "aces"}
 
 
 def parse_args(argv):
@@ -60,9 +61,9 @@ def parse_args(argv):
     p.add_argument("--environment-strength", type=float, default=1.0)
     p.add_argument("--exposure", type=float, default=1.0)
     p.add_argument("--metal", default="steel", choices=sorted(look.METAL_F0))
-    p.add_argument("--tone", choices=sorted(look.TONE_CURVES),
-                   help="the tone curve of shaders/tonemap.glsl (default: what our report's "
-                   "render.tone_curve names, else pbr-neutral)")
+    p.add_argument("--tone", choices=sorted(look.TONE_CURVES), default="pbr-neutral",
+                   help="the tone curve of shaders/tonemap.glsl, passed to our CLI as "
+                   "--tone-curve where it has it")
     p.add_argument("--shaders", type=pathlib.Path,
                    help="our shader directory, passed to dextwin (default: the CLI's own)")
     p.add_argument("--out", type=pathlib.Path, default=REPO / "build/cycles",
@@ -108,7 +109,7 @@ def cli_options(dextwin):
     text = subprocess.run([str(dextwin), "simulate", "--help"], capture_output=True,
                           text=True).stdout
     wanted = ("--environment", "--environment-rotation", "--environment-strength", "--exposure",
-              "--metal")
+              "--metal", "--tone-curve")
     return {o for o in wanted if o + " " in text}
 
 
@@ -142,10 +143,11 @@ def our_options(args, supported):
     values = {"--environment": args.environment,
               "--environment-rotation": args.environment_rotation,
               "--environment-strength": args.environment_strength,
-              "--exposure": args.exposure, "--metal": args.metal}
+              "--exposure": args.exposure, "--metal": args.metal,
+              "--tone-curve": CLI_TONE[args.tone]}
     out = []
     for option, value in values.items():
-        if option in supported:
+        if option in supported and value is not None:
             out += [option, str(value)]
     return out
 
@@ -281,13 +283,11 @@ def write_panels(stem, ours, cycles, ours_mask, cycles_mask):
     write_image(stem.parent / (stem.name + "-silhouette.png"), np.clip(silhouette, 0, 255))
 
 
-def tone_of(args, render):
-    """--tone, else the curve our report names, else pbr-neutral; warns where they disagree."""
-    reported = REPORT_TONE.get(render.get("tone_curve", ""))
-    if args.tone and reported and args.tone != reported:
-        print(f"warning: --tone {args.tone}, but our report says {render['tone_curve']}",
-              file=sys.stderr)
-    return args.tone or reported or "pbr-neutral"
+def check_tone(args, render):
+    """Warns where our report names another tone curve than --tone."""
+    reported = render.get("tone_curve")
+    if reported and REPORT_TONE.get(reported) != args.tone:
+        print(f"warning: --tone {args.tone}, but our report says {reported}", file=sys.stderr)
 
 
 def bench_scene(args, scene_file, views, env_file, options, out, log):
@@ -326,8 +326,9 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
             png = out / f"ours-{view[2]}-{look_name}.png"
             ours = read_image(png)[..., :3]
             background = background_of()
+            check_tone(args, render)
             cycles, alpha = cycles_display(exr, background, render.get("exposure", args.exposure),
-                                           tone_of(args, render))
+                                           args.tone)
             metrics, ours_mask, cycles_mask = compare(ours, cycles, alpha, background)
             write_panels(out / f"compare-{view[2]}-{look_name}", ours, cycles, ours_mask,
                          cycles_mask)
@@ -369,7 +370,8 @@ def main(argv):
     for scene in scenes:
         rows += bench_scene(args, scene, views, env_file, options, out, log)
     result = {"environment": args.environment, "rotation_deg": args.environment_rotation,
-              "strength": args.environment_strength, "samples": args.samples,
+              "strength": args.environment_strength, "tone": args.tone,
+              "dextwin": str(args.dextwin), "samples": args.samples,
               "like_for_like": like_for_like, "rows": rows}
     (out / "results.json").write_text(json.dumps(result, indent=1))
     (out / "results.md").write_text(table(rows) + "\n")
