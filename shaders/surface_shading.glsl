@@ -223,8 +223,14 @@ vec4 shadeSurface(SurfaceSample s) {
     vec3 n_aniso = cross(across, groove);
     float bend = abs(anisotropy) * clamp(5.0 * rough_eff, 0.0, 1.0);
     vec3 n_bent = dot(n_aniso, n_aniso) > 1e-8 ? normalize(mix(n, normalize(n_aniso), bend)) : n;
+    // The lobe's dominant direction leans from the mirror direction towards the normal as the
+    // surface roughens (Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", listing 22).
+    float alpha_eff = rough_eff * rough_eff;
+    float smooth_eff = 1.0 - alpha_eff;
+    vec3 dominant = normalize(mix(n_bent, reflect(-v, n_bent),
+                                  smooth_eff * (sqrt(smooth_eff) + alpha_eff)));
     vec2 dfg = environmentDfg(n_dot_v, rough_eff);
-    color += environmentRadiance(reflect(-v, n_bent), rough_eff) * (u_f0 * dfg.x + dfg.y);
+    color += environmentRadiance(dominant, rough_eff) * (u_f0 * dfg.x + dfg.y);
 #else
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
