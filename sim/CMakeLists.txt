@@ -47,7 +47,7 @@ dextwin_sim_room(kernel
 dextwin_sim_room(surface
   SOURCES cluster_lod.cpp dual_contouring.cpp mesh_deviation.cpp mesh_export.cpp
           mesh_simplify.cpp mesh_topology.cpp qef.cpp removed_volume.cpp sharp_edges.cpp
-          surface_mesher.cpp triangle_mesh.cpp
+          sliver_flip.cpp surface_mesher.cpp triangle_mesh.cpp
   PUBLIC dextwin_sim_kernel
   PRIVATE TBB::tbb meshoptimizer::meshoptimizer)
 

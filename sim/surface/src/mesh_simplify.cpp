@@ -1,119 +1,17 @@
 #include "dextwin/sim/surface/mesh_simplify.h"
 
 #include "dextwin/sim/surface/mesh_deviation.h"
+#include "sliver_flip.h"
 
 #include <meshoptimizer.h>
 
 #include <algorithm>
 #include <array>
 #include <map>
-#include <set>
 #include <unordered_map>
 
 namespace dextwin::sim {
 namespace {
-
-// Removes slivers that simplification leaves between collinear locked vertices (a vertex b on
-// the segment a-c of its own triangle): each is flipped with the triangle across its longest
-// edge, (a, b, c) + (a, c, d) -> (a, b, d) + (b, c, d), which keeps every outer edge and so
-// every border. Repeats while a flip makes another sliver flippable.
-void flipSlivers(std::vector<std::uint32_t>& tris, std::size_t first, std::size_t count,
-                 const std::vector<glm::vec3>& positions) {
-  // Slivers this flat are flipped: the seam polylines of curved edges bulge by about
-  // chord / (8 R) over a chord, 0.005 for two cells on a R5 arc at h = 0.1, 0.03 at R0.8.
-  constexpr double kSliver = 0.05;
-  const auto normal = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-    const glm::dvec3 pa(positions[a]);
-    return glm::cross(glm::dvec3(positions[b]) - pa, glm::dvec3(positions[c]) - pa);
-  };
-  const auto edgeKey = [](std::uint32_t a, std::uint32_t b) {
-    return (std::uint64_t{a} << 32) | b;
-  };
-  std::unordered_map<std::uint64_t, std::size_t> edge_to_tri;  // directed edge -> triangle
-  // The longest edge of triangle (x0, x1, x2) if its height is below kSliver of that edge.
-  const auto sliverEdgeOf = [&](std::uint32_t x0, std::uint32_t x1, std::uint32_t x2) -> int {
-    const glm::dvec3 p[3] = {glm::dvec3(positions[x0]), glm::dvec3(positions[x1]),
-                             glm::dvec3(positions[x2])};
-    int longest = 0;
-    double l2 = -1;
-    for (int e = 0; e < 3; ++e) {
-      const double d = glm::dot(p[(e + 1) % 3] - p[e], p[(e + 1) % 3] - p[e]);
-      if (d > l2) l2 = d, longest = e;
-    }
-    const double twice_area = glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
-    return twice_area <= kSliver * l2 ? longest : -1;
-  };
-  const auto sliverEdge = [&](std::size_t t) {
-    return sliverEdgeOf(tris[t], tris[t + 1], tris[t + 2]);
-  };
-  for (std::size_t t = first; t < first + count; t += 3) {
-    for (int e = 0; e < 3; ++e) edge_to_tri[edgeKey(tris[t + e], tris[t + (e + 1) % 3])] = t;
-  }
-  const auto setTriangle = [&](std::size_t t, std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    for (int e = 0; e < 3; ++e) edge_to_tri.erase(edgeKey(tris[t + e], tris[t + (e + 1) % 3]));
-    tris[t] = x, tris[t + 1] = y, tris[t + 2] = z;
-    for (int e = 0; e < 3; ++e) edge_to_tri[edgeKey(tris[t + e], tris[t + (e + 1) % 3])] = t;
-  };
-  // Each flip replaces a sliver's longest edge by a shorter one, so this ends; the bound only
-  // guards against a cycle (a fin of border vertices, below, or exactly coincident points).
-  // Passes in triangle order, as a full rescan after every pass with a flip would make them, but
-  // each pass looks only at what a flip can have made flippable: the two triangles it rewrote and
-  // those that meet them at an edge. (Rescanning every triangle cost passes x triangles: where a
-  // fin cycled until the budget ran out, that was quadratic in the chunk's triangles — 139 s
-  // for the turning scene's levels of detail at h 0.5, now 17 s with the clusters.) A
-  // triangle after the current one joins this pass, one before it the next, so the flips come
-  // in the same order as a full rescan's.
-  std::size_t budget = 4 * count;
-  std::set<std::size_t> pass, next;
-  for (std::size_t t = first; t < first + count; t += 3) pass.insert(pass.end(), t);
-  std::size_t current = first;
-  const auto requeue = [&](std::size_t t) { (t > current ? pass : next).insert(t); };
-  // The triangles holding the directed edges between x and y, either way.
-  const auto requeueAt = [&](std::uint32_t x, std::uint32_t y) {
-    if (const auto it = edge_to_tri.find(edgeKey(x, y)); it != edge_to_tri.end())
-      requeue(it->second);
-    if (const auto it = edge_to_tri.find(edgeKey(y, x)); it != edge_to_tri.end())
-      requeue(it->second);
-  };
-  while ((!pass.empty() || !next.empty()) && budget > 0) {
-    if (pass.empty()) std::swap(pass, next), current = first;
-    const std::size_t t = *pass.begin();
-    pass.erase(pass.begin());
-    current = t;
-    const int e = sliverEdge(t);
-    if (e < 0) continue;
-    // Longest edge a -> c; b opposite. The sliver runs a -> c -> b -> a.
-    const std::uint32_t a = tris[t + e], c = tris[t + (e + 1) % 3], b = tris[t + (e + 2) % 3];
-    const auto it = edge_to_tri.find(edgeKey(c, a));
-    if (it == edge_to_tri.end() || it->second == t) continue;
-    const std::size_t n = it->second;
-    std::uint32_t d = a;
-    for (int j = 0; j < 3; ++j) {
-      if (tris[n + j] != a && tris[n + j] != c) d = tris[n + j];
-    }
-    if (d == a || d == b) continue;
-    // Only where both new triangles face the way the neighbour does (b projects inside a-c).
-    // A new triangle may be a sliver again (a run of collinear border vertices): it is
-    // flipped in turn. A fin of border vertices (a curved seam that the simplifier closed
-    // with chords) only moves its diagonals; the budget ends that.
-    const glm::dvec3 n_ref = normal(c, a, d);
-    if (!(glm::dot(normal(b, a, d), n_ref) > 0) || !(glm::dot(normal(c, b, d), n_ref) > 0)) {
-      continue;
-    }
-    // Keeps the outer edges c -> b, b -> a (sliver) and a -> d, d -> c (neighbour).
-    const auto around = [&] {
-      requeueAt(a, c), requeueAt(b, d), requeueAt(c, b), requeueAt(b, a), requeueAt(a, d),
-          requeueAt(d, c);
-    };
-    around();
-    setTriangle(t, b, a, d);
-    setTriangle(n, c, b, d);
-    --budget;
-    requeue(t);
-    requeue(n);
-    around();
-  }
-}
 
 // Removes fins: two triangles over the same three vertices in opposite orientations. The
 // per-material simplification leaves them where both sides of a material border close the same

@@ -31,7 +31,8 @@ dextwin_sim_test(sim_surface_tests
           surface/surface_mesher_test.cpp surface/mesh_accuracy_test.cpp
           surface/mesh_incremental_test.cpp surface/mesh_lod_test.cpp surface/cluster_lod_test.cpp
           surface/dual_contouring_test.cpp surface/removed_volume_test.cpp
-  LIBS dextwin_sim_surface dextwin_sim_kernel_internals dextwin_sim_scene)
+          surface/sliver_flip_test.cpp
+  LIBS dextwin_sim_surface_internals dextwin_sim_kernel_internals dextwin_sim_scene)
 
 # Micro-topography: vibration inputs, turning and broaching height fields, roughness parameters,
 # filters, spectra, patch and profile export.
