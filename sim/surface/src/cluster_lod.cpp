@@ -98,8 +98,14 @@ std::optional<ClusterMesh> buildCluster(std::span<const ChunkMesh* const> member
   const ChunkMesh united = weld(members);
   if (united.empty()) return std::nullopt;
   std::vector<MeshLod> levels;
-  for (double e : errors_mm) {
-    MeshLod lod = simplifyChunk(united, e, material);
+  for (std::size_t i = 0; i < errors_mm.size(); ++i) {
+    // The members' own levels at this error (or their full resolution where they have none):
+    // a cluster level with as many triangles would save nothing over drawing them.
+    std::size_t members_triangles = 0;
+    for (const ChunkMesh* m : members) {
+      members_triangles += i < m->lods.size() ? m->lods[i].triangleCount() : m->triangleCount();
+    }
+    MeshLod lod = simplifyChunk(united, errors_mm[i], material, members_triangles);
     if (lod.attempts > kLodAttempts) {
       if (levels.empty()) return std::nullopt;
       continue;

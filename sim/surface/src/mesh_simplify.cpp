@@ -128,7 +128,8 @@ MeshLod simplifyOnce(const ChunkMesh& mesh, double error_mm, const MaterialKey& 
 
 }  // namespace
 
-MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material) {
+MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material,
+                      std::size_t useful_below) {
   MeshLod lod;
   lod.target_error_mm = error_mm;
   if (mesh.empty()) return lod;
@@ -139,13 +140,14 @@ MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey&
   for (int attempt = 1; attempt <= kLodAttempts; ++attempt, meshopt_error *= 0.5) {
     MeshLod candidate = simplifyOnce(mesh, meshopt_error, material);
     removeFins(candidate, mesh);
+    if (candidate.triangleCount() >= useful_below) break;
     if (lodWithin(mesh, candidate.indices, error_mm)) {
       candidate.target_error_mm = error_mm;
       candidate.attempts = attempt;
       return candidate;
     }
   }
-  // None held: the full-resolution triangles (exact).
+  // None held (or the rest would be of no use): the full-resolution triangles (exact).
   lod.indices = mesh.indices;
   lod.groups = mesh.groups;
   lod.attempts = kLodAttempts + 1;

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <set>
 #include <tuple>
 
@@ -209,6 +210,43 @@ TEST_F(ClusterLod, NeedFarFewerTrianglesThanTheChunkLevels) {
   std::printf("triangles: full %zu, chunk levels %zu, clusters %zu\n", full, chunk_level, cluster);
   // Flat faces keep only their chunk seams at the chunk level; a cluster keeps only its block's.
   EXPECT_LT(static_cast<double>(cluster), 0.5 * static_cast<double>(chunk_level));
+}
+
+// buildCluster on one block's members as the mesher made them; then on copies whose own levels
+// have exactly as many triangles as that cluster, and one fewer: a cluster that saves nothing over
+// its members' levels is not made.
+TEST_F(ClusterLod, NoClusterWhereItSavesNothingOverTheMembersLevels) {
+  const auto snap = mesher_->snapshot();
+  const MaterialKey material = materialKeyOf(f_->model);
+  const std::vector<double> errors{kError};
+  const ClusterMesh& block = *snap->clusters.front();
+  std::map<Key, const ChunkMesh*> chunks;
+  for (const auto& c : snap->chunks) chunks[keyOf(c->chunk)] = c.get();
+  std::vector<ChunkMesh> copies;
+  for (const glm::ivec3& k : block.members) copies.push_back(*chunks.at(keyOf(k)));
+  const auto build = [&] {
+    std::vector<const ChunkMesh*> members;
+    for (const ChunkMesh& m : copies) members.push_back(&m);
+    return buildCluster(members, block.cluster, errors, material);
+  };
+  const std::optional<ClusterMesh> made = build();
+  ASSERT_TRUE(made.has_value());
+  const std::size_t triangles = made->mesh.triangleCount();
+  EXPECT_EQ(triangles, block.mesh.triangleCount());
+  // Levels for the members with `total` triangles in all: their full triangles, member by
+  // member, until that many are given.
+  const auto membersLevelsOf = [&](std::size_t total) {
+    for (ChunkMesh& m : copies) {
+      const std::size_t n = std::min(total, m.triangleCount());
+      m.lods.assign(1, MeshLod{});
+      m.lods[0].indices.assign(m.indices.begin(), m.indices.begin() + static_cast<long>(3 * n));
+      total -= n;
+    }
+  };
+  membersLevelsOf(triangles + 1);
+  EXPECT_TRUE(build().has_value());
+  membersLevelsOf(triangles);
+  EXPECT_FALSE(build().has_value());
 }
 
 TEST(ClusterLodUpdate, RebuildsOnlyTheClustersOfChangedChunks) {

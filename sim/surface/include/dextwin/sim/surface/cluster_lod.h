@@ -41,9 +41,12 @@ struct ClusterMesh {
 
 // The cluster of `members` (the non-empty chunks of one block) with a level within each of
 // errors_mm (ascending) of their union, checked both ways (lodWithin) with the same halving
-// retries as simplifyChunk. nullopt where the finest level did not hold (drawing it would save
-// nothing over the members' own levels) or where there is no member; a coarser level that did
-// not hold is left out.
+// retries as simplifyChunk. A level holds only with fewer triangles than the members' own
+// levels at its error (members[k]->lods[i], made for the same errors; their full resolution
+// where they have no such level): one with as many would save nothing over drawing them, and
+// the halving, which only adds triangles, stops there.
+// nullopt where the finest level did not hold (drawing it would save nothing over the members'
+// own levels) or where there is no member; a coarser level that did not hold is left out.
 std::optional<ClusterMesh> buildCluster(std::span<const ChunkMesh* const> members,
                                         const glm::ivec3& cluster,
                                         std::span<const double> errors_mm,

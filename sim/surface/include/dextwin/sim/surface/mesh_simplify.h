@@ -10,8 +10,10 @@
 
 #include "dextwin/sim/surface/chunk_mesh.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 
 namespace dextwin::sim {
 
@@ -20,7 +22,11 @@ using MaterialKey = std::function<std::uint64_t(std::uint32_t tag)>;
 
 // The level of `mesh` within `error_mm` of it, checked both ways on sample points (lodWithin):
 // simplified with meshoptimizer's error at error_mm, then half of it, ... up to kLodAttempts
-// times; a chunk none of them fits keeps its full-resolution triangles.
-MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material);
+// times; a chunk none of them fits keeps its full-resolution triangles. A simplification of
+// `useful_below` triangles or more is of no use (a cluster no smaller than its members' own
+// levels, cluster_lod.h): the halving, which only adds triangles, stops there unchecked, and the
+// result is the same as where no attempt held.
+MeshLod simplifyChunk(const ChunkMesh& mesh, double error_mm, const MaterialKey& material,
+                      std::size_t useful_below = std::numeric_limits<std::size_t>::max());
 
 }  // namespace dextwin::sim
