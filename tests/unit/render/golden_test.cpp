@@ -4,7 +4,7 @@
 // sessions that made them (Mesa 22.3 llvmpipe, AVX-512 Xeon); the margin is for llvmpipe's
 // rounding on another CPU. Measured on the pocket's metal view under interior.exr: its key light
 // (the environment's brightest area) 20 % brighter gives 44.5 dB and 2835 pixels (4.9 %) over 4
-// levels, halving the shininess 37.2 dB and 3931 pixels (6.8 %) — both fail
+// levels, halving the shininess 37.2 dB and 3929 pixels (6.8 %) — both fail
 // (Golden.ASmallChangeOfLightOrMaterialFailsTheTolerance).
 //
 // DEXTWIN_UPDATE_GOLDEN=1 rewrites the PNGs from this build (look at them before committing).

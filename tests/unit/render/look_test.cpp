@@ -85,7 +85,7 @@ TEST_F(Look, MetalAndPbrDifferVisiblyUnderOneEnvironment) {
   const double mean = sum / (3.0 * static_cast<double>(pixels));
   std::printf("metal vs pbr: mean |difference| %.2f of 255 over %zu part pixels\n", mean, pixels);
   EXPECT_GT(pixels, 5000u);
-  // Measured 33.4 (before this issue both reflected the same studio and differed by 1.8).
+  // Measured 26.4 (before this issue both reflected the same studio and differed by 1.8).
   EXPECT_GT(mean, 15.0) << "the metal and PBR looks are nearly the same";
 }
 
@@ -93,7 +93,7 @@ TEST_F(Look, MetalAndPbrDifferVisiblyUnderOneEnvironment) {
 // 1 the feed marks are far finer than a pixel and live only in the lobe, at 16 they are drawn.
 // The mean linear value of the face's centre region (the whole frame at 16, the matching
 // centre at lower zooms) must stay near the resolved one's. Measured (h 0.25, exaggeration 4):
-// PBR 0.315 0.315 0.312 0.305 0.285, metal 0.390 0.390 0.389 0.387 0.381 — the filtered lobe is
+// PBR 0.312 0.312 0.310 0.302 0.282, metal 0.390 0.390 0.389 0.387 0.381 — the filtered lobe is
 // up to 10.6 % (PBR) and 2.3 % (metal) brighter than the grooves it stands for. Adding the
 // variance twice over (alpha^2 += 4 s2, as before this issue) gave 15.3 % and 3.2 %, and fails.
 TEST_F(Look, FilteredGroovesTendToTheResolvedLookAsTheCameraClosesIn) {
