@@ -19,5 +19,6 @@ void main() {
   s.patch_tangent = v_patch_tangent;
   // Width of this pixel on the surface, mm: what finer detail has to be filtered against.
   s.footprint_mm = max(length(dFdx(v_position_mm)), length(dFdy(v_position_mm)));
+  s.occlusion = 1.0;  // ambient occlusion needs the neighbours: the deferred pass's
   o_color = shadeSurface(s);
 }

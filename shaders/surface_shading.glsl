@@ -50,7 +50,15 @@ struct SurfaceSample {
   vec2 patch_uv_mm;    // planar height patches only
   vec3 patch_tangent;  // planar height patches only, need not be unit (else 0)
   float footprint_mm;  // the pixel's width on the surface: what finer detail is filtered against
+  float occlusion;     // of the ambient light, 0..1 (1: open; ambient_occlusion.glsl)
 };
+
+// The part of a lobe's environment light that an ambient occlusion leaves (Lagarde & de
+// Rousiers 2014, "Moving Frostbite to PBR", listing 26): near the normal the specular lobe sees
+// what the diffuse would; at grazing views and for smooth lobes less of it is blocked.
+float specularOcclusion(float n_dot_v, float occlusion, float alpha) {
+  return clamp(pow(n_dot_v + occlusion, exp2(-16.0 * alpha - 1.0)) - 1.0 + occlusion, 0.0, 1.0);
+}
 
 // Frame.
 uniform vec3 u_target_mm;    // the camera target, world
@@ -134,6 +142,7 @@ vec4 shadeSurface(SurfaceSample s) {
   vec3 n = normalize(s.normal);
   vec3 v = normalize(u_eye_rel_mm - s.position_mm);
   float footprint_mm = s.footprint_mm;
+  float occlusion = clamp(s.occlusion, 0.0, 1.0);
   // Of the sub-pixel normal variation, folded into roughness: slope variance along `tangent` (x)
   // and across it (y); tangent 0 where nothing knows a direction.
   vec2 slope_variance = vec2(0.0);
@@ -230,7 +239,8 @@ vec4 shadeSurface(SurfaceSample s) {
     vec3 dominant = normalize(mix(n_bent, reflect(-v, n_bent),
                                   smooth_eff * (sqrt(smooth_eff) + alpha_eff)));
     vec2 dfg = environmentDfg(n_dot_v, rough_eff);
-    color += environmentRadiance(dominant, rough_eff) * (u_f0 * dfg.x + dfg.y);
+    color += environmentRadiance(dominant, rough_eff) * (u_f0 * dfg.x + dfg.y) *
+             specularOcclusion(n_dot_v, occlusion, alpha_eff);
 #else
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
@@ -241,7 +251,8 @@ vec4 shadeSurface(SurfaceSample s) {
                   schlick(u_f0, dot(v, h));
       color += spec * u_light_color[i] * n_dot_l;
     }
-    color += skyRadiance(reflect(-v, n)) * schlick(u_f0, n_dot_v);
+    color += skyRadiance(reflect(-v, n)) * schlick(u_f0, n_dot_v) *
+             specularOcclusion(n_dot_v, occlusion, rough * rough);
 #endif
   }
 #else  // VIEW_METAL
@@ -257,7 +268,7 @@ vec4 shadeSurface(SurfaceSample s) {
 #else
     vec3 ambient = vec3(1.0);
 #endif
-    color = u_base_color * u_ambient * ambient;
+    color = u_base_color * u_ambient * ambient * occlusion;
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
       float n_dot_l = dot(n, l);
@@ -267,9 +278,10 @@ vec4 shadeSurface(SurfaceSample s) {
                (u_base_color * u_diffuse * n_dot_l +
                 schlick(u_f0, dot(v, h)) * (u_specular * s_norm * pow(max(dot(n, h), 0.0), s)));
     }
-    float rough = sqrt(sqrt(alpha2FromShininess(s)));
-    color += u_reflection * reflectionRadiance(reflect(-v, n), rough) *
-             schlick(u_f0, max(dot(n, v), 0.0));
+    float alpha = sqrt(alpha2FromShininess(s));
+    float n_dot_v = max(dot(n, v), 0.0);
+    color += u_reflection * reflectionRadiance(reflect(-v, n), sqrt(alpha)) *
+             schlick(u_f0, n_dot_v) * specularOcclusion(n_dot_v, occlusion, alpha);
   }
 #endif
   return vec4(displayColor(color, u_exposure), 1.0);

@@ -184,6 +184,12 @@ void FramePasses::setFrameUniforms(GLuint p, const FeatureSet& features) {
     glProgramUniform3fv(p, u("u_light_dir"), light_count_, glm::value_ptr(light_dirs_[0]));
     glProgramUniform3fv(p, u("u_light_color"), light_count_, glm::value_ptr(light_colors_[0]));
   }
+  // Ambient occlusion (the deferred pass): a mm's pixels at unit depth, and the view axis.
+  glProgramUniform1f(
+      p, u("u_ao_pixels_per_mm"),
+      static_cast<float>(camera_.height_px / (2.0 * std::tan(0.5 * camera_.vertical_fov_rad))));
+  glProgramUniform3fv(p, u("u_ao_view_axis"), 1,
+                      glm::value_ptr(glm::vec3(camera_.viewDirection())));
   glProgramUniform2fv(p, u("u_height_range_um"), 1, glm::value_ptr(settings_.height_range_um));
   glProgramUniform2fv(p, u("u_ra_range_um"), 1, glm::value_ptr(settings_.ra_range_um));
   if (look_.environment && features.count("ENVIRONMENT")) look_.environment->bind(p);
@@ -239,12 +245,56 @@ Result<GLuint> FramePasses::useVariant(const ProgramSpec& spec, const FeatureSet
   return *program;
 }
 
-Status FramePasses::drawForward(const OffscreenTarget& target) {
+float FramePasses::frameParameter(const ProgramSpec& spec, const std::string& name) const {
+  const auto it = settings_.uniform_values.find(name);
+  if (it != settings_.uniform_values.end() && !it->second.empty()) return it->second[0];
+  Result<std::vector<ShaderParameter>> declared = shaders_.declaredParameters(spec);
+  if (declared) {
+    for (const ShaderParameter& d : *declared)
+      if (paramName(d.name) == name && !d.default_value.empty()) return d.default_value[0];
+  }
+  return 0.0f;
+}
+
+Status FramePasses::drawBackdrop(VertexArray& empty_vertex_array, int width_px, int height_px) {
+  const ProgramSpec& spec = FrameRenderer::backdropProgram();
+  const int background = static_cast<int>(std::lround(frameParameter(spec, "background")));
+  const float shadow = frameParameter(spec, "contact_shadow");
+  // The clear is the plain background: the pass only runs for more.
+  if (background == 0 && (shadow <= 0.0f || plan_.part_bounds_mm.empty())) return {};
+  FeatureSet features;
+  if (background == 1 && look_.environment) features.insert("ENVIRONMENT");
+  auto program = shaders_.program(spec, features);
+  if (!program) return program.error();
+  const GLuint p = *program;
+  glUseProgram(p);
+  findNamedUniforms(spec, p);
+  setFrameUniforms(p, features);
+  const auto u = [&](const char* name) { return uniforms_.location(p, name); };
+  glProgramUniform3fv(p, u("u_background_srgb"), 1, glm::value_ptr(settings_.background_srgb));
+  glProgramUniformMatrix4fv(p, u("u_target_from_clip"), 1, GL_FALSE,
+                            glm::value_ptr(toFloat(glm::inverse(clip_from_target_))));
+  glProgramUniform3fv(p, u("u_part_lo_mm"), 1, glm::value_ptr(glm::vec3(plan_.part_bounds_mm.lo)));
+  glProgramUniform3fv(p, u("u_part_hi_mm"), 1, glm::value_ptr(glm::vec3(plan_.part_bounds_mm.hi)));
+  glProgramUniform2f(p, u("u_viewport_px"), static_cast<float>(width_px),
+                     static_cast<float>(height_px));
+  if (!empty_vertex_array) empty_vertex_array = VertexArray::create();
+  glBindVertexArray(empty_vertex_array.get());
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  ++stats_.draw_calls;
+  return {};
+}
+
+Status FramePasses::drawForward(const OffscreenTarget& target, VertexArray& empty_vertex_array) {
   target.bindForDrawing();
   const glm::vec3& bg = settings_.background_srgb;
   glClearColor(bg.r, bg.g, bg.b, 1.0f);
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (Status s = drawBackdrop(empty_vertex_array, target.width(), target.height()); !s)
+    return s.error();
   depthTestSurfaces();
   for (const VariantGroup& variant : plan_.variants) {
     auto program = useVariant(FrameRenderer::surfaceProgram(), variant.features);
@@ -283,6 +333,12 @@ Status FramePasses::drawSurfaceBuffers(GBuffer& gbuffer) {
   glClearStencil(0);
   glStencilMask(0xFF);
   glClear(GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  // Ambient occlusion reads the neighbours' positions: where no surface is, a footprint of 0.
+  if (frameParameter(FrameRenderer::deferredProgram(), "ao_radius_mm") > 0.0f &&
+      frameParameter(FrameRenderer::deferredProgram(), "ao_strength") > 0.0f) {
+    constexpr std::array<GLfloat, 4> none{0.0f, 0.0f, 0.0f, 0.0f};
+    glClearBufferfv(GL_COLOR, 0, none.data());
+  }
   depthTestSurfaces();
   glEnable(GL_STENCIL_TEST);
   glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
@@ -322,6 +378,9 @@ Status FramePasses::shadeSurfaceBuffers(GBuffer& gbuffer, VertexArray& empty_ver
   glDisable(GL_CULL_FACE);
   glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
   glStencilMask(0);
+  glStencilFunc(GL_EQUAL, 0, 0xFF);  // the backdrop where no surface is
+  if (Status s = drawBackdrop(empty_vertex_array, gbuffer.width(), gbuffer.height()); !s)
+    return s.error();
   glEnable(GL_SCISSOR_TEST);
   gbuffer.bindTextures();
   if (!empty_vertex_array) empty_vertex_array = VertexArray::create();

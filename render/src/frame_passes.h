@@ -58,15 +58,17 @@ class FramePasses {
               const ChunkBuffers& buffers, const SceneLook& look, const Camera& camera,
               const FrameSettings& settings, FrameStats& stats);
 
-  // Forward: clears `target` and draws, per variant, its materials' groups of every visible
-  // chunk, each triangle shaded as it is drawn.
-  Status drawForward(const OffscreenTarget& target);
+  // Forward: clears `target`, draws the backdrop and then, per variant, its materials' groups
+  // of every visible chunk, each triangle shaded as it is drawn. `empty_vertex_array` is made on
+  // first use.
+  Status drawForward(const OffscreenTarget& target, VertexArray& empty_vertex_array);
   // Deferred, pass 1: every visible group once with the cheap surface-buffers program into
   // `gbuffer`, the material's stencil slot where a fragment wins the depth test.
   Status drawSurfaceBuffers(GBuffer& gbuffer);
-  // Deferred, pass 2: into the target's resolved colour, per variant and material, a full-screen
-  // triangle scissored to the material's screen rectangle where the stencil holds its slot, so
-  // each covered pixel runs the look once. `empty_vertex_array` is made on first use.
+  // Deferred, pass 2: into the target's resolved colour, the backdrop where the stencil is 0,
+  // then per variant and material, a full-screen triangle scissored to the material's screen
+  // rectangle where the stencil holds its slot, so each covered pixel runs the look once.
+  // `empty_vertex_array` is made on first use.
   Status shadeSurfaceBuffers(GBuffer& gbuffer, VertexArray& empty_vertex_array,
                              const OffscreenTarget& target);
   // The normal lines (geometry shader) over the shaded frame, depth-tested against its surfaces.
@@ -77,6 +79,12 @@ class FramePasses {
 
  private:
   const ChunkGeometry::Level& levelOf(std::size_t i) const;
+  // The frame's value of the parameter `name` (without "u_") of `spec`: FrameSettings'
+  // uniform_values, else the shader's default, else 0.
+  float frameParameter(const ProgramSpec& spec, const std::string& name) const;
+  // The backdrop (FrameRenderer::backdropProgram) over a viewport of the size given, as far as
+  // the current stencil state lets it; nothing where the frame's clear already is it.
+  Status drawBackdrop(VertexArray& empty_vertex_array, int width_px, int height_px);
   // Binds a variant of `spec` with the frame's uniforms, and counts it.
   Result<GLuint> useVariant(const ProgramSpec& spec, const FeatureSet& features);
   // The program's annotated uniforms without a field, material and frame ones, into

@@ -176,6 +176,7 @@ Result<FramePlan> planFrame(std::span<const ChunkGeometry* const> chunks,
   FramePlan plan;
   FrameStats& stats = plan.stats;
   stats.chunks = chunks.size();
+  for (const ChunkGeometry* c : chunks) plan.part_bounds_mm.extend(c->bounds_mm);
   Visibility v = findVisible(chunks, clusters, camera, settings.max_error_px, stats);
   const LodChoice lods = chooseLods(v.candidates, settings.max_error_px, settings.triangle_budget);
   plan.visible = std::move(v.visible);

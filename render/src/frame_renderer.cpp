@@ -63,6 +63,11 @@ const ProgramSpec& FrameRenderer::deferredProgram() {
   return spec;
 }
 
+const ProgramSpec& FrameRenderer::backdropProgram() {
+  static const ProgramSpec spec{"backdrop", "fullscreen.vert", "backdrop.frag", ""};
+  return spec;
+}
+
 const ProgramSpec& FrameRenderer::normalsProgram() {
   static const ProgramSpec spec{"normals", "normals_debug.vert", "normals_debug.frag",
                                 "normals_debug.geom"};
@@ -87,8 +92,9 @@ void FrameRenderer::shadersReloaded() {
 }
 
 std::span<const ProgramSpec> FrameRenderer::programs() {
-  static const std::array<ProgramSpec, 4> all{surfaceProgram(), deferredProgram(),
-                                              surfaceBuffersProgram(), normalsProgram()};
+  static const std::array<ProgramSpec, 5> all{surfaceProgram(), deferredProgram(),
+                                              surfaceBuffersProgram(), normalsProgram(),
+                                              backdropProgram()};
   return all;
 }
 
@@ -124,7 +130,7 @@ Result<FrameStats> FrameRenderer::render(const sim::MeshSnapshot& snapshot, cons
     if (Status s = passes.shadeSurfaceBuffers(**gbuffer, impl_->empty_vertex_array, target); !s)
       return s.error();
   } else {
-    if (Status s = passes.drawForward(target); !s) return s.error();
+    if (Status s = passes.drawForward(target, impl_->empty_vertex_array); !s) return s.error();
   }
   if (settings.show_normals) {
     if (Status s = passes.drawNormals(); !s) return s.error();

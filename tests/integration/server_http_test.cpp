@@ -469,6 +469,8 @@ TEST_F(ServerHttp, AShaderUniformAddedOnDiskIsListedSetAndDrawn) {
     EXPECT_TRUE(frame) << frame.error().message;
     return frame ? frame->rgba8 : std::vector<std::uint8_t>{};
   };
+  // The background plain (no contact shadow), so that the stock is what differs from it.
+  ASSERT_EQ(request("PUT", params, R"({"frame": {"contact_shadow": 0}})").status, 200);
   const std::vector<std::uint8_t> before = decoded(request("GET", snapshot));
   ASSERT_EQ(before.size(), 160u * 90u * 4u);
 

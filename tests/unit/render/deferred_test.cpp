@@ -1,6 +1,7 @@
 // The deferred path (FrameRenderer with ShadingPath::Deferred, gbuffer.h) against the forward
 // one: every view of every standard scene, drawn both ways on a 1-sample target, must give the
-// same frame within rounding; and when each path is taken (ShadingPath::Auto) or refused.
+// same frame within rounding (with ambient occlusion, which only the deferred path has, off);
+// and when each path is taken (ShadingPath::Auto) or refused.
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/scene_resources.h"
 #include "gl_test.h"
@@ -32,6 +33,9 @@ class DeferredShading : public test::GlTest {
         OffscreenTarget::create({camera.width_px, camera.height_px, samples, ColorFormat::Rgba8});
     EXPECT_TRUE(target.ok()) << target.error().message;
     if (!target.ok()) return d;
+    // Ambient occlusion needs the neighbours' surfaces, which only the deferred path has
+    // (occlusion_test.cpp): off, so that both paths draw the same look.
+    settings.uniform_values.try_emplace("ao_radius_mm", std::vector<float>{0.0f});
     resources.applyLegends(settings);
     auto stats = renderer().render(*scene.snapshot, resources.look(), camera, settings, *target,
                                    resources.patchCoordinates());

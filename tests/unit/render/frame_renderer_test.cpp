@@ -635,11 +635,13 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
             (std::vector<std::string>{"ambient", "base_color", "diffuse", "f0", "noise_amplitude",
                                       "noise_octaves", "noise_wavelength_mm", "reflection",
                                       "roughness", "shininess", "specular", "tag_color"}));
-  EXPECT_EQ(frame, (std::vector<std::string>{"env_rotation_deg", "env_strength", "exposure",
-                                             "height_range_um", "normal_length_mm", "ra_range_um",
-                                             "tone_curve"}));
+  EXPECT_EQ(frame, (std::vector<std::string>{"ao_radius_mm", "ao_strength", "background",
+                                             "contact_shadow", "env_rotation_deg", "env_strength",
+                                             "exposure", "height_range_um", "normal_length_mm",
+                                             "ra_range_um", "tone_curve"}));
   EXPECT_EQ(frame_by_name,
-            (std::vector<std::string>{"env_rotation_deg", "env_strength", "tone_curve"}));
+            (std::vector<std::string>{"ao_radius_mm", "ao_strength", "background", "contact_shadow",
+                                      "env_rotation_deg", "env_strength", "tone_curve"}));
   struct Expected {
     ParameterScope scope;
     const char* name;
@@ -704,6 +706,27 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
        1,
        "Tone curve: 0 Khronos PBR Neutral, 1 ACES fit",
        {0}},
+      {F,
+       "ao_radius_mm",
+       ParameterType::Float,
+       0,
+       100,
+       "Ambient occlusion radius, mm (0: none; live frames only)",
+       {5}},
+      {F,
+       "background",
+       ParameterType::Int,
+       0,
+       2,
+       "Background: 0 plain colour, 1 the environment (blurred), 2 studio sweep",
+       {0}},
+      {F,
+       "contact_shadow",
+       ParameterType::Float,
+       0,
+       1,
+       "Contact shadow under the part (0: none)",
+       {0.5}},
   };
   for (const Expected& e : expected) {
     const ParamInfo* p = schema->find(e.scope, e.name);
@@ -727,6 +750,7 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
       {&FrameRenderer::surfaceProgram(), {"VIEW_ROUGHNESS"}},
       {&FrameRenderer::deferredProgram(), {"VIEW_METAL"}},
       {&FrameRenderer::normalsProgram(), {}},
+      {&FrameRenderer::backdropProgram(), {"ENVIRONMENT"}},
   };
   for (const auto& [spec, features] : variants) {
     Result<std::vector<ShaderParameter>> active = shaders.parameters(*spec, features);

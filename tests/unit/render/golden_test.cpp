@@ -24,6 +24,7 @@
 #include <iterator>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace dextwin::render {
@@ -55,14 +56,16 @@ std::vector<std::uint8_t> readFile(const std::string& path) {
 class Golden : public test::GlTest {
  protected:
   // Draws `mode` of `scene` with `look` at the golden size.
+  // `settings` gives the frame's parameters, `samples` the target's (4: MSAA, shaded forward;
+  // 1: the live frames' deferred path, with ambient occlusion).
   Frame draw(const dextwin::test::RenderScene& scene, const SceneResources& resources,
-             const SceneLook& look, ViewMode mode, const Camera& camera) {
+             const SceneLook& look, ViewMode mode, const Camera& camera,
+             FrameSettings settings = {}, int samples = 4) {
     FrameRenderer renderer(library());
     Frame frame{kWidth, kHeight, PixelType::Rgba8, {}, {}};
-    auto target = OffscreenTarget::create({kWidth, kHeight, 4, ColorFormat::Rgba8});
+    auto target = OffscreenTarget::create({kWidth, kHeight, samples, ColorFormat::Rgba8});
     EXPECT_TRUE(target.ok()) << target.error().message;
     if (!target.ok()) return frame;
-    FrameSettings settings;
     settings.mode = mode;
     resources.applyLegends(settings);
     auto stats = renderer.render(*scene.snapshot, look, camera, settings, *target,
@@ -101,9 +104,10 @@ class Golden : public test::GlTest {
 
   // Draws `mode` of `scene` and compares it with tests/golden/<name>.png.
   void check(const dextwin::test::RenderScene& scene, SceneResources& resources, ViewMode mode,
-             const Camera& camera, const std::string& name) {
+             const Camera& camera, const std::string& name, const FrameSettings& settings = {},
+             int samples = 4) {
     SCOPED_TRACE(name);
-    const Frame frame = draw(scene, resources, resources.look(), mode, camera);
+    const Frame frame = draw(scene, resources, resources.look(), mode, camera, settings, samples);
     ASSERT_EQ(frame.rgba8.size(), static_cast<std::size_t>(kWidth) * kHeight * 4);
     EncodeOptions png;
     png.format = ImageFormat::Png8;
@@ -181,6 +185,25 @@ TEST_F(Golden, TurningCloseUp) {
   const Camera camera = zoomed(frameBox(scene.bounds, ViewPreset::Front, kWidth, kHeight), 16.0);
   for (ViewMode mode : {ViewMode::Metal, ViewMode::Height, ViewMode::Normals})
     check(scene, *resources, mode, camera, "turning-closeup-" + std::string(viewModeName(mode)));
+}
+
+// The live frames' path (1 sample, deferred): ambient occlusion in the pocket's corners, and the
+// other backdrops — the studio sweep behind the pocket, the blurred environment behind the turned
+// part — each with the default contact shadow.
+TEST_F(Golden, DeferredWithOcclusionAndBackdrops) {
+  for (const auto& [scene_name, mode, background] :
+       {std::tuple{"pocket", ViewMode::Pbr, 2.0f}, std::tuple{"turning", ViewMode::Metal, 1.0f}}) {
+    const dextwin::test::RenderScene scene = dextwin::test::loadRenderScene(scene_name, 0.5, {0.5});
+    auto resources =
+        SceneResources::create(scene.scene, scene.run->model, scene.patches, goldenOptions());
+    ASSERT_TRUE(resources.ok()) << resources.error().message;
+    FrameSettings settings;
+    settings.uniform_values["background"] = {background};
+    check(scene, *resources, mode, frameBox(scene.bounds, ViewPreset::Iso, kWidth, kHeight),
+          std::string(scene_name) + "-" + std::string(viewModeName(mode)) + "-deferred-" +
+              (background == 2.0f ? "studio" : "environment"),
+          settings, 1);
+  }
 }
 
 // The tolerance is one a real regression exceeds: the pocket's metal view with its key light 20 %

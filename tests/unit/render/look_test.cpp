@@ -46,6 +46,7 @@ class Look : public test::GlTest {
     if (!target.ok()) return {};
     FrameSettings settings;
     settings.mode = mode;
+    settings.uniform_values["contact_shadow"] = {0.0f};  // the background is then one colour
     resources.applyLegends(settings);
     auto stats = renderer.render(*scene.snapshot, resources.look(), camera, settings, *target,
                                  resources.patchCoordinates());

@@ -99,8 +99,8 @@ TEST(MaterialSettings, ListsEveryMaterialAndTheFrameWithTheShadersRangesAndLabel
   EXPECT_EQ(paramOf(stock, "noise_octaves").at("value").as_int64(), 2);
   const boost::json::object& frame = list.at("frame").as_object();
   // exposure, the legends, the normals' length, the environment's rotation and strength, the
-  // tone curve
-  EXPECT_EQ(frame.at("params").as_array().size(), 7u);
+  // tone curve, ambient occlusion's radius and strength, the background and its contact shadow
+  EXPECT_EQ(frame.at("params").as_array().size(), 11u);
   EXPECT_EQ(paramOf(frame, "exposure").at("value").as_double(), 1.0);
   EXPECT_EQ(paramOf(frame, "tone_curve").at("type").as_string(), "int");
   EXPECT_EQ(paramOf(frame, "height_range_um").at("type").as_string(), "vec2");

@@ -88,6 +88,9 @@ struct FramePlan {
   // A material in view samples a planar height patch: the surface buffers carry patch
   // coordinates.
   bool planar_patch_in_view = false;
+  // The whole part's bounds (every chunk's, in view or not): where the backdrop's ground and the
+  // part's contact shadow lie, so they do not move as the view crops the part.
+  sim::Aabb part_bounds_mm;
   // Its fields chunks, chunks_culled, chunks_drawn, clusters_drawn, chunks_in_clusters,
   // triangles_full, max_lod_error_px, budget_limited and deferred; the rest is the passes'.
   FrameStats stats;

@@ -89,7 +89,7 @@ class FrameRenderer {
   // (FrameSettings::uniform_values) do, and a uniform without a value gets its shader default
   // on every draw. Reads the shader files, no GL (ShaderLibrary::declaredParameters).
   static Result<ParameterSchema> parameterSchema(ShaderLibrary& shaders);
-  // The programs it draws with: surface, deferred shading, surface buffers, normals.
+  // The programs it draws with: surface, deferred shading, surface buffers, normals, backdrop.
   static std::span<const ProgramSpec> programs();
 
   static const ProgramSpec& surfaceProgram();
@@ -97,6 +97,8 @@ class FrameRenderer {
   // The deferred path's two passes (surface buffers, then shading).
   static const ProgramSpec& surfaceBuffersProgram();
   static const ProgramSpec& deferredProgram();
+  // What lies behind the part: the background and its contact shadow (shaders/backdrop.frag).
+  static const ProgramSpec& backdropProgram();
 
  private:
   struct Impl;  // frame_renderer.cpp: the chunks' buffers, surface buffers, uniform locations
