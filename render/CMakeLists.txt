@@ -30,6 +30,7 @@ add_library(dextwin_render STATIC
   src/environment.cpp
   src/environment_source.cpp
   src/environment_lights.cpp
+  src/environment_sources.cpp
   src/camera.cpp
   src/material.cpp
   src/parameter_schema.cpp

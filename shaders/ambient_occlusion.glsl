@@ -20,8 +20,8 @@ uniform float u_ao_strength = 1.0;   // @range(0, 4) @label("Ambient occlusion s
 uniform float u_ao_pixels_per_mm = 600.0;
 uniform vec3 u_ao_view_axis = vec3(0.0, 1.0, 0.0);
 
-const int kAoSamples = 12;
-const float kAoTurns = 7.0;        // coprime with the sample count, so the spiral does not repeat
+const int kAoSamples = 8;
+const float kAoTurns = 5.0;        // coprime with the sample count, so the spiral does not repeat
 const float kAoMaxRadiusPx = 80.0;  // wider discs read far apart pixels for little gain
 
 // The ambient light a pixel's surface point p (mm, relative to the target, as the buffer holds

@@ -29,6 +29,7 @@ uniform vec3 u_eye_rel_mm;        // the eye, relative to the target
 uniform vec3 u_target_mm;         // world
 uniform vec3 u_part_lo_mm;        // the part's bounds, world
 uniform vec3 u_part_hi_mm;
+uniform float u_shadow_soft_mm = 1.0;  // how far the shadow fades out beyond the bounds
 uniform vec2 u_viewport_px;
 uniform float u_exposure = 1.0;
 
@@ -50,9 +51,8 @@ float groundShadow(vec3 d) {
   vec2 half_size = 0.5 * (u_part_hi_mm.xy - u_part_lo_mm.xy);
   vec2 q = abs(g - 0.5 * (u_part_hi_mm.xy + u_part_lo_mm.xy)) - half_size;
   float outside_mm = length(max(q, 0.0)) + min(max(q.x, q.y), 0.0);
-  // Softer for a taller part, as a sky's light would leave it.
-  float soft_mm = 0.15 * length(half_size) + 0.5 * (u_part_hi_mm.z - u_part_lo_mm.z) + 0.5;
-  return u_contact_shadow * (1.0 - smoothstep(-0.25 * soft_mm, soft_mm, outside_mm));
+  return u_contact_shadow *
+         (1.0 - smoothstep(-0.25 * u_shadow_soft_mm, u_shadow_soft_mm, outside_mm));
 }
 
 void main() {

@@ -8,10 +8,10 @@
 #include "surface_shading.glsl"
 
 layout(binding = UNIT_GBUFFER_POSITION) uniform sampler2D u_gbuffer_position;
-
-#include "ambient_occlusion.glsl"
 layout(binding = UNIT_GBUFFER_NORMAL) uniform sampler2D u_gbuffer_normal;
 layout(binding = UNIT_GBUFFER_PATCH) uniform sampler2D u_gbuffer_patch;
+
+#include "ambient_occlusion.glsl"
 
 out vec4 o_color;
 

@@ -68,6 +68,15 @@ const int kMaxLights = 4;
 uniform int u_light_count = 0;
 uniform vec3 u_light_dir[kMaxLights];    // towards the light, unit, world
 uniform vec3 u_light_color[kMaxLights];  // linear radiance
+#ifdef ENVIRONMENT
+// The environment's compact sources (a lamp, the sun), taken out of its map as disc lights:
+// direction (unit, world), irradiance at normal incidence, angular radius (rad).
+const int kMaxSources = 2;
+uniform int u_source_count = 0;
+uniform vec3 u_source_dir[kMaxSources];
+uniform vec3 u_source_color[kMaxSources];
+uniform float u_source_radius[kMaxSources];
+#endif
 
 // Material (material.h). Every annotated uniform without @frame is a material parameter: the
 // service lists and sets it per material (its name without "u_"); the renderer sets it from the
@@ -110,6 +119,7 @@ vec3 reflectionRadiance(vec3 r, float roughness) {
 #endif
 }
 
+
 // Anisotropic GGX (Burley 2012) in the orthonormal frame (t, b, n), alpha = (along t, along b);
 // with alpha.x == alpha.y it is the isotropic GGX of alpha^2 = alpha.x^2.
 float ggxD(vec3 h, vec3 t, vec3 b, vec3 n, vec2 alpha) {
@@ -136,6 +146,7 @@ vec3 schlick(vec3 f0, float v_dot_h) {
   float f = pow(1.0 - clamp(v_dot_h, 0.0, 1.0), 5.0);
   return f0 + (1.0 - f0) * f;
 }
+
 
 vec4 shadeSurface(SurfaceSample s) {
   vec3 world_mm = s.position_mm + u_target_mm;
@@ -241,6 +252,18 @@ vec4 shadeSurface(SurfaceSample s) {
     vec2 dfg = environmentDfg(n_dot_v, rough_eff);
     color += environmentRadiance(dominant, rough_eff) * (u_f0 * dfg.x + dfg.y) *
              specularOcclusion(n_dot_v, occlusion, alpha_eff);
+    // The sources through the same lobe, widened by each disc: its half-vectors spread over
+    // half its angular radius, which adds (radius / 2)^2 to alpha^2 in each direction.
+    for (int i = 0; i < u_source_count; ++i) {
+      vec3 l = u_source_dir[i];
+      float n_dot_l = dot(n, l);
+      if (n_dot_l <= 0.0) continue;
+      vec3 h = normalize(l + v);
+      float spread = 0.5 * u_source_radius[i];
+      vec2 a = sqrt(min(alpha * alpha + spread * spread, vec2(1.0)));
+      color += ggxD(h, t, b, n, a) * smithVisibility(v, l, t, b, n, a) *
+               schlick(u_f0, dot(v, h)) * u_source_color[i] * n_dot_l;
+    }
 #else
     for (int i = 0; i < u_light_count; ++i) {
       vec3 l = u_light_dir[i];
@@ -259,10 +282,10 @@ vec4 shadeSurface(SurfaceSample s) {
   {
     // The isotropic equivalent of the filtered lobe: alpha^2 plus the mean of the two variances
     // twice over.
-    float s = shininessFromAlpha2(alpha2FromShininess(u_shininess) + slope_variance.x +
-                                  slope_variance.y);
+    float shininess = shininessFromAlpha2(alpha2FromShininess(u_shininess) + slope_variance.x +
+                                          slope_variance.y);
     // Normalised so that a filtered (wider) highlight keeps its energy.
-    float s_norm = (s + 8.0) / (u_shininess + 8.0);
+    float s_norm = (shininess + 8.0) / (u_shininess + 8.0);
 #ifdef ENVIRONMENT
     vec3 ambient = environmentIrradiance(n);
 #else
@@ -276,9 +299,10 @@ vec4 shadeSurface(SurfaceSample s) {
       vec3 h = normalize(l + v);
       color += u_light_color[i] *
                (u_base_color * u_diffuse * n_dot_l +
-                schlick(u_f0, dot(v, h)) * (u_specular * s_norm * pow(max(dot(n, h), 0.0), s)));
+                schlick(u_f0, dot(v, h)) *
+                    (u_specular * s_norm * pow(max(dot(n, h), 0.0), shininess)));
     }
-    float alpha = sqrt(alpha2FromShininess(s));
+    float alpha = sqrt(alpha2FromShininess(shininess));
     float n_dot_v = max(dot(n, v), 0.0);
     color += u_reflection * reflectionRadiance(reflect(-v, n), sqrt(alpha)) *
              schlick(u_f0, n_dot_v) * specularOcclusion(n_dot_v, occlusion, alpha);

@@ -138,6 +138,11 @@ render::Result<ImageRun> renderImage(const ImageArgs& args, const sim::Scene& sc
   settings.uniform_values["env_rotation_deg"] = {args.environment_rotation_deg};
   settings.uniform_values["env_strength"] = {args.environment_strength};
   settings.uniform_values["tone_curve"] = {args.tone_curve == "aces" ? 1.0f : 0.0f};
+  settings.uniform_values["background"] = {args.background == "environment" ? 1.0f
+                                           : args.background == "studio"    ? 2.0f
+                                                                            : 0.0f};
+  settings.uniform_values["contact_shadow"] = {args.contact_shadow};
+  settings.uniform_values["ao_radius_mm"] = {args.ao_radius_mm};
   resources->applyLegends(settings);
   const render::Camera camera = render::zoomed(
       render::frameBox(snapshotBounds(snapshot), *preset, args.width_px, args.height_px),
@@ -213,6 +218,9 @@ boost::json::object imageReport(const ImageArgs& args, const ImageRun& run) {
   o["environment_strength"] = args.environment_strength;
   o["exposure"] = args.exposure;
   o["tone_curve"] = args.tone_curve;
+  o["background"] = args.background;
+  o["contact_shadow"] = args.contact_shadow;
+  o["ao_radius_mm"] = args.ao_radius_mm;
   boost::json::object camera;
   camera["eye_mm"] = {run.eye_mm[0], run.eye_mm[1], run.eye_mm[2]};
   camera["target_mm"] = {run.target_mm[0], run.target_mm[1], run.target_mm[2]};

@@ -37,6 +37,10 @@ struct ImageArgs {
   float environment_strength = 1.0f;
   float exposure = 1.0f;
   std::string tone_curve = "pbr-neutral";  // shaders/tonemap.glsl: pbr-neutral or aces
+  // shaders/backdrop.frag: plain, environment or studio behind the part, and its contact shadow.
+  std::string background = "plain";
+  float contact_shadow = 0.5f;
+  float ao_radius_mm = 5.0f;  // shaders/ambient_occlusion.glsl (deferred frames only)
 };
 
 struct ImageRun {

@@ -116,6 +116,16 @@ void addSimulateCommand(CLI::App& app, SimulateArgs& args, int& exit_code) {
                   "Tone curve of the metal and pbr looks: pbr-neutral (Khronos PBR Neutral) or "
                   "aces (Narkowicz's ACES fit)")
       ->check(CLI::IsMember({"pbr-neutral", "aces"}));
+  cmd->add_option("--background", args.image.background,
+                  "Behind the part in --image: plain (the background colour), environment (the "
+                  "environment, blurred) or studio (a neutral sweep)")
+      ->check(CLI::IsMember({"plain", "environment", "studio"}));
+  cmd->add_option("--contact-shadow", args.image.contact_shadow,
+                  "Darkness of the soft shadow on the ground under the part (0: none)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--ao-radius", args.image.ao_radius_mm,
+                  "Ambient occlusion radius, mm, of deferred frames (--samples 1; 0: none)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_flag("--show-normals", args.image.show_normals,
                 "Overlay each vertex normal as a line (geometry shader)");
   cmd->add_option("--chunk-cells", args.chunk_cells,

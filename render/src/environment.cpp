@@ -3,6 +3,7 @@
 #include "dextwin/render/shader_library.h"
 #include "dextwin/sim/core/format.h"
 #include "environment_lights.h"
+#include "environment_sources.h"
 #include "pixel_store.h"
 #include "shader_compile.h"
 
@@ -119,6 +120,10 @@ std::array<double, 9> shBasis(double x, double y, double z) {
           0.546274 * (x * x - y * y)};
 }
 
+// The clamped cosine's convolution over pi, per SH band (Ramamoorthi & Hanrahan).
+constexpr std::array<double, 9> kShBand{1.0,  2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25,
+                                        0.25, 0.25,      0.25,      0.25};
+
 // Projects an equirectangular RGBA image onto SH9 (exact solid angle per texel row) and
 // convolves with the clamped cosine over pi (band factors 1, 2/3, 1/4: Ramamoorthi & Hanrahan).
 std::array<glm::vec3, 9> projectIrradianceSh(const std::vector<float>& rgba, int width,
@@ -141,12 +146,10 @@ std::array<glm::vec3, 9> projectIrradianceSh(const std::vector<float>& rgba, int
         for (std::size_t c = 0; c < 3; ++c) sum[i][c] += texel[c] * y[i] * texel_sr;
     }
   }
-  constexpr std::array<double, 9> kBand{1.0,  2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0.25,
-                                        0.25, 0.25,      0.25,      0.25};
   std::array<glm::vec3, 9> sh{};
   for (std::size_t i = 0; i < 9; ++i)
     for (std::size_t c = 0; c < 3; ++c)
-      sh[i][static_cast<glm::length_t>(c)] = static_cast<float>(sum[i][c] * kBand[i]);
+      sh[i][static_cast<glm::length_t>(c)] = static_cast<float>(sum[i][c] * kShBand[i]);
   return sh;
 }
 
@@ -271,15 +274,55 @@ Result<Environment> Environment::fromImage(const EquirectImage& image,
 
   const ProgramGuard guard;
   const Clock::time_point start = Clock::now();
+  std::vector<float> rgb;
+  std::vector<Light> sources;
+  if (filter.compact_sources) {
+    rgb = image.rgb;
+    sources = extractCompactSources(rgb, image.width_px, image.height_px);
+  }
   Texture source = makeSource(image.width_px, image.height_px);
   {
     const UnpackState unpack;
     glTextureSubImage2D(source.get(), 0, 0, 0, image.width_px, image.height_px, GL_RGB, GL_FLOAT,
-                        image.rgb.data());
+                        (filter.compact_sources ? rgb : image.rgb).data());
   }
   EnvironmentTimings timings;
   timings.generate_ms = msSince(start);
-  return fromSource(std::move(source), image.width_px, image.height_px, filter, timings);
+  Result<Environment> env =
+      fromSource(std::move(source), image.width_px, image.height_px, filter, timings);
+  if (env && !sources.empty()) env->addSources(std::move(sources));
+  return env;
+}
+
+void Environment::addSources(std::vector<Light> sources) {
+  // Their light still reaches diffuse surfaces: each adds its irradiance along its direction to
+  // the SH (the projection of a delta, through the same band factors).
+  for (const Light& l : sources) {
+    const std::array<double, 9> y = shBasis(l.direction.x, l.direction.y, l.direction.z);
+    for (std::size_t i = 0; i < 9; ++i) sh_[i] += l.color * static_cast<float>(y[i] * kShBand[i]);
+  }
+  // The metal view's lights: an area light of the rest that surrounds a source (what was left
+  // of it under the cap) becomes that source, with both energies; the others stay.
+  const auto cos_merge = static_cast<float>(std::cos(25.0 * kPi / 180.0));
+  std::vector<Light> lights = sources;
+  for (const Light& area : lights_) {
+    auto near = std::find_if(lights.begin(), lights.end(), [&](const Light& s) {
+      return glm::dot(glm::normalize(s.direction), glm::normalize(area.direction)) >= cos_merge;
+    });
+    if (near != lights.end() && near - lights.begin() < static_cast<std::ptrdiff_t>(sources.size()))
+      near->color += area.color;
+    else
+      lights.push_back(area);
+  }
+  const auto power = [](const Light& l) {
+    return glm::dot(l.color, glm::vec3(0.2126f, 0.7152f, 0.0722f));
+  };
+  std::stable_sort(lights.begin(), lights.end(),
+                   [&](const Light& a, const Light& b) { return power(a) > power(b); });
+  if (lights.size() > 2) lights.resize(2);
+  for (Light& l : lights) l.angular_radius_rad = 0.0f;  // the metal view's are points
+  lights_ = std::move(lights);
+  sources_ = std::move(sources);
 }
 
 Result<Environment> Environment::fromFile(const std::filesystem::path& path,

@@ -89,6 +89,9 @@ class Environment {
   // The environment's few bright areas as directional lights (environment_lights.h), in the
   // map's frame (before any rotation of the frame's u_env_rotation_deg), intensity not applied.
   const std::vector<Light>& lights() const { return lights_; }
+  // The compact sources taken out of the map (FilterSettings::compact_sources), as disc lights in
+  // the map's frame, intensity not applied: the PBR view adds them to what the map reflects.
+  const std::vector<Light>& sources() const { return sources_; }
 
   GLuint radianceTexture() const { return radiance_.get(); }
   int radianceLevels() const { return levels_; }
@@ -106,6 +109,9 @@ class Environment {
   // makes the DFG table and the SH9; `timings` carries the source's steps in.
   static Result<Environment> fromSource(Texture source, int width_px, int height_px,
                                         const FilterSettings& filter, EnvironmentTimings timings);
+  // Takes the sources extractCompactSources removed from the map: into the SH, into the metal
+  // view's lights, and as sources().
+  void addSources(std::vector<Light> sources);
 
   Texture radiance_;
   Texture dfg_;
@@ -116,6 +122,7 @@ class Environment {
   float intensity_ = 1.0f;
   std::array<glm::vec3, 9> sh_{};
   std::vector<Light> lights_;
+  std::vector<Light> sources_;
   EnvironmentTimings timings_;
 };
 

@@ -151,6 +151,20 @@ FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const F
     light_dirs_.push_back({c * m.x + s * m.y, -s * m.x + c * m.y, m.z});
     light_colors_.push_back(lights_[static_cast<std::size_t>(i)].color * scale);
   }
+  // The environment's compact sources turn and scale with it, whichever view.
+  if (look.environment) {
+    const float env_rotation = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
+    const float env_scale =
+        frameValue(settings, "env_strength", 1.0f) * look.environment->intensity();
+    const float ce = std::cos(env_rotation), se = std::sin(env_rotation);
+    for (const Light& l : look.environment->sources()) {
+      if (source_dirs_.size() == 2) break;  // surface_shading.glsl's kMaxSources
+      const glm::vec3 m = glm::normalize(l.direction);
+      source_dirs_.push_back({ce * m.x + se * m.y, -se * m.x + ce * m.y, m.z});
+      source_colors_.push_back(l.color * env_scale);
+      source_radii_.push_back(l.angular_radius_rad);
+    }
+  }
 }
 
 const ChunkGeometry::Level& FramePasses::levelOf(std::size_t i) const {
@@ -192,7 +206,16 @@ void FramePasses::setFrameUniforms(GLuint p, const FeatureSet& features) {
                       glm::value_ptr(glm::vec3(camera_.viewDirection())));
   glProgramUniform2fv(p, u("u_height_range_um"), 1, glm::value_ptr(settings_.height_range_um));
   glProgramUniform2fv(p, u("u_ra_range_um"), 1, glm::value_ptr(settings_.ra_range_um));
-  if (look_.environment && features.count("ENVIRONMENT")) look_.environment->bind(p);
+  if (look_.environment && features.count("ENVIRONMENT")) {
+    look_.environment->bind(p);
+    const auto sources = static_cast<GLint>(source_dirs_.size());
+    glProgramUniform1i(p, u("u_source_count"), sources);
+    if (sources > 0) {
+      glProgramUniform3fv(p, u("u_source_dir"), sources, glm::value_ptr(source_dirs_[0]));
+      glProgramUniform3fv(p, u("u_source_color"), sources, glm::value_ptr(source_colors_[0]));
+      glProgramUniform1fv(p, u("u_source_radius"), sources, source_radii_.data());
+    }
+  }
   for (const NamedUniform& named : frame_uniforms_)
     setNamedUniform(p, named, settings_.uniform_values);
 }
@@ -262,6 +285,21 @@ Status FramePasses::drawBackdrop(VertexArray& empty_vertex_array, int width_px, 
   const float shadow = frameParameter(spec, "contact_shadow");
   // The clear is the plain background: the pass only runs for more.
   if (background == 0 && (shadow <= 0.0f || plan_.part_bounds_mm.empty())) return {};
+  // The shadow fades out this far beyond the part's bounds: softer for a taller part, as a sky's
+  // light would leave it.
+  const sim::Aabb& part = plan_.part_bounds_mm;
+  const double soft_mm = part.empty() ? 1.0
+                                      : 0.15 * glm::length(glm::dvec2(part.hi - part.lo) * 0.5) +
+                                            0.5 * (part.hi.z - part.lo.z) + 0.5;
+  // Over the plain background only the shadow is drawn: only where the ground under the part
+  // can be.
+  PixelRect rect{0, 0, width_px, height_px};
+  if (background == 0) {
+    const sim::Aabb ground{{part.lo.x - soft_mm, part.lo.y - soft_mm, part.lo.z},
+                           {part.hi.x + soft_mm, part.hi.y + soft_mm, part.lo.z}};
+    rect = screenRect(camera_, ground);
+    if (rect.empty()) return {};
+  }
   FeatureSet features;
   if (background == 1 && look_.environment) features.insert("ENVIRONMENT");
   auto program = shaders_.program(spec, features);
@@ -278,11 +316,15 @@ Status FramePasses::drawBackdrop(VertexArray& empty_vertex_array, int width_px, 
   glProgramUniform3fv(p, u("u_part_hi_mm"), 1, glm::value_ptr(glm::vec3(plan_.part_bounds_mm.hi)));
   glProgramUniform2f(p, u("u_viewport_px"), static_cast<float>(width_px),
                      static_cast<float>(height_px));
+  glProgramUniform1f(p, u("u_shadow_soft_mm"), static_cast<float>(soft_mm));
   if (!empty_vertex_array) empty_vertex_array = VertexArray::create();
   glBindVertexArray(empty_vertex_array.get());
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(rect.x, rect.y, rect.width, rect.height);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);
   ++stats_.draw_calls;
   return {};
 }

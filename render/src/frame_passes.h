@@ -111,6 +111,8 @@ class FramePasses {
   std::span<const Light> lights_;  // the look's or the tool view's (SceneLook)
   int light_count_ = 0;
   std::vector<glm::vec3> light_dirs_, light_colors_;
+  std::vector<glm::vec3> source_dirs_, source_colors_;  // the environment's (Environment::sources)
+  std::vector<float> source_radii_;
   // The program in use's (findNamedUniforms).
   std::vector<NamedUniform> material_uniforms_, frame_uniforms_;
 };

@@ -4,13 +4,16 @@
 // FrameRenderer::render to glFinish, after a warm-up frame (shader builds, chunk upload) outside
 // the timing.
 //
-//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>/<clusters>/<shading>
+//   Frame/<mode>/<framing>/<width>/<pixel error>/<samples>/<clusters>/<shading>/<look>
 //     mode: ViewMode (0 metal, 1 tool, 2 pbr, 3 height, 4 normals, 5 roughness).
 //     framing 0: whole part (iso), 1: close-up (front, 16x zoom) of the turned surface.
 //     samples: 1, or 4 (MSAA, which costs about 3x the fragment work on llvmpipe here).
 //     clusters: 1 draws clusters where they fit the pixel error; 0 the chunks' own levels only
 //     (whole part at 720p, for the comparison in one process).
 //     shading: ShadingPath (0 auto, 1 forward, 2 deferred); 1-sample frames run both paths.
+//     look: 2 the full look (the defaults); for the metal and PBR live frames (whole part, 720p,
+//     deferred) also 0 without ambient occlusion and contact shadow, 1 with ambient occlusion
+//     only (lookValues).
 //     counters: triangles drawn, clusters drawn, chunks culled, the largest projected LOD error
 //     (px), deferred (1 when shaded through the surface buffers), fs_lanes_per_pixel (fragment
 //     shader invocations of all passes per covered pixel, where GL_ARB_pipeline_statistics_query
@@ -35,11 +38,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <optional>
+#include <string>
 
 namespace dextwin::render {
 namespace {
@@ -88,13 +94,27 @@ struct Drawn {
   Frame frame;
 };
 
+// The look's optional parts by BM_Frame's last argument: 0 none of them, 1 ambient occlusion,
+// 2 and the contact shadow (the defaults: the full look).
+std::map<std::string, std::vector<float>> lookValues(int look) {
+  std::map<std::string, std::vector<float>> values;
+  if (look < 1) values["ao_radius_mm"] = {0.0f};
+  if (look < 2) values["contact_shadow"] = {0.0f};
+  return values;
+}
+const char* lookName(int look) {
+  static const char* names[] = {" bare", " +ao", ""};
+  return names[std::clamp(look, 0, 2)];
+}
+
 Drawn draw(const sim::MeshSnapshot& snapshot, ViewMode mode, const Camera& camera, int samples,
-           double max_error_px) {
+           double max_error_px, int look = 2) {
   Bench& b = bench();
   auto target =
       OffscreenTarget::create({camera.width_px, camera.height_px, samples, ColorFormat::Rgba8});
   if (!target) throw std::runtime_error(target.error().message);
   FrameSettings settings;
+  settings.uniform_values = lookValues(look);
   settings.mode = mode;
   settings.max_error_px = max_error_px;
   b.resources->applyLegends(settings);
@@ -135,6 +155,7 @@ void BM_Frame(benchmark::State& state) {
   const int samples = static_cast<int>(state.range(4));
   const bool clusters = state.range(5) != 0;
   const auto shading = static_cast<ShadingPath>(state.range(6));
+  const int look = static_cast<int>(state.range(7));
   // Without clusters: the same snapshot with its clusters left out (the same chunks).
   sim::MeshSnapshot chunks_only;
   if (!clusters) {
@@ -148,15 +169,16 @@ void BM_Frame(benchmark::State& state) {
     return;
   }
   FrameSettings settings;
+  settings.uniform_values = lookValues(look);
   settings.mode = mode;
   settings.max_error_px = max_error_px;
   settings.shading = shading;
   b.resources->applyLegends(settings);
-  const SceneLook look = b.resources->look();
+  const SceneLook scene_look = b.resources->look();
   const PatchCoordinatesFn coordinates = b.resources->patchCoordinates();
   FrameStats stats;
   {  // warm-up: builds the variants, uploads the chunks
-    auto s = b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
+    auto s = b.renderer->render(snapshot, scene_look, camera, settings, *target, coordinates);
     if (!s) {
       state.SkipWithError(s.error().message.c_str());
       return;
@@ -165,7 +187,7 @@ void BM_Frame(benchmark::State& state) {
   }
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    auto s = b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
+    auto s = b.renderer->render(snapshot, scene_look, camera, settings, *target, coordinates);
     glFinish();
     state.SetIterationTime(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -181,7 +203,7 @@ void BM_Frame(benchmark::State& state) {
     Query passed = Query::adopt(names[1]);
     glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, invocations.get());
     glBeginQuery(GL_SAMPLES_PASSED, passed.get());
-    (void)b.renderer->render(snapshot, look, camera, settings, *target, coordinates);
+    (void)b.renderer->render(snapshot, scene_look, camera, settings, *target, coordinates);
     glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
     glEndQuery(GL_SAMPLES_PASSED);
     GLuint64 shaded = 0, covered = 0;
@@ -197,7 +219,7 @@ void BM_Frame(benchmark::State& state) {
   Camera big = camera;
   big.width_px = width * 4;
   big.height_px = height * 4;
-  const Drawn reference = draw(snapshot, mode, big, 1, max_error_px * 4);
+  const Drawn reference = draw(snapshot, mode, big, 1, max_error_px * 4, look);
   const Frame small = downsample(reference.frame, 4);
   const test::ImageDifference d = test::compareFrames(frame, small);
   double mean_abs = 0;
@@ -214,7 +236,7 @@ void BM_Frame(benchmark::State& state) {
   state.counters["max_diff"] = d.max_abs_diff;
   state.SetLabel(std::string(viewModeName(mode)) + (state.range(1) == 0 ? " whole" : " close-up") +
                  (samples > 1 ? " msaa" : "") + (clusters ? "" : " no-clusters") +
-                 (stats.deferred ? " deferred" : " forward"));
+                 (stats.deferred ? " deferred" : " forward") + lookName(look));
 }
 
 void frameArgs(benchmark::internal::Benchmark* b) {
@@ -226,16 +248,20 @@ void frameArgs(benchmark::internal::Benchmark* b) {
             if (framing_id == 1 && error == 3) continue;  // close-ups draw full resolution anyway
             if (samples == 1) {
               for (ShadingPath path : {ShadingPath::Forward, ShadingPath::Deferred})
-                b->Args({mode, framing_id, width, error, samples, 1, static_cast<int>(path)});
+                b->Args({mode, framing_id, width, error, samples, 1, static_cast<int>(path), 2});
             } else {
-              b->Args({mode, framing_id, width, error, samples, 1, 0});
+              b->Args({mode, framing_id, width, error, samples, 1, 0, 2});
             }
           }
+  // What the look's optional parts cost: the live frame (whole part, 720p, 1 px, deferred) of
+  // the metal and PBR views, bare and with ambient occlusion only.
+  for (int mode : {static_cast<int>(ViewMode::Metal), static_cast<int>(ViewMode::Pbr)})
+    for (int look : {0, 1}) b->Args({mode, 0, 1280, 1, 1, 1, 2, look});
 }
 // The same frames without clusters, for the comparison: whole part, 720p, 1 px.
 void frameArgsWithoutClusters(benchmark::internal::Benchmark* b) {
   for (int mode = 0; mode <= static_cast<int>(ViewMode::Roughness); ++mode)
-    for (int samples : {1, 4}) b->Args({mode, 0, 1280, 1, samples, 0, 0});
+    for (int samples : {1, 4}) b->Args({mode, 0, 1280, 1, samples, 0, 0, 2});
 }
 BENCHMARK(BM_Frame)
     ->Apply(frameArgsWithoutClusters)

@@ -68,6 +68,9 @@ def parse_args(argv):
                    help="our shader directory, passed to dextwin (default: the CLI's own)")
     p.add_argument("--out", type=pathlib.Path, default=REPO / "build/cycles",
                    help="output directory")
+    p.add_argument("--live", action="store_true",
+                   help="our frames as the live ones are drawn: 1 sample, deferred, with ambient "
+                   "occlusion (else 4 samples, forward, none)")
     p.add_argument("--reuse", action="store_true",
                    help="keep meshes, frames and EXRs already in --out (recompare only)")
     return p.parse_args(argv)
@@ -109,7 +112,7 @@ def cli_options(dextwin):
     text = subprocess.run([str(dextwin), "simulate", "--help"], capture_output=True,
                           text=True).stdout
     wanted = ("--environment", "--environment-rotation", "--environment-strength", "--exposure",
-              "--metal", "--tone-curve")
+              "--metal", "--tone-curve", "--contact-shadow")
     return {o for o in wanted if o + " " in text}
 
 
@@ -144,11 +147,15 @@ def our_options(args, supported):
               "--environment-rotation": args.environment_rotation,
               "--environment-strength": args.environment_strength,
               "--exposure": args.exposure, "--metal": args.metal,
-              "--tone-curve": CLI_TONE[args.tone]}
+              "--tone-curve": CLI_TONE[args.tone],
+              # Cycles draws no ground: no shadow beside the part to count in its silhouette.
+              "--contact-shadow": 0}
     out = []
     for option, value in values.items():
         if option in supported and value is not None:
             out += [option, str(value)]
+    if args.live:
+        out += ["--samples", "1", "--shading", "deferred"]
     return out
 
 
@@ -298,8 +305,9 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
     renders = {}
     for view in views:
         for look_name in args.looks:
-            paths = {"png": out / f"ours-{view[2]}-{look_name}.png",
-                     "report": out / f"ours-{view[2]}-{look_name}.json"}
+            live = "-live" if args.live else ""  # the same Cycles frames, ours drawn live
+            paths = {"png": out / f"ours-{view[2]}-{look_name}{live}.png",
+                     "report": out / f"ours-{view[2]}-{look_name}{live}.json"}
             if not renders and not (args.reuse and ply.is_file()):
                 paths["ply"] = ply  # the first frame writes the mesh
             renders[view[2], look_name] = render_ours(args, scene_file, view, look_name, paths,
@@ -323,14 +331,15 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
         exr = read_image(out / f"cycles-{view[2]}.exr")
         for look_name in args.looks:
             render = renders[view[2], look_name]
-            png = out / f"ours-{view[2]}-{look_name}.png"
+            live = "-live" if args.live else ""
+            png = out / f"ours-{view[2]}-{look_name}{live}.png"
             ours = read_image(png)[..., :3]
             background = background_of()
             check_tone(args, render)
             cycles, alpha = cycles_display(exr, background, render.get("exposure", args.exposure),
                                            args.tone)
             metrics, ours_mask, cycles_mask = compare(ours, cycles, alpha, background)
-            write_panels(out / f"compare-{view[2]}-{look_name}", ours, cycles, ours_mask,
+            write_panels(out / f"compare-{view[2]}-{look_name}{live}", ours, cycles, ours_mask,
                          cycles_mask)
             rows.append({"scene": scene_file.stem, "view": view[2], "look": look_name,
                          **metrics, "cycles_s": seconds,

@@ -4,6 +4,7 @@
 // OpenImageIO (a written EXR read back; missing and non-image files named in the error).
 #include "environment.h"
 #include "environment_lights.h"
+#include "environment_sources.h"
 
 #include "dextwin/render/offscreen_target.h"
 #include "gl_test.h"
@@ -218,11 +219,18 @@ double lobeRadius(const std::vector<float>& rgba, int w, int h, const glm::dvec3
 }
 
 TEST_F(EnvironmentGl, BrightSpotSpreadsWithRoughness) {
-  // A spot of about 1.4 degrees (2 x 2 texels of 256 x 128) on +x, black elsewhere.
+  // A spot of about 1.4 degrees (2 x 2 texels of 256 x 128) on +x, black elsewhere; kept in the
+  // map (it is what the prefilter is tested on, not a source to take out).
   const glm::dvec3 axis(1, 0, 0);
-  const Environment env = make(makeImage(256, 128, [&](const glm::dvec3& d) {
-    return glm::dot(d, axis) > std::cos(1.5 * kPi / 128.0) ? glm::vec3(100.0f) : glm::vec3(0.0f);
-  }));
+  FilterSettings keep;
+  keep.compact_sources = false;
+  const Environment env = make(makeImage(256, 128,
+                                         [&](const glm::dvec3& d) {
+                                           return glm::dot(d, axis) > std::cos(1.5 * kPi / 128.0)
+                                                      ? glm::vec3(100.0f)
+                                                      : glm::vec3(0.0f);
+                                         }),
+                               keep);
   double previous = 0.0;
   for (int level = 0; level < env.radianceLevels(); ++level) {
     const int w = env.radianceWidth() >> level, h = env.radianceHeight() >> level;
@@ -470,6 +478,120 @@ TEST(EnvironmentLights, ASunAndAWindowBecomeTwoLightsWithTheirIrradiance) {
 
   std::fill(rgba.begin(), rgba.end(), 1.0f);
   EXPECT_TRUE(dominantLights(rgba, w, h).empty()) << "a uniform map has no bright area";
+}
+
+// A lamp of a few texels far brighter than the room leaves the map as a disc light: along its
+// centre, delivering what it removed, of its angular size; the map keeps the rest (capped at 64
+// times its mean) and every other texel as it was. A bright but wide area stays in the map.
+TEST(EnvironmentSources, ALampLeavesTheMapAsADiscLightOfItsSizeAndEnergy) {
+  const int w = 256, h = 128;
+  constexpr double kPiD = 3.14159265358979323846;
+  const glm::dvec3 lamp_dir = glm::normalize(glm::dvec3(-0.3, 0.6, 0.7));
+  const double lamp_radius = 2.0 * kPiD / 180.0;  // 2 degrees
+  const glm::dvec3 sky_dir(0, 0, 1);
+  std::vector<float> rgb(static_cast<std::size_t>(w * h * 3));
+  double lamp_energy = 0.0, lamp_sr = 0.0, total = 0.0;
+  for (int row = 0; row < h; ++row) {
+    const double theta0 = kPiD * row / h, theta1 = kPiD * (row + 1) / h;
+    const double sr = (2.0 * kPiD / w) * (std::cos(theta0) - std::cos(theta1));
+    const double theta = 0.5 * (theta0 + theta1);
+    for (int col = 0; col < w; ++col) {
+      const double phi = (0.5 - (col + 0.5) / w) * 2.0 * kPiD;
+      const glm::dvec3 d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                         std::cos(theta));
+      float value = 0.2f;
+      if (glm::dot(d, sky_dir) > std::cos(30.0 * kPiD / 180.0)) value = 30.0f;  // wide, bright
+      if (glm::dot(d, lamp_dir) > std::cos(lamp_radius)) {
+        value = 2.0e4f;
+        lamp_energy += value * sr;
+        lamp_sr += sr;
+      }
+      total += value * sr;
+      for (int c = 0; c < 3; ++c) rgb[static_cast<std::size_t>((row * w + col) * 3 + c)] = value;
+    }
+  }
+  const std::vector<float> before = rgb;
+  const std::vector<Light> sources = extractCompactSources(rgb, w, h);
+  ASSERT_EQ(sources.size(), 1u) << "the wide sky is not a compact source";
+  const Light& lamp = sources[0];
+  const double mean = total / (4.0 * kPiD);
+  std::printf(
+      "lamp: %.2f deg off, radius %.2f deg (true %.2f), irradiance %.1f (removed from "
+      "%.1f over a cap of %.1f)\n",
+      std::acos(std::min(1.0, glm::dot(glm::dvec3(lamp.direction), lamp_dir))) * 180.0 / kPiD,
+      lamp.angular_radius_rad * 180.0 / kPiD, lamp_radius * 180.0 / kPiD, lamp.color.x, lamp_energy,
+      64.0 * mean);
+  EXPECT_GT(glm::dot(glm::dvec3(lamp.direction), lamp_dir), std::cos(0.5 * kPiD / 180.0));
+  EXPECT_NEAR(lamp.angular_radius_rad, lamp_radius, 0.25 * lamp_radius);
+  // What left the map is what the light carries, and the map is capped where the lamp was.
+  const double cap = 64.0 * mean;
+  EXPECT_NEAR(lamp.color.x, lamp_energy - cap * lamp_sr, 0.01 * lamp_energy);
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < rgb.size(); ++i) {
+    if (rgb[i] != before[i]) {
+      ++changed;
+      EXPECT_NEAR(rgb[i], cap, 1e-3 * cap);
+    }
+  }
+  EXPECT_GT(changed, 0u);
+  EXPECT_LT(changed, static_cast<std::size_t>(w * h * 3) / 100) << "only the lamp's texels";
+
+  // A map without such a lamp is left as it is.
+  std::vector<float> plain(rgb.size(), 1.0f);
+  EXPECT_TRUE(extractCompactSources(plain, w, h).empty());
+  EXPECT_EQ(plain, std::vector<float>(rgb.size(), 1.0f));
+}
+
+// With the lamp out of the map, an environment's irradiance is what it was (the lamp's enters the
+// SH along its direction) and the lamp is the metal view's key light.
+TEST_F(EnvironmentGl, ALampTakenOutStillLightsDiffuseFacesAndIsTheKeyLight) {
+  const glm::dvec3 lamp_dir = glm::normalize(glm::dvec3(0.5, -0.5, 0.7));
+  const auto image = makeImage(256, 128, [&](const glm::dvec3& d) {
+    return glm::dot(d, lamp_dir) > std::cos(3.0 * kPi / 180.0) ? glm::vec3(5.0e3f)
+                                                               : glm::vec3(0.5f);
+  });
+  FilterSettings keep;
+  keep.compact_sources = false;
+  const Environment with = make(image), without = make(image, keep);
+  ASSERT_EQ(with.sources().size(), 1u);
+  EXPECT_TRUE(without.sources().empty());
+  for (const glm::vec3& n : {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::vec3(0, -1, 0),
+                             glm::vec3(glm::normalize(lamp_dir)), glm::vec3(0, 0, -1)}) {
+    const glm::vec3 a = with.irradiance(n), b = without.irradiance(n);
+    EXPECT_NEAR(a.x, b.x, 0.02 * b.x + 1e-3) << n.x << " " << n.y << " " << n.z;
+  }
+  ASSERT_FALSE(with.lights().empty());
+  EXPECT_GT(glm::dot(with.lights()[0].direction, glm::vec3(lamp_dir)), std::cos(1.0 * kPi / 180.0));
+  EXPECT_NEAR(with.lights()[0].color.x, without.lights()[0].color.x,
+              0.05 * without.lights()[0].color.x);
+}
+
+// blender-data's interior.exr (the shipped default): its bare lamps are compact sources, under a
+// degree across, that deliver a good part of what an upward face receives.
+TEST_F(EnvironmentGl, TheInteriorMapsLampsAreCompactSources) {
+  const std::filesystem::path file = "/usr/share/blender/datafiles/studiolights/world/interior.exr";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is not installed (blender-data)";
+  Result<Environment> env = Environment::fromFile(file);
+  ASSERT_TRUE(env.ok()) << env.error().message;
+  FilterSettings keep;
+  keep.compact_sources = false;
+  Result<Environment> whole = Environment::fromFile(file, keep);
+  ASSERT_TRUE(whole.ok()) << whole.error().message;
+  const double up = whole->irradiance({0, 0, 1}).y * kPi;
+  double from_sources = 0.0;
+  for (const Light& l : env->sources()) {
+    std::printf("source (%.3f, %.3f, %.3f), radius %.2f deg, irradiance (%.2f, %.2f, %.2f)\n",
+                l.direction.x, l.direction.y, l.direction.z, l.angular_radius_rad * 180.0 / kPi,
+                l.color.x, l.color.y, l.color.z);
+    EXPECT_LT(l.angular_radius_rad, 2.0 * kPi / 180.0);
+    EXPECT_GT(l.direction.z, 0.0f);  // ceiling lamps
+    from_sources += l.color.y * std::max(l.direction.z, 0.0f);
+  }
+  std::printf("an upward face receives %.2f, %.2f of it from the sources\n", up, from_sources);
+  ASSERT_FALSE(env->sources().empty());
+  EXPECT_GT(from_sources, 0.2 * up);
+  // The irradiance stays what it was (the sources enter the SH).
+  EXPECT_NEAR(env->irradiance({0, 0, 1}).y * kPi, up, 0.03 * up);
 }
 
 TEST_F(EnvironmentGl, IrradianceOfALinearSkyIsAnalytic) {

@@ -749,6 +749,7 @@ TEST_F(FrameRendererGl, TheShippedShadersListEveryAnnotatedUniformAsAParameter) 
       {&FrameRenderer::surfaceProgram(), {"VIEW_HEIGHT"}},
       {&FrameRenderer::surfaceProgram(), {"VIEW_ROUGHNESS"}},
       {&FrameRenderer::deferredProgram(), {"VIEW_METAL"}},
+      {&FrameRenderer::deferredProgram(), {"VIEW_PBR", "ENVIRONMENT"}},
       {&FrameRenderer::normalsProgram(), {}},
       {&FrameRenderer::backdropProgram(), {"ENVIRONMENT"}},
   };

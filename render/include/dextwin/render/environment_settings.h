@@ -19,6 +19,10 @@ struct FilterSettings {
   int dfg_size_px = 64;        // the DFG table is dfg_size_px x dfg_size_px texels
   int dfg_samples = 512;       // GGX samples per DFG texel
   float intensity = 1.0f;      // scale on every radiance read
+  // An image's small, very bright sources (a bare lamp, the sun: over 64 times the mean
+  // luminance, at most 6 degrees across) leave the map for analytic disc lights of their size,
+  // which the PBR view draws through its GGX lobe (render/src/environment_sources.h says why).
+  bool compact_sources = true;
 };
 
 // A rectangular soft box of the studio, seen from the origin.

@@ -28,6 +28,7 @@ const char* viewModeDefine(ViewMode mode);
 struct Light {
   glm::vec3 direction{0.0f, 0.0f, 1.0f};
   glm::vec3 color{1.0f};
+  float angular_radius_rad = 0.0f;  // a disc source's angular radius (0: a point)
 };
 // Key, fill and rim lights of a photographic studio, for a z-up part seen from the front (-y).
 std::vector<Light> studioLights();
