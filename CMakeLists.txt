@@ -15,6 +15,10 @@ option(DEXTWIN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(DEXTWIN_BUILD_TESTS "Build the unit and integration tests" ON)
 option(DEXTWIN_BUILD_BENCHMARKS "Build the Google Benchmark binaries under tests/bench" ON)
 option(DEXTWIN_E2E_TESTS "The browser monitor's end-to-end tests (Node.js and chromium)" ON)
+# The pixel tests (golden images, forward against deferred, the looks, ambient occlusion and the
+# backdrop) compare frames; the sanitizer configuration leaves them out (the render code they run
+# is the one render_tests and the server's tests run there too), which keeps CI in its budget.
+option(DEXTWIN_PIXEL_TESTS "Build the render tests that compare frames (render_golden_tests)" ON)
 
 # Warnings for our own targets only (generated protobuf code gets a lighter set).
 add_library(dextwin_warnings INTERFACE)

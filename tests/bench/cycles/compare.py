@@ -71,6 +71,8 @@ def parse_args(argv):
     p.add_argument("--live", action="store_true",
                    help="our frames as the live ones are drawn: 1 sample, deferred, with ambient "
                    "occlusion (else 4 samples, forward, none)")
+    p.add_argument("--ao-radius", type=float, default=None,
+                   help="our ambient occlusion radius, mm (with --live; default: the CLI's)")
     p.add_argument("--reuse", action="store_true",
                    help="keep meshes, frames and EXRs already in --out (recompare only)")
     return p.parse_args(argv)
@@ -112,7 +114,7 @@ def cli_options(dextwin):
     text = subprocess.run([str(dextwin), "simulate", "--help"], capture_output=True,
                           text=True).stdout
     wanted = ("--environment", "--environment-rotation", "--environment-strength", "--exposure",
-              "--metal", "--tone-curve", "--contact-shadow")
+              "--metal", "--tone-curve", "--contact-shadow", "--ao-radius")
     return {o for o in wanted if o + " " in text}
 
 
@@ -149,7 +151,7 @@ def our_options(args, supported):
               "--exposure": args.exposure, "--metal": args.metal,
               "--tone-curve": CLI_TONE[args.tone],
               # Cycles draws no ground: no shadow beside the part to count in its silhouette.
-              "--contact-shadow": 0}
+              "--contact-shadow": 0, "--ao-radius": args.ao_radius}
     out = []
     for option, value in values.items():
         if option in supported and value is not None:

@@ -44,9 +44,11 @@ dextwin_render_test(render_io_tests frame_encode_test.cpp readback_pool_test.cpp
 # Every view of every standard scene against tests/golden/, and drawn forward against deferred
 # (simulates the scenes, so it links sim's analyses too; the fixtures are in
 # tests/support/render_scene.h).
-dextwin_render_test(render_golden_tests golden_test.cpp deferred_test.cpp look_test.cpp
-                    occlusion_test.cpp)
-target_link_libraries(render_golden_tests PRIVATE dextwin_sim_scene)
+if(DEXTWIN_PIXEL_TESTS)
+  dextwin_render_test(render_golden_tests golden_test.cpp deferred_test.cpp look_test.cpp
+                      occlusion_test.cpp)
+  target_link_libraries(render_golden_tests PRIVATE dextwin_sim_scene)
+endif()
 
 # The frame planner without GL, and the public headers without GL: links dextwin_render only
 # (not its internals), so render/src is not on its include path.
