@@ -4,6 +4,7 @@
 #include "dextwin/sim/core/format.h"
 #include "environment_lights.h"
 #include "environment_sources.h"
+#include "equirect.h"
 #include "pixel_store.h"
 #include "shader_compile.h"
 
@@ -25,7 +26,7 @@ namespace dextwin::render {
 namespace {
 
 constexpr int kMaxSoftboxes = 8;  // the arrays of env_studio.comp
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = equirect::kPi;
 
 using Clock = std::chrono::steady_clock;
 
@@ -129,16 +130,11 @@ constexpr std::array<double, 9> kShBand{1.0,  2.0 / 3.0, 2.0 / 3.0, 2.0 / 3.0, 0
 std::array<glm::vec3, 9> projectIrradianceSh(const std::vector<float>& rgba, int width,
                                              int height) {
   std::array<std::array<double, 3>, 9> sum{};
-  const double d_phi = 2.0 * kPi / width;
   for (int row = 0; row < height; ++row) {
-    const double theta0 = kPi * row / height;
-    const double theta1 = kPi * (row + 1) / height;
-    const double texel_sr = d_phi * (std::cos(theta0) - std::cos(theta1));
-    const double theta = 0.5 * (theta0 + theta1);
+    const double texel_sr = equirect::texelSolidAngle(row, width, height);
     for (int col = 0; col < width; ++col) {
-      const double phi = (0.5 - (col + 0.5) / width) * 2.0 * kPi;  // environment.glsl's mapping
-      const std::array<double, 9> y = shBasis(std::sin(theta) * std::cos(phi),
-                                              std::sin(theta) * std::sin(phi), std::cos(theta));
+      const glm::dvec3 d = equirect::texelDirection(col, row, width, height);
+      const std::array<double, 9> y = shBasis(d.x, d.y, d.z);
       const float* texel = &rgba[(static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
                                   static_cast<std::size_t>(col)) *
                                  4];

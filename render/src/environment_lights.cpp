@@ -1,20 +1,13 @@
 #include "environment_lights.h"
 
+#include "equirect.h"
+
 #include <glm/geometric.hpp>
 
 #include <cmath>
 #include <cstddef>
 
 namespace dextwin::render {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double luminance(const float* rgb) {
-  return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-}
-
-}  // namespace
 
 std::vector<Light> dominantLights(const std::vector<float>& rgba, int width, int height,
                                   const DominantLightOptions& options) {
@@ -26,26 +19,21 @@ std::vector<Light> dominantLights(const std::vector<float>& rgba, int width, int
   std::vector<glm::dvec3> direction(count);
   std::vector<double> solid_angle(count), lum(count);
   double total_lum = 0.0, total_sr = 0.0;
-  const double d_phi = 2.0 * kPi / width;
   for (int row = 0; row < height; ++row) {
-    const double theta0 = kPi * row / height, theta1 = kPi * (row + 1) / height;
-    const double sr = d_phi * (std::cos(theta0) - std::cos(theta1));
-    const double theta = 0.5 * (theta0 + theta1);
+    const double sr = equirect::texelSolidAngle(row, width, height);
     for (int col = 0; col < width; ++col) {
       const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
                             static_cast<std::size_t>(col);
-      const double phi = (0.5 - (col + 0.5) / width) * 2.0 * kPi;  // environment.glsl's mapping
-      direction[i] = {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                      std::cos(theta)};
+      direction[i] = equirect::texelDirection(col, row, width, height);
       solid_angle[i] = sr;
-      lum[i] = std::max(luminance(&rgba[i * 4]), 0.0);
+      lum[i] = std::max(equirect::luminance(&rgba[i * 4]), 0.0);
       total_lum += lum[i] * sr;
       total_sr += sr;
     }
   }
   const double mean = total_sr > 0.0 ? total_lum / total_sr : 0.0;
   if (!(mean > 0.0)) return lights;
-  const double cos_radius = std::cos(options.radius_deg * kPi / 180.0);
+  const double cos_radius = std::cos(options.radius_deg * equirect::kPi / 180.0);
   std::vector<bool> taken(count, false);
   double first_power = 0.0;
   while (static_cast<int>(lights.size()) < options.max_lights) {

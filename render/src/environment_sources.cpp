@@ -1,20 +1,13 @@
 #include "environment_sources.h"
 
+#include "equirect.h"
+
 #include <glm/geometric.hpp>
 
 #include <cmath>
 #include <cstddef>
 
 namespace dextwin::render {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-double luminance(const float* rgb) {
-  return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
-}
-
-}  // namespace
 
 std::vector<Light> extractCompactSources(std::vector<float>& rgb, int width, int height,
                                          const CompactSourceOptions& options) {
@@ -23,16 +16,14 @@ std::vector<Light> extractCompactSources(std::vector<float>& rgb, int width, int
       rgb.size() < static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3)
     return sources;
   const std::size_t w = static_cast<std::size_t>(width);
-  const double d_phi = 2.0 * kPi / width;
-  std::vector<double> row_sr(static_cast<std::size_t>(height)), row_theta(row_sr.size());
+  constexpr double kPi = equirect::kPi;
+  std::vector<double> row_sr(static_cast<std::size_t>(height));
   double total_lum = 0.0, total_sr = 0.0;
   for (int row = 0; row < height; ++row) {
-    const double theta0 = kPi * row / height, theta1 = kPi * (row + 1) / height;
     const auto r = static_cast<std::size_t>(row);
-    row_sr[r] = d_phi * (std::cos(theta0) - std::cos(theta1));
-    row_theta[r] = 0.5 * (theta0 + theta1);
+    row_sr[r] = equirect::texelSolidAngle(row, width, height);
     for (std::size_t col = 0; col < w; ++col)
-      total_lum += std::max(luminance(&rgb[(r * w + col) * 3]), 0.0) * row_sr[r];
+      total_lum += std::max(equirect::luminance(&rgb[(r * w + col) * 3]), 0.0) * row_sr[r];
     total_sr += row_sr[r] * width;
   }
   const double mean = total_sr > 0.0 ? total_lum / total_sr : 0.0;
@@ -47,18 +38,13 @@ std::vector<Light> extractCompactSources(std::vector<float>& rgb, int width, int
     bool taken = false;
   };
   std::vector<Texel> hot;
-  for (std::size_t r = 0; r < row_sr.size(); ++r)
-    for (std::size_t col = 0; col < w; ++col) {
-      const std::size_t i = r * w + col;
-      const double lum = luminance(&rgb[i * 3]);
+  for (int row = 0; row < height; ++row)
+    for (int col = 0; col < width; ++col) {
+      const std::size_t i = static_cast<std::size_t>(row) * w + static_cast<std::size_t>(col);
+      const double lum = equirect::luminance(&rgb[i * 3]);
       if (!(lum > cap)) continue;
-      const double phi = (0.5 - (static_cast<double>(col) + 0.5) / width) * 2.0 * kPi;
-      const double theta = row_theta[r];
-      hot.push_back(
-          {i,
-           {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)},
-           row_sr[r],
-           lum});
+      hot.push_back({i, equirect::texelDirection(col, row, width, height),
+                     row_sr[static_cast<std::size_t>(row)], lum});
     }
 
   const double cos_radius = std::cos(options.radius_deg * kPi / 180.0);
