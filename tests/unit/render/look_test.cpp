@@ -4,6 +4,7 @@
 // sparkle. On the standard turning scene, simulated here, under blender-data's interior.exr.
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/scene_resources.h"
+#include "draw_frame.h"
 #include "gl_test.h"
 #include "render_scene.h"
 
@@ -34,26 +35,15 @@ class Look : public test::GlTest {
     o.height_exaggeration = exaggeration;
     return o;
   }
-  // The frame's RGBA8 pixels (rows bottom first, as GL reads them).
+  // The frame's RGBA8 pixels (rows top first).
   std::vector<std::uint8_t> draw(const dextwin::test::RenderScene& scene,
                                  const SceneResources& resources, ViewMode mode,
                                  const Camera& camera) {
     if (!shaders_) shaders_.emplace(ShaderLibraryOptions{}, log().logger());
-    FrameRenderer renderer(*shaders_);
-    auto target =
-        OffscreenTarget::create({camera.width_px, camera.height_px, 1, ColorFormat::Rgba8});
-    EXPECT_TRUE(target.ok()) << target.error().message;
-    if (!target.ok()) return {};
     FrameSettings settings;
     settings.mode = mode;
     settings.uniform_values["contact_shadow"] = {0.0f};  // the background is then one colour
-    resources.applyLegends(settings);
-    auto stats = renderer.render(*scene.snapshot, resources.look(), camera, settings, *target,
-                                 resources.patchCoordinates());
-    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message) << "\n" << log().text();
-    std::vector<std::uint8_t> px;
-    target->readRgba8(px);
-    return px;
+    return test::drawFrame(*shaders_, *scene.snapshot, resources, settings, camera, log());
   }
   // Whether a pixel shows the part: anything but the background colour.
   static bool onPart(const std::uint8_t* p, const FrameSettings& s = {}) {

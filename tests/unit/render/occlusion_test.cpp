@@ -4,6 +4,7 @@
 // shadow darkens the ground under the part and nothing far from it.
 #include "dextwin/render/frame_renderer.h"
 #include "dextwin/render/scene_resources.h"
+#include "draw_frame.h"
 #include "gl_test.h"
 #include "render_scene.h"
 
@@ -41,19 +42,8 @@ class Occlusion : public test::GlTest {
   std::vector<std::uint8_t> draw(FrameSettings settings, const Camera& camera,
                                  ShadingPath path = ShadingPath::Deferred) {
     if (!shaders_) shaders_.emplace(ShaderLibraryOptions{}, log().logger());
-    FrameRenderer renderer(*shaders_);
-    auto target =
-        OffscreenTarget::create({camera.width_px, camera.height_px, 1, ColorFormat::Rgba8});
-    EXPECT_TRUE(target.ok()) << target.error().message;
-    if (!target.ok()) return {};
     settings.shading = path;
-    resources().applyLegends(settings);
-    auto stats = renderer.render(*pocket().snapshot, resources().look(), camera, settings, *target,
-                                 resources().patchCoordinates());
-    EXPECT_TRUE(stats.ok()) << (stats.ok() ? "" : stats.error().message) << "\n" << log().text();
-    std::vector<std::uint8_t> px;
-    target->readRgba8(px);
-    return px;
+    return test::drawFrame(*shaders_, *pocket().snapshot, resources(), settings, camera, log());
   }
   static FrameSettings settingsOf(ViewMode mode,
                                   std::initializer_list<std::pair<const char*, float>> values) {
