@@ -42,7 +42,7 @@ std::vector<Light> extractCompactSources(std::vector<float>& rgb, int width, int
     for (int col = 0; col < width; ++col) {
       const std::size_t i = static_cast<std::size_t>(row) * w + static_cast<std::size_t>(col);
       const double lum = equirect::luminance(&rgb[i * 3]);
-      if (!(lum > cap)) continue;
+      if (!(lum > cap) || !std::isfinite(lum)) continue;  // an infinite texel is left as it is
       hot.push_back({i, equirect::texelDirection(col, row, width, height),
                      row_sr[static_cast<std::size_t>(row)], lum});
     }

@@ -94,6 +94,10 @@ TEST(FramePlan, CullsChunksOutsideTheFrustumAndCountsThem) {
   EXPECT_EQ(p->visible[1].index, 3u);
   EXPECT_FALSE(p->visible[0].cluster);
   EXPECT_EQ(p->visible[0].level, 0);
+  // The part's bounds hold every chunk, culled or not: the backdrop's ground and the contact
+  // shadow stay where the part is whatever the view crops.
+  EXPECT_EQ(p->part_bounds_mm.lo, sim::Vec3(-5, -5, 0));
+  EXPECT_EQ(p->part_bounds_mm.hi, sim::Vec3(405, 5, 300));
 }
 
 // Two 10 mm squares side by side and one beyond; a cluster of the first two (a 20 x 10 mm
