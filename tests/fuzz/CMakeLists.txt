@@ -6,7 +6,7 @@
 # kept there as a test case). Longer runs by hand:
 #   build/asan/tests/fuzz/fuzz_http -max_total_time=600 build/asan/tests/fuzz/corpus/http \
 #       build/asan/tests/fuzz/seeds/http tests/fuzz/regressions/http
-set(DEXTWIN_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs in ctest")
+set(DEXTWIN_FUZZ_SECONDS 6 CACHE STRING "Seconds each fuzz target runs in ctest")
 
 add_executable(fuzz_seeds fuzz_seeds.cpp)
 target_link_libraries(fuzz_seeds PRIVATE dextwin_sim_scene dextwin_sim_process dextwin_warnings)

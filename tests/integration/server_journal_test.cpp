@@ -461,8 +461,12 @@ TEST_F(ServerJournal, APowerLossKeepsExactlyTheWholeRecordsBeforeTheDamage) {
   while (decoded->next()) ends.push_back(decoded->validBytes());
   ASSERT_EQ(ends.size(), pocket.size() + 1);
 
+  // 6 in the suite (2 in the sanitizer run: a cut and a flipped byte); more by hand:
+  // DEXTWIN_DAMAGE_TRIALS=100 server_journal_tests --gtest_filter=*PowerLoss*
+  const int kTrials =
+      std::getenv("DEXTWIN_DAMAGE_TRIALS") ? std::atoi(std::getenv("DEXTWIN_DAMAGE_TRIALS")) : 6;
   std::mt19937_64 random(20261224);
-  for (int trial = 0; trial < 6; ++trial) {
+  for (int trial = 0; trial < kTrials; ++trial) {
     // The damage lies anywhere after the header; the batches before it are what a sync made
     // durable, and they must all come back.
     const std::uint64_t at = ends[0] + random() % (whole.size() - ends[0]);
