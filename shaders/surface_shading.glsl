@@ -15,7 +15,8 @@
 //   VIEW_ROUGHNESS  Ra of the surface as a heat map over a legend range: the local Ra of the
 //                   patch's roughness map where it has one, else the material's Ra
 // and optional features, compiled in only where a scene needs them:
-//   ENVIRONMENT     a prefiltered environment map (environment.glsl); else a built-in sky
+//   ENVIRONMENT     a prefiltered environment map (environment.glsl) and the compact sources
+//                   taken out of it (a lamp, the sun) as disc lights; else a built-in sky
 //   NOISE           gradient-noise normal perturbation (noise.glsl)
 //   HEIGHT_FIELD    normals from the micro-topography patch (height_field.glsl)
 // Sub-pixel normal variation (noise octaves and height-field slopes finer than a pixel) is
@@ -119,7 +120,6 @@ vec3 reflectionRadiance(vec3 r, float roughness) {
 #endif
 }
 
-
 // Anisotropic GGX (Burley 2012) in the orthonormal frame (t, b, n), alpha = (along t, along b);
 // with alpha.x == alpha.y it is the isotropic GGX of alpha^2 = alpha.x^2.
 float ggxD(vec3 h, vec3 t, vec3 b, vec3 n, vec2 alpha) {
@@ -146,7 +146,6 @@ vec3 schlick(vec3 f0, float v_dot_h) {
   float f = pow(1.0 - clamp(v_dot_h, 0.0, 1.0), 5.0);
   return f0 + (1.0 - f0) * f;
 }
-
 
 vec4 shadeSurface(SurfaceSample s) {
   vec3 world_mm = s.position_mm + u_target_mm;
