@@ -73,6 +73,10 @@ def parse_args(argv):
                    "occlusion (else 4 samples, forward, none)")
     p.add_argument("--ao-radius", type=float, default=None,
                    help="our ambient occlusion radius, mm (with --live; default: the CLI's)")
+    p.add_argument("--topography", action="store_true",
+                   help="give Cycles our cylindrical height patches (turned and ground faces) "
+                   "as a bump map on the cut faces, so that both draw the micro-topography "
+                   "(its EXRs and panels then end in -topo)")
     p.add_argument("--reuse", action="store_true",
                    help="keep meshes, frames and EXRs already in --out (recompare only)")
     return p.parse_args(argv)
@@ -175,6 +179,60 @@ def render_ours(args, scene, view, look_name, paths, options, log):
             cmd += ["--mesh", paths["ply"]]
         run(cmd, log)
     return json.loads(paths["report"].read_text())["render"]
+
+
+def write_patch_normals(path, patch):
+    """The patch's exact surface normals per texel, object space, encoded n * 0.5 + 0.5: what
+    Cycles samples through a Normal Map node, so that its 256 samples a pixel average the true
+    slopes of grooves finer than the pixel (a Bump node takes its slope over the pixel's
+    footprint and would smooth them away). Slopes by central differences (rows periodic), as
+    the heights (um) over the columns' spacing and the rows' arc at the nominal radius (mm)."""
+    height = read_image(path)[..., 0].astype(np.float64) * 1e-3  # mm
+    rows, cols = height.shape
+    du = (patch["u1_mm"] - patch["u0_mm"]) / max(cols - 1, 1)
+    dv = 2.0 * np.pi * patch["radius_mm"] / rows
+    s_u = np.gradient(height, du, axis=1)
+    s_v = (np.roll(height, -1, axis=0) - np.roll(height, 1, axis=0)) / (2.0 * dv)
+    axis, angle0 = np.array(patch["axis"]), np.array(patch["angle0"])
+    side = np.cross(axis, angle0)
+    theta = (np.arange(rows) * 2.0 * np.pi / rows)[:, None, None]
+    radial = np.cos(theta) * angle0 + np.sin(theta) * side
+    tangential = -np.sin(theta) * angle0 + np.cos(theta) * side
+    n = radial - s_u[..., None] * axis - s_v[..., None] * tangential
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    out = path.with_name(path.stem + "-normals.exr")
+    write_image(out, (n * 0.5 + 0.5).astype(np.float32))
+    return out
+
+
+def cylindrical_patch(args, scene, out, log):
+    """Our CLI's height patch of the scene (`--patches`), as cycles_render.py's bump map takes
+    it; None where the scene has no cylindrical patch or more than one."""
+    folder = out / "patches"
+    if not (args.reuse and folder.is_dir()):
+        run([args.dextwin, "simulate", scene, "--patches", folder], log)
+    found = []
+    for path in sorted(folder.glob("*.exr")):
+        if path.stem.endswith("-normals"):
+            continue
+        spec = oiio.ImageInput.open(str(path)).spec()
+        if spec.get_string_attribute("dextwin:kind") != "cylindrical":
+            continue
+        patch = {"file": str(path.resolve()), "cols": spec.width, "rows": spec.height,
+                 "axis": list(spec.getattribute("dextwin:axis")),
+                 "axis_point_mm": list(spec.getattribute("dextwin:axis_point_mm")),
+                 "angle0": list(spec.getattribute("dextwin:profile_x")),
+                 "radius_mm": spec.getattribute("dextwin:nominal_radius_mm"),
+                 "u0_mm": spec.getattribute("dextwin:u0_mm"),
+                 "u1_mm": spec.getattribute("dextwin:u1_mm")}
+        patch["normals"] = str(write_patch_normals(path, patch).resolve())
+        found.append(patch)
+    if len(found) != 1:
+        with open(log, "a") as f:
+            f.write(f"--topography: {len(found)} cylindrical patches in {folder}; "
+                    "Cycles draws the mesh smooth\n")
+        return None
+    return found[0]
 
 
 def ply_bounds(path):
@@ -317,20 +375,26 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
     lo, hi = ply_bounds(ply)
     cameras = [frame_camera(renders[v[2], args.looks[0]], lo, hi, v, args, log) for v in views]
     scene = json.loads(scene_file.read_text())
+    cut = look.cut_material(scene, scene_file, args.metal)
+    topo = ""
+    if args.topography:
+        patch = cylindrical_patch(args, scene_file, out, log)
+        if patch:
+            cut["patch"] = patch
+            topo = "-topo"
     job = {
         "ply": str(ply), "first_cut_tag": look.FIRST_CUT_TAG,
-        "materials": {"stock": look.stock_material(args.metal),
-                      "cut": look.cut_material(scene, scene_file, args.metal)},
+        "materials": {"stock": look.stock_material(args.metal), "cut": cut},
         "environment": {"file": str(env_file), "strength": args.environment_strength,
                         "mapping_z_deg": CYCLES_ROTATION_SIGN * args.environment_rotation},
-        "samples": args.samples, "seed": args.seed, "timings": str(out / "cycles-timings.json"),
-        "renders": [{"camera": c, "exr": str(out / f"cycles-{v[2]}.exr")}
+        "samples": args.samples, "seed": args.seed, "timings": str(out / f"cycles-timings{topo}.json"),
+        "renders": [{"camera": c, "exr": str(out / f"cycles-{v[2]}{topo}.exr")}
                     for v, (c, _) in zip(views, cameras)],
     }
-    cycles_s = render_cycles(args, out / "cycles-job.json", job, log)
+    cycles_s = render_cycles(args, out / f"cycles-job{topo}.json", job, log)
     rows = []
     for view, seconds, (_, camera_from) in zip(views, cycles_s, cameras):
-        exr = read_image(out / f"cycles-{view[2]}.exr")
+        exr = read_image(out / f"cycles-{view[2]}{topo}.exr")
         for look_name in args.looks:
             render = renders[view[2], look_name]
             live = "-live" if args.live else ""
@@ -341,7 +405,7 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
             cycles, alpha = cycles_display(exr, background, render.get("exposure", args.exposure),
                                            args.tone)
             metrics, ours_mask, cycles_mask = compare(ours, cycles, alpha, background)
-            write_panels(out / f"compare-{view[2]}-{look_name}{live}", ours, cycles, ours_mask,
+            write_panels(out / f"compare-{view[2]}-{look_name}{live}{topo}", ours, cycles, ours_mask,
                          cycles_mask)
             rows.append({"scene": scene_file.stem, "view": view[2], "look": look_name,
                          **metrics, "cycles_s": seconds,

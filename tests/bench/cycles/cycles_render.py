@@ -65,6 +65,78 @@ def principled_metal(name, spec):
     return material
 
 
+def add_height_patch(material, patch):
+    """Our cylindrical height patch (compare.py --topography) as a normal map on the material,
+    mapped as shaders/height_field.glsl maps it: column (u - u0) / (u1 - u0) * (cols - 1) with
+    u = dot(p, axis); row angle / (2 pi) * rows, the angle right-handed about the axis from
+    angle0; rows periodic. The detail fades out where |dot(n, axis)| goes from
+    0.7 to 0.95 (end faces), as ours does."""
+    nodes, links = material.node_tree.nodes, material.node_tree.links
+    bsdf = nodes["Principled BSDF"]
+
+    def node(op, a, b=None):
+        n = nodes.new("ShaderNodeMath")
+        n.operation = op
+        for i, v in enumerate((a, b)):
+            if v is None:
+                continue
+            if isinstance(v, (int, float)):
+                n.inputs[i].default_value = v
+            else:
+                links.new(v, n.inputs[i])
+        return n.outputs[0]
+
+    def dot(vector_socket, direction):
+        n = nodes.new("ShaderNodeVectorMath")
+        n.operation = "DOT_PRODUCT"
+        links.new(vector_socket, n.inputs[0])
+        n.inputs[1].default_value = direction
+        return n.outputs["Value"]
+
+    axis = np.array(patch["axis"], float)
+    angle0 = np.array(patch["angle0"], float)
+    side = np.cross(axis, angle0)
+    position = nodes.new("ShaderNodeTexCoord").outputs["Object"]  # the part sits at the origin
+    rel = nodes.new("ShaderNodeVectorMath")
+    rel.operation = "SUBTRACT"
+    links.new(position, rel.inputs[0])
+    rel.inputs[1].default_value = patch["axis_point_mm"]
+    u_mm = dot(position, axis)
+    angle = node("ARCTAN2", dot(rel.outputs[0], side), dot(rel.outputs[0], angle0))
+    turns = node("FRACT", node("DIVIDE", angle, 2.0 * math.pi))
+    cols, rows = patch["cols"], patch["rows"]
+    col = node("MULTIPLY", node("DIVIDE", node("SUBTRACT", u_mm, patch["u0_mm"]),
+                                patch["u1_mm"] - patch["u0_mm"]), cols - 1)
+    s = node("DIVIDE", node("ADD", col, 0.5), cols)
+    # Blender's v runs up from the image's last row; the patch's row 0 is its first.
+    t = node("SUBTRACT", 1.0, node("DIVIDE", node("ADD", node("MULTIPLY", turns, rows), 0.5), rows))
+    uv = nodes.new("ShaderNodeCombineXYZ")
+    links.new(s, uv.inputs[0])
+    links.new(t, uv.inputs[1])
+    # The patch's exact normals (compare.py's write_patch_normals), object space: each of a
+    # pixel's samples takes the slope where it lands, so sub-pixel grooves average as they do on
+    # the real surface.
+    texture = nodes.new("ShaderNodeTexImage")
+    texture.image = bpy.data.images.load(patch["normals"])
+    texture.image.colorspace_settings.name = "Non-Color"
+    texture.interpolation = "Linear"
+    texture.extension = "REPEAT"
+    links.new(uv.outputs[0], texture.inputs["Vector"])
+    facing = node("ABSOLUTE", dot(nodes.new("ShaderNodeNewGeometry").outputs["Normal"], axis))
+    fade = nodes.new("ShaderNodeMapRange")
+    fade.interpolation_type = "SMOOTHSTEP"
+    links.new(facing, fade.inputs["Value"])
+    fade.inputs["From Min"].default_value = 0.7
+    fade.inputs["From Max"].default_value = 0.95
+    fade.inputs["To Min"].default_value = 1.0
+    fade.inputs["To Max"].default_value = 0.0
+    normal_map = nodes.new("ShaderNodeNormalMap")
+    normal_map.space = "OBJECT"
+    links.new(fade.outputs["Result"], normal_map.inputs["Strength"])
+    links.new(texture.outputs["Color"], normal_map.inputs["Color"])
+    links.new(normal_map.outputs["Normal"], bsdf.inputs["Normal"])
+
+
 def add_part(job):
     positions, normals, triangles, tags = read_ply(job["ply"])
     mesh = bpy.data.meshes.new("part")
@@ -80,7 +152,10 @@ def add_part(job):
     is_cut = (tags >= job["first_cut_tag"]).astype(np.int32)
     mesh.polygons.foreach_set("material_index", is_cut)
     mesh.materials.append(principled_metal("stock", job["materials"]["stock"]))
-    mesh.materials.append(principled_metal("cut", job["materials"]["cut"]))
+    cut = principled_metal("cut", job["materials"]["cut"])
+    if job["materials"]["cut"].get("patch"):
+        add_height_patch(cut, job["materials"]["cut"]["patch"])
+    mesh.materials.append(cut)
     mesh.update()
     if normals is not None:  # the file's normals, split at sharp edges as our renderer's
         mesh.use_auto_smooth = True
