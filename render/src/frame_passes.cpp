@@ -137,30 +137,27 @@ FramePasses::FramePasses(ShaderLibrary& shaders, UniformCache& uniforms, const F
   chunks_.reserve(plan.visible.size());
   for (const PlannedChunk& p : plan.visible)
     chunks_.push_back((p.cluster ? buffers.clusters() : buffers.chunks())[p.index]);
-  // An environment's lights turn and scale with it (environment.glsl: the world direction d
-  // reads the map at Rz(rotation) d, so a map direction m lies at Rz(-rotation) m).
-  float rotation_rad = 0.0f, scale = 1.0f;
-  if (look.lights_in_environment_frame && lights_.data() == look.lights.data()) {
-    rotation_rad = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
-    scale = frameValue(settings, "env_strength", 1.0f) *
-            (look.environment ? look.environment->intensity() : 1.0f);
-  }
+  // An environment's lights and compact sources turn and scale with it (environment.glsl: the
+  // world direction d reads the map at Rz(rotation) d, so a map direction m lies at
+  // Rz(-rotation) m). The tool view's studio lights do not.
+  const float rotation_rad = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
+  const float env_scale = frameValue(settings, "env_strength", 1.0f) *
+                          (look.environment ? look.environment->intensity() : 1.0f);
   const float c = std::cos(rotation_rad), s = std::sin(rotation_rad);
+  const auto inFrame = [&](const glm::vec3& map_direction) {
+    const glm::vec3 m = glm::normalize(map_direction);
+    return glm::vec3(c * m.x + s * m.y, -s * m.x + c * m.y, m.z);
+  };
+  const bool turned = look.lights_in_environment_frame && lights_.data() == look.lights.data();
   for (int i = 0; i < light_count_; ++i) {
-    const glm::vec3 m = glm::normalize(lights_[static_cast<std::size_t>(i)].direction);
-    light_dirs_.push_back({c * m.x + s * m.y, -s * m.x + c * m.y, m.z});
-    light_colors_.push_back(lights_[static_cast<std::size_t>(i)].color * scale);
+    const Light& l = lights_[static_cast<std::size_t>(i)];
+    light_dirs_.push_back(turned ? inFrame(l.direction) : glm::normalize(l.direction));
+    light_colors_.push_back(l.color * (turned ? env_scale : 1.0f));
   }
-  // The environment's compact sources turn and scale with it, whichever view.
   if (look.environment) {
-    const float env_rotation = glm::radians(frameValue(settings, "env_rotation_deg", 0.0f));
-    const float env_scale =
-        frameValue(settings, "env_strength", 1.0f) * look.environment->intensity();
-    const float ce = std::cos(env_rotation), se = std::sin(env_rotation);
     for (const Light& l : look.environment->sources()) {
       if (source_dirs_.size() == 2) break;  // surface_shading.glsl's kMaxSources
-      const glm::vec3 m = glm::normalize(l.direction);
-      source_dirs_.push_back({ce * m.x + se * m.y, -se * m.x + ce * m.y, m.z});
+      source_dirs_.push_back(inFrame(l.direction));
       source_colors_.push_back(l.color * env_scale);
       source_radii_.push_back(l.angular_radius_rad);
     }
