@@ -7,8 +7,9 @@
 //                   u_diffuse are 0 on cut metal), oxides and scale may have one (default)
 //   VIEW_PBR        Cook-Torrance: anisotropic GGX distribution, height-correlated Smith
 //                   visibility, Schlick Fresnel with the metal's F0. With an environment it is
-//                   the only light (its bright areas are lit by the map itself), by split sum
-//                   along a normal bent towards the grooves; without one, the lights and a sky
+//                   the only light (its bright areas are lit by the map itself), by a split sum
+//                   whose map is read through the lobe's own shape (environment_lobe.glsl)
+//                   and the compact sources as disc lights; without one, the lights and a sky
 //   VIEW_TOOL       each (tool, tooth) in its own colour, simply lit
 //   VIEW_HEIGHT     the micro-topography height as colour (the paper's red map)
 //   VIEW_NORMALS    the shading normal as RGB (world axes, n * 0.5 + 0.5)
@@ -36,6 +37,7 @@
 #include "colormap.glsl"
 #ifdef ENVIRONMENT
 #include "environment.glsl"
+#include "environment_lobe.glsl"
 #endif
 #ifdef NOISE
 #include "noise.glsl"
@@ -229,7 +231,7 @@ vec4 shadeSurface(SurfaceSample s) {
     vec3 t, b;
     tangentFrame(n, tangent, t, b);
     float n_dot_v = max(dot(n, v), 1e-4);
-    // The prefiltered map is isotropic: read it with the lobe's mean width.
+    // The DFG table is isotropic: read it with the lobe's mean width.
     float rough_eff = sqrt(0.5 * (alpha.x + alpha.y));
     color = vec3(0.0);
 #ifdef ENVIRONMENT
@@ -242,15 +244,11 @@ vec4 shadeSurface(SurfaceSample s) {
     vec3 n_aniso = cross(across, groove);
     float bend = abs(anisotropy) * clamp(5.0 * rough_eff, 0.0, 1.0);
     vec3 n_bent = dot(n_aniso, n_aniso) > 1e-8 ? normalize(mix(n, normalize(n_aniso), bend)) : n;
-    // The lobe's dominant direction leans from the mirror direction towards the normal as the
-    // surface roughens (Lagarde & de Rousiers 2014, "Moving Frostbite to PBR", listing 22).
-    float alpha_eff = rough_eff * rough_eff;
-    float smooth_eff = 1.0 - alpha_eff;
-    vec3 dominant = normalize(mix(n_bent, reflect(-v, n_bent),
-                                  smooth_eff * (sqrt(smooth_eff) + alpha_eff)));
+    // The map through the lobe's shape about that normal (environment_lobe.glsl): narrower
+    // across the plane of incidence than along it, cut by the horizon.
     vec2 dfg = environmentDfg(n_dot_v, rough_eff);
-    color += environmentRadiance(dominant, rough_eff) * (u_f0 * dfg.x + dfg.y) *
-             specularOcclusion(n_dot_v, occlusion, alpha_eff);
+    color += environmentLobeRadiance(v, n_bent, rough_eff) * (u_f0 * dfg.x + dfg.y) *
+             specularOcclusion(n_dot_v, occlusion, rough_eff * rough_eff);
     // The sources through the same lobe, widened by each disc: its half-vectors spread over
     // half its angular radius, which adds (radius / 2)^2 to alpha^2 in each direction.
     for (int i = 0; i < u_source_count; ++i) {

@@ -1,6 +1,7 @@
 // Environment: the DFG table against a CPU integration, prefiltering (a constant stays constant,
 // a spot's lobe widens with roughness), a seam-free lookup across the azimuth wrap, SH9
-// irradiance against the analytic answer, the studio's known radiances, and files through
+// irradiance against the analytic answer, the lobe's reads against the whole lobe's mean in a
+// room lit from above, the studio's known radiances, and files through
 // OpenImageIO (a written EXR read back; missing and non-image files named in the error).
 #include "environment.h"
 #include "environment_lights.h"
@@ -656,6 +657,122 @@ TEST_F(EnvironmentGl, SpecularOfAConstantEnvironmentIsF0ScalePlusBias) {
           << "N.V " << n_dot_v[i] << " roughness " << roughness[i] << " channel " << c;
     }
   }
+}
+
+// ---- the lobe (environment_lobe.glsl) -----------------------------------------------------------
+
+// A room whose light changes fast with elevation, as interior.exr's does: a dim floor, walls
+// brightening upwards, a bright ceiling, and a tall window towards +y.
+glm::dvec3 roomRadiance(const glm::dvec3& d) {
+  const double up = std::clamp((d.z - 0.15) / 0.45, 0.0, 1.0);
+  const double window = (d.y > 0.9 * std::sqrt(d.x * d.x + d.y * d.y) && d.z > -0.05) ? 3.0 : 0.0;
+  return glm::dvec3(0.2 + 2.5 * up * up * (3.0 - 2.0 * up) + window);
+}
+
+// The mean radiance over the GGX lobe of `roughness` about n = +z seen from v (F = 1): the
+// integral of L D Vis n.l over l divided by that of D Vis n.l, by the midpoint rule on an n x n
+// grid of the visible-normal parametrisation (Heitz 2018), where the integrand is G2 / G1(v).
+double cpuLobeMean(const glm::dvec3& v, double roughness, int n) {
+  const double alpha = roughness * roughness;
+  const glm::dvec3 vh = glm::normalize(glm::dvec3(alpha * v.x, alpha * v.y, v.z));
+  const double len2 = vh.x * vh.x + vh.y * vh.y;
+  const glm::dvec3 t1 =
+      len2 > 1e-12 ? glm::dvec3(-vh.y, vh.x, 0.0) / std::sqrt(len2) : glm::dvec3(1, 0, 0);
+  const glm::dvec3 t2 = glm::cross(vh, t1);
+  const auto lambda = [alpha](const glm::dvec3& w) {
+    const double a2t2 = alpha * alpha * (w.x * w.x + w.y * w.y) / (w.z * w.z);
+    return 0.5 * (std::sqrt(1.0 + a2t2) - 1.0);
+  };
+  const double lambda_v = lambda(v);
+  double sum = 0.0, weight = 0.0;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double r = std::sqrt((i + 0.5) / n), phi = 2.0 * kPi * (j + 0.5) / n;
+      const double s = 0.5 * (1.0 + vh.z);
+      const double p1 = r * std::cos(phi);
+      const double p2 = (1.0 - s) * std::sqrt(1.0 - p1 * p1) + s * r * std::sin(phi);
+      const glm::dvec3 nh =
+          p1 * t1 + p2 * t2 + std::sqrt(std::max(0.0, 1.0 - p1 * p1 - p2 * p2)) * vh;
+      const glm::dvec3 h =
+          glm::normalize(glm::dvec3(alpha * nh.x, alpha * nh.y, std::max(nh.z, 1e-9)));
+      const glm::dvec3 l = 2.0 * glm::dot(v, h) * h - v;
+      if (l.z <= 0.0) continue;
+      const double w = (1.0 + lambda_v) / (1.0 + lambda_v + lambda(l));
+      sum += w * roomRadiance(l).x;
+      weight += w;
+    }
+  }
+  return sum / weight;
+}
+
+constexpr const char* kLobeBody = R"(
+uniform vec3 u_views[6];
+uniform float u_roughness[6];
+out vec4 colour;
+void main() {
+  int i = int(gl_FragCoord.x);
+  vec3 n = vec3(0.0, 0.0, 1.0), v = u_views[i];
+  colour = vec4(environmentLobeRadiance(v, n, u_roughness[i]).r,
+                environmentRadiance(reflect(-v, n), u_roughness[i]).r, 0.0, 1.0);
+}
+)";
+
+TEST_F(EnvironmentGl, TheLobeReadsTheRoomAsTheWholeLobeDoes) {
+  // A face seen away from its normal reflects a lobe narrower across the plane of incidence
+  // than along it and cut by the horizon: one read of the round prefiltered lobe along the
+  // mirror direction sees too much of what lies beside it (here the window) and below it.
+  const Environment env = make(makeImage(512, 256, [](const glm::dvec3& d) {
+    return glm::vec3(static_cast<float>(roomRadiance(d).x));
+  }));
+  // (N.V, azimuth of v from +x, roughness): a milled floor and the part's walls as an iso view
+  // sees them, steeper and closer to the normal.
+  struct Case {
+    double n_dot_v, azimuth_deg;
+    float roughness;
+  };
+  const std::array<Case, 6> cases{Case{0.45, -90.0, 0.32f},  Case{0.45, -60.0, 0.32f},
+                                  Case{0.45, -90.0, 0.55f},  Case{0.25, -75.0, 0.45f},
+                                  Case{0.70, -120.0, 0.40f}, Case{0.95, -90.0, 0.32f}};
+  std::array<glm::vec3, 6> views{};
+  std::array<float, 6> roughness{};
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const double s = std::sqrt(1.0 - cases[i].n_dot_v * cases[i].n_dot_v);
+    const double a = cases[i].azimuth_deg * kPi / 180.0;
+    views[i] = glm::vec3(static_cast<float>(s * std::cos(a)), static_cast<float>(s * std::sin(a)),
+                         static_cast<float>(cases[i].n_dot_v));
+    roughness[i] = cases[i].roughness;
+  }
+  Result<OffscreenTarget> target = OffscreenTarget::create({6, 1, 1, ColorFormat::Rgba32F});
+  ASSERT_TRUE(target.ok()) << target.error().message;
+  const std::string fragment =
+      test::builtinLibrarySource({"environment.glsl", "environment_lobe.glsl"}) + kLobeBody;
+  const std::array<ShaderSource, 2> stages{
+      ShaderSource{GL_VERTEX_SHADER, test::kFullScreenTriangleVertex},
+      ShaderSource{GL_FRAGMENT_SHADER, fragment}};
+  Result<Program> program = buildProgram(stages, "environment lobe test");
+  ASSERT_TRUE(program.ok()) << program.error().message;
+  env.bind(program->get());
+  glProgramUniform3fv(program->get(), glGetUniformLocation(program->get(), "u_views"), 6,
+                      &views[0].x);
+  glProgramUniform1fv(program->get(), glGetUniformLocation(program->get(), "u_roughness"), 6,
+                      roughness.data());
+  const std::vector<float> pixels = drawFullScreen(*target, program->get());
+  double lobe_error = 0.0, single_error = 0.0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const double want = cpuLobeMean(glm::dvec3(views[i]), roughness[i], 600);
+    const double lobe = pixels[i * 4], single = pixels[i * 4 + 1];
+    std::printf(
+        "N.V %.2f azimuth %4.0f roughness %.2f: lobe mean %.3f, taps %.3f (%+.1f %%), "
+        "one read %.3f (%+.1f %%)\n",
+        cases[i].n_dot_v, cases[i].azimuth_deg, roughness[i], want, lobe,
+        100.0 * (lobe / want - 1.0), single, 100.0 * (single / want - 1.0));
+    EXPECT_NEAR(lobe, want, 0.15 * want) << "case " << i;
+    lobe_error += std::abs(lobe / want - 1.0);
+    single_error += std::abs(single / want - 1.0);
+  }
+  std::printf("mean relative error: taps %.1f %%, one read %.1f %%\n", 100.0 * lobe_error / 6.0,
+              100.0 * single_error / 6.0);
+  EXPECT_LT(lobe_error, 0.7 * single_error);
 }
 
 // ---- studio ---------------------------------------------------------------------------------
