@@ -74,9 +74,10 @@ def parse_args(argv):
     p.add_argument("--ao-radius", type=float, default=None,
                    help="our ambient occlusion radius, mm (with --live; default: the CLI's)")
     p.add_argument("--topography", action="store_true",
-                   help="give Cycles our cylindrical height patches (turned and ground faces) "
-                   "as a bump map on the cut faces, so that both draw the micro-topography "
-                   "(its EXRs and panels then end in -topo)")
+                   help="give Cycles our micro-topography: the cylindrical height patch "
+                   "(turned faces) as exact normals, and the cut faces' sub-pixel noise folded "
+                   "into their roughness as our pbr view folds it (its EXRs and panels then end "
+                   "in -topo)")
     p.add_argument("--reuse", action="store_true",
                    help="keep meshes, frames and EXRs already in --out (recompare only)")
     return p.parse_args(argv)
@@ -381,7 +382,10 @@ def bench_scene(args, scene_file, views, env_file, options, out, log):
         patch = cylindrical_patch(args, scene_file, out, log)
         if patch:
             cut["patch"] = patch
-            topo = "-topo"
+        # The cut faces' noise, finer than a pixel in these frames, folded into the roughness as
+        # our pbr view folds it.
+        cut["roughness"] = look.noise_folded_roughness(cut["name"])
+        topo = "-topo"
     job = {
         "ply": str(ply), "first_cut_tag": look.FIRST_CUT_TAG,
         "materials": {"stock": look.stock_material(args.metal), "cut": cut},

@@ -70,6 +70,24 @@ FIRST_CUT_TAG = 16  # sim/kernel/stock.h kFirstCutTag: tags below it are the sto
 
 # cutMaterial(): the pbr view's GGX roughness (perceptual, alpha = r^2) per process kind.
 CUT_ROUGHNESS = {"turned": 0.2, "ground": 0.22, "broached": 0.28, "milled": 0.32}
+# cutMaterial(): the gradient noise on the cut faces (shaders/noise.glsl's fbmNoiseFiltered with
+# lacunarity 2, gain 0.5): normal slope amplitude and octaves; turned faces have none (their
+# micro-topography is the height patch).
+CUT_NOISE = {"turned": (0.0, 0), "ground": (0.25, 3), "broached": (0.2, 2), "milled": (0.08, 2)}
+# shaders/noise.glsl kNoiseGradientVariance: one gradient component's variance of one octave.
+NOISE_GRADIENT_VARIANCE = 0.4962
+
+
+def noise_folded_roughness(kind):
+    """The perceptual roughness our pbr view gives a cut face of `kind` where its noise is finer
+    than a pixel (shaders/surface_shading.glsl): every octave's slope variance s2 (per axis, the
+    amplitude squared times the octave's gradient variance) adds 2 s2 to alpha^2."""
+    amplitude, octaves = CUT_NOISE[kind]
+    # Octave i: amplitude 0.5^i, frequency 2^i, so each has the first one's slope scale.
+    s2 = amplitude * amplitude * octaves * NOISE_GRADIENT_VARIANCE
+    return (CUT_ROUGHNESS[kind] ** 4 + 2.0 * s2) ** 0.25
+
+
 # The scene JSON's process keys (proto/dextwin/v1/scene.proto) and the material each makes.
 PROCESS_KIND = {"turning": "turned", "grinding": "ground", "broaching": "broached"}
 
