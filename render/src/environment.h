@@ -10,7 +10,8 @@
 // GL_REPEAT and reading every level with an explicit LOD (implicit derivatives jump across the
 // wrap); each level is filtered per texel direction on the sphere, so the poles' crowding of
 // texels does not bias the lobes. The direction -> texel mapping (world z-up) is documented in
-// shaders/environment.glsl: u = 0.5 + atan(y, x) / 2pi (0.5 along +x), v = acos(z) / pi (0 up).
+// shaders/environment.glsl: u = 0.5 - atan(y, x) / 2pi (0.5 along +x, 0.25 along +y, Blender's
+// and Poly Haven's layout), v = acos(z) / pi (0 up).
 //
 // Radiance is linear and relative (scene-referred: the exposure of the frame scales it);
 // `intensity` multiplies every read. Roughness is perceptual: GGX's alpha = roughness^2.

@@ -273,14 +273,19 @@ std::vector<float> drawFullScreen(const OffscreenTarget& target, GLuint program)
   return pixels;
 }
 
-Program lookupProgram(const std::string& body) {
-  const std::string fragment = test::builtinLibrarySource({"environment.glsl"}) + body;
+// A full-screen program of `fragment` (a complete fragment shader).
+Program fullScreenProgram(const std::string& fragment) {
   const std::array<ShaderSource, 2> stages{
       ShaderSource{GL_VERTEX_SHADER, test::kFullScreenTriangleVertex},
       ShaderSource{GL_FRAGMENT_SHADER, fragment}};
   Result<Program> program = buildProgram(stages, "environment lookup test");
   EXPECT_TRUE(program.ok()) << program.error().message;
   return std::move(program).value();
+}
+
+// environment.glsl and `body`.
+Program lookupProgram(const std::string& body) {
+  return fullScreenProgram(test::builtinLibrarySource({"environment.glsl"}) + body);
 }
 
 // Each pixel (x, y) of a 64 x 8 target looks at azimuth pi + (x + 0.5 - 33) * u_step_rad (the
@@ -744,19 +749,14 @@ TEST_F(EnvironmentGl, TheLobeReadsTheRoomAsTheWholeLobeDoes) {
   }
   Result<OffscreenTarget> target = OffscreenTarget::create({6, 1, 1, ColorFormat::Rgba32F});
   ASSERT_TRUE(target.ok()) << target.error().message;
-  const std::string fragment =
-      test::builtinLibrarySource({"environment.glsl", "environment_lobe.glsl"}) + kLobeBody;
-  const std::array<ShaderSource, 2> stages{
-      ShaderSource{GL_VERTEX_SHADER, test::kFullScreenTriangleVertex},
-      ShaderSource{GL_FRAGMENT_SHADER, fragment}};
-  Result<Program> program = buildProgram(stages, "environment lobe test");
-  ASSERT_TRUE(program.ok()) << program.error().message;
-  env.bind(program->get());
-  glProgramUniform3fv(program->get(), glGetUniformLocation(program->get(), "u_views"), 6,
+  const Program program = fullScreenProgram(
+      test::builtinLibrarySource({"environment.glsl", "environment_lobe.glsl"}) + kLobeBody);
+  env.bind(program.get());
+  glProgramUniform3fv(program.get(), glGetUniformLocation(program.get(), "u_views"), 6,
                       &views[0].x);
-  glProgramUniform1fv(program->get(), glGetUniformLocation(program->get(), "u_roughness"), 6,
+  glProgramUniform1fv(program.get(), glGetUniformLocation(program.get(), "u_roughness"), 6,
                       roughness.data());
-  const std::vector<float> pixels = drawFullScreen(*target, program->get());
+  const std::vector<float> pixels = drawFullScreen(*target, program.get());
   double lobe_error = 0.0, single_error = 0.0;
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const double want = cpuLobeMean(glm::dvec3(views[i]), roughness[i], 600);
