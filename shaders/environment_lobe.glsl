@@ -10,9 +10,9 @@
 //
 // So the lobe is sampled, sparsely (filtered importance sampling, Colbert & Krivanek 2007, GPU
 // Gems 3 ch. 20): a few fixed directions drawn from the distribution of visible normals of the
-// GGX (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"), each read from the
-// prefiltered map with a narrower lobe, and weighted by G2 / G1(v) (height-correlated Smith),
-// the rest of the estimator when directions are drawn that way. The mean is normalised by the
+// GGX (Heitz 2018, "Sampling the GGX Distribution of Visible Normals"), each a read of the
+// prefiltered map (a round lobe of its own about that direction), weighted by G2 / G1(v)
+// (height-correlated Smith), the rest of the estimator when directions are drawn that way. The mean is normalised by the
 // weights: the result is the lobe's mean radiance, which the DFG term then scales exactly as
 // before, so a uniform map is still reflected exactly. The taps are the same for every pixel: no
 // noise, and nothing to flicker.
